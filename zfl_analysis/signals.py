@@ -1,0 +1,22 @@
+"""The one vocabulary of signal names used by every block.
+
+Every factory in :mod:`zfl_analysis.systems` names its inputs, outputs and
+states with these tuples, so any controller can be wired to any plant by
+name (see ``docs/architecture.md``).
+"""
+
+#: Reference position, m.
+REFERENCE = ("xr", "yr")
+#: Robot pose: position in m, heading in rad (wrapped to (-pi, pi]).
+POSE = ("x", "y", "theta")
+#: Body-frame commands: forward speed in m/s, yaw rate in rad/s.
+COMMAND = ("v", "omega")
+#: Additive wheel angular-velocity disturbances (right, left), rad/s.
+WHEEL_DISTURBANCE = ("dwr", "dwl")
+#: Tracking error of eqs. 9-10: distance in m, signed heading error in rad.
+TRACKING_ERROR = ("D", "phi_e")
+
+#: Inputs of every controller.
+CONTROLLER_INPUTS = REFERENCE + POSE
+#: Inputs of every plant.
+PLANT_INPUTS = COMMAND + WHEEL_DISTURBANCE
