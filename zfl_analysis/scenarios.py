@@ -1,0 +1,433 @@
+"""The paper's five reference trajectories and their simulation settings.
+
+A :class:`Scenario` bundles a reference path ``(xr, yr)(t)`` with the run
+length `T`, the sample time `h` and the robot's initial pose (paper Sec.
+IV-B, eqs. 23-30; real-robot settings of Sec. V). Paths give analytic first
+and second time derivatives, so controllers that need the reference
+heading, speed or turn rate (e.g. Kanayama's) get them exactly.
+
+>>> sc = scenario("circle")
+>>> sc.H, sc.h, sc.reference_inputs().shape
+(501, 0.05, (2, 501))
+
+``sc.timepts`` and ``sc.reference_inputs()`` are the ``timepts`` and
+``inputs`` of :func:`control.input_output_response`.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._checks import as_finite_array, check_choice
+
+__all__ = ["SCENARIOS", "Scenario", "scenario", "LineReference",
+           "CircleReference", "LemniscateReference", "BSplineReference"]
+
+#: Canonical names of the paper's scenarios, in the paper's order.
+SCENARIOS = ("line", "circle", "lemniscate", "bspline1", "bspline2")
+
+# Paper data (Sec. IV-B): knots, control points, run length T (s) and
+# initial position (m). Initial heading is -pi (0 on the real robot, Sec. V).
+_BSPLINE1_KNOTS = (0, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 10, 10, 10)
+_BSPLINE1_POINTS = (
+    (0.61, 1.27, 1.91, 1.62, 1.58, 0.67, 1.07, 0.35, 0.36, 1.17, 1.59, 1.86,
+     1.97),
+    (3.17, 3.31, 3.17, 2.46, 2.21, 2.38, 1.12, 1.57, 0.60, 0.78, 0.69, 0.69,
+     0.67))
+_BSPLINE2_KNOTS = (0, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 9)
+_BSPLINE2_POINTS = (
+    (1.61, 1.92, 1.76, 0.60, 0.59, 1.76, 1.87, 0.43, 0.59, 1.54, 1.81, 1.66),
+    (3.15, 2.80, 2.53, 2.79, 1.88, 2.19, 1.32, 1.61, 0.77, 0.94, 0.97, 0.92))
+_PAPER_T_AND_START = {"line": (7.0, 5.25, 4.0), "circle": (25.0, 5.25, 4.0),
+                      "lemniscate": (25.0, 5.25, 4.0),
+                      "bspline1": (28.0, 1.0, 3.0),
+                      "bspline2": (25.0, 1.5, 3.0)}
+_SIM_H = 0.05           # s, paper Sec. IV-B
+_REAL_ROBOT_H = 1.0     # s, paper Sec. V
+
+# Below this speed (m/s) a reference counts as at rest: its heading is
+# undefined there and its turn rate is reported as zero.
+_REST_SPEED = 1e-12
+
+
+@dataclass(frozen=True)
+class LineReference:
+    """Straight line at constant velocity, ``p(t) = start + rate * t``.
+
+    Parameters
+    ----------
+    start : (float, float)
+        Position at t = 0, m. Paper eq. 23: ``(3.15, 3.15)``.
+    rate : (float, float)
+        Constant velocity ``(dx/dt, dy/dt)``, m/s. Paper eq. 23:
+        ``(0.3, 0.3)``.
+    """
+    start: tuple = (3.15, 3.15)
+    rate: tuple = (0.3, 0.3)
+
+    def position(self, t):
+        return (self.start[0] + self.rate[0] * t,
+                self.start[1] + self.rate[1] * t)
+
+    def velocity(self, t):
+        return np.full_like(t, self.rate[0]), np.full_like(t, self.rate[1])
+
+    def acceleration(self, t):
+        return np.zeros_like(t), np.zeros_like(t)
+
+
+@dataclass(frozen=True)
+class CircleReference:
+    """Counter-clockwise circle, ``p(t) = center + radius (cos wt, sin wt)``.
+
+    Parameters
+    ----------
+    center : (float, float)
+        Centre, m. Paper eq. 24: ``(4, 3.15)``.
+    radius : float
+        Radius, m. Paper: 1.
+    rate : float
+        Angular rate w of the parameter, rad/s. Paper: 0.3.
+    """
+    center: tuple = (4.0, 3.15)
+    radius: float = 1.0
+    rate: float = 0.3
+
+    def position(self, t):
+        wt = self.rate * t
+        return (self.center[0] + self.radius * np.cos(wt),
+                self.center[1] + self.radius * np.sin(wt))
+
+    def velocity(self, t):
+        wt, rw = self.rate * t, self.radius * self.rate
+        return -rw * np.sin(wt), rw * np.cos(wt)
+
+    def acceleration(self, t):
+        wt, rw2 = self.rate * t, self.radius * self.rate ** 2
+        return -rw2 * np.cos(wt), -rw2 * np.sin(wt)
+
+
+@dataclass(frozen=True)
+class LemniscateReference:
+    """Figure eight, ``p(t) = center + (sin wt, sin wt cos wt)``.
+
+    The y term equals ``sin(2 wt) / 2``, which gives the derivatives.
+
+    Parameters
+    ----------
+    center : (float, float)
+        Centre (the crossing point), m. Paper eq. 25: ``(4, 3.15)``.
+    rate : float
+        Angular rate w of the parameter, rad/s. Paper: 0.3.
+    """
+    center: tuple = (4.0, 3.15)
+    rate: float = 0.3
+
+    def position(self, t):
+        wt = self.rate * t
+        return (self.center[0] + np.sin(wt),
+                self.center[1] + np.sin(wt) * np.cos(wt))
+
+    def velocity(self, t):
+        w = self.rate
+        return w * np.cos(w * t), w * np.cos(2 * w * t)
+
+    def acceleration(self, t):
+        w = self.rate
+        return -w ** 2 * np.sin(w * t), -2 * w ** 2 * np.sin(2 * w * t)
+
+
+def _bspline_basis(knots, order, u):
+    """Cox-de Boor basis matrix, shape ``(u.size, knots.size - order)``.
+
+    Eqs. 27-29 with one change to eq. 28: a `u` on or beyond the last knot
+    is put in the last non-empty interval, so ``u = u_L`` gives the left
+    limit (the last control point) instead of the all-zero basis that the
+    half-open intervals would give. `u` must lie in the base interval.
+    """
+    n_coef = knots.size - order
+    # Interval index searched in the base interval [u_{k-1}, u_{NC}] only,
+    # which also skips the empty intervals of the clamped ends.
+    span = np.clip(np.searchsorted(knots, u, side="right") - 1,
+                   order - 1, n_coef - 1)
+    basis = np.zeros((u.size, knots.size - 1))
+    basis[np.arange(u.size), span] = 1.0
+    for k in range(2, order + 1):
+        left = knots[:knots.size - k + 1]            # u_c
+        right = knots[k - 1:]                        # u_{c+k-1}
+        width = right - left
+        safe = np.where(width > 0, width, 1.0)
+        w = np.where(width > 0, (u[:, None] - left) / safe, 0.0)  # eq. 29
+        basis = w[:, :-1] * basis[:, :-1] + (1 - w[:, 1:]) * basis[:, 1:]
+    return basis
+
+
+def _bspline_derivative(knots, coefs, order):
+    """Knots, coefficients and order of the derivative (w.r.t. u) spline."""
+    width = knots[order:-1] - knots[1:-order]        # u_{c+k} - u_{c+1}
+    safe = np.where(width > 0, width, 1.0)
+    diff = np.where(width > 0, (order - 1) * np.diff(coefs, axis=-1) / safe,
+                    0.0)
+    return knots[1:-1], diff, order - 1
+
+
+@dataclass(frozen=True)
+class BSplineReference:
+    """B-spline path traversed in `duration` seconds (paper eqs. 26-30).
+
+    Parameters
+    ----------
+    knots : tuple of float
+        Non-decreasing knot sequence ``u_1 ... u_L`` (dimensionless).
+    control_points : (tuple of float, tuple of float)
+        ``(x_hat, y_hat)``, each of length NC, m. The order is
+        ``k = L - NC`` (4, i.e. cubic, for the paper's splines).
+    duration : float
+        Time T, s, over which ``u`` runs from ``u_1`` to ``u_L`` (eq. 30).
+
+    Notes
+    -----
+    Evaluated by the Cox-de Boor recursion (eqs. 27-29); ``t = T`` is taken
+    as the left limit, which for clamped knots is the last control point.
+    Derivatives use the standard formula
+    ``d/du sum P_c B_{c,k} = sum (k-1)(P_{c+1}-P_c)/(u_{c+k}-u_{c+1}) B_{c+1,k-1}``
+    times ``du/dt = (u_L - u_1)/T``. Outside ``[0, T]`` the path is held
+    at its end point: position constant, velocity and acceleration zero.
+    """
+    knots: tuple
+    control_points: tuple
+    duration: float
+    _pieces: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        knots = as_finite_array(self.knots, "B-spline knots", ndim=1)
+        coefs = as_finite_array(self.control_points,
+                                "B-spline control points", shape=(2, None))
+        order = knots.size - coefs.shape[1]
+        if order < 1 or np.any(np.diff(knots) < 0) or knots[-1] <= knots[0]:
+            raise ValueError(
+                f"B-spline needs non-decreasing knots spanning a non-empty "
+                f"range and more knots than control points; got "
+                f"{knots.size} knots and {coefs.shape[1]} control points")
+        duration = float(as_finite_array(self.duration, "B-spline duration",
+                                         ndim=0))
+        if duration <= 0:
+            raise ValueError(
+                f"B-spline duration must be positive, got {duration!r}")
+        # Position, first and second derivative splines, built once; order
+        # 0 marks the derivative of a piecewise-constant spline (zero).
+        pieces = [(knots, coefs, order)]
+        for _ in range(2):
+            k, c, o = pieces[-1]
+            pieces.append(_bspline_derivative(k, c, o) if o > 1 else (k, c, 0))
+        object.__setattr__(self, "_pieces", tuple(pieces))
+        # Tuples keep the dataclass comparable and hashable.
+        object.__setattr__(self, "knots", tuple(knots.tolist()))
+        object.__setattr__(self, "control_points",
+                           tuple(tuple(row) for row in coefs.tolist()))
+        object.__setattr__(self, "duration", duration)
+
+    def _evaluate(self, t, derivative):
+        knots, coefs, order = self._pieces[derivative]
+        base = self._pieces[0][0]
+        du_dt = (base[-1] - base[0]) / self.duration
+        flat = np.ravel(t)
+        u = base[0] + np.clip(flat / self.duration, 0.0, 1.0) * (
+            base[-1] - base[0])                            # eq. 30
+        if order == 0:
+            value = np.zeros((2, flat.size))
+        else:
+            value = coefs @ _bspline_basis(knots, order, u).T
+        value = value * du_dt ** derivative
+        if derivative:
+            # The held ends are at rest. The tolerance keeps a last sample
+            # k*h that overshoots T by rounding (3 * 0.1 > 0.3) moving.
+            slack = 1e-9 * self.duration
+            value[:, (flat < -slack) | (flat > self.duration + slack)] = 0.0
+        return value[0].reshape(np.shape(t)), value[1].reshape(np.shape(t))
+
+    def position(self, t):
+        return self._evaluate(t, 0)
+
+    def velocity(self, t):
+        return self._evaluate(t, 1)
+
+    def acceleration(self, t):
+        return self._evaluate(t, 2)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A reference path with its run length, sample time and start pose.
+
+    Parameters
+    ----------
+    name : str
+        Scenario name, e.g. ``"circle"``.
+    T : float
+        Run length, s. Must be a whole number of sample times.
+    h : float
+        Sample time, s.
+    initial_pose : (float, float, float)
+        Robot start ``(x, y, theta)`` in m, m, rad.
+    path : object
+        Reference path with methods ``position(t)``, ``velocity(t)``
+        and ``acceleration(t)``, each returning an ``(x, y)`` pair of
+        arrays shaped like the float array `t`, in m, m/s and m/s^2
+        (e.g. :class:`CircleReference`).
+    real_robot : bool, optional
+        True for the paper's real-robot configuration (Sec. V).
+    """
+    name: str
+    T: float
+    h: float
+    initial_pose: tuple
+    path: object = field(repr=False)
+    real_robot: bool = False
+
+    def __post_init__(self):
+        where = f"scenario {self.name!r}"
+        T = float(as_finite_array(self.T, f"{where} T", ndim=0))
+        h = float(as_finite_array(self.h, f"{where} h", ndim=0))
+        if T <= 0 or h <= 0:
+            raise ValueError(f"{where} needs T > 0 and h > 0, "
+                             f"got T={T!r}, h={h!r}")
+        steps = T / h
+        # python-control's discrete simulation needs timepts = k*h exactly,
+        # so a T that is not a whole number of steps cannot be honoured.
+        if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
+            raise ValueError(f"{where}: T = {T} s is not a "
+                             f"whole number of sample times h = {h} s")
+        pose = as_finite_array(self.initial_pose, f"{where} initial_pose",
+                               shape=(3,))
+        # Plain floats keep the frozen dataclass hashable and its repr short.
+        object.__setattr__(self, "T", T)
+        object.__setattr__(self, "h", h)
+        object.__setattr__(self, "initial_pose", tuple(pose.tolist()))
+        object.__setattr__(self, "real_robot", bool(self.real_robot))
+
+    @property
+    def H(self):
+        """Number of samples H = 1 + T/h (paper Sec. IV-B)."""
+        return 1 + round(self.T / self.h)
+
+    @property
+    def timepts(self):
+        """Sample times ``arange(H) * h``, s."""
+        return np.arange(self.H) * self.h
+
+    def _call(self, method, t):
+        t = as_finite_array(t, "t")
+        x, y = getattr(self.path, method)(t)
+        # Indexing with () turns 0-d results into NumPy scalars.
+        return np.asarray(x, dtype=float)[()], np.asarray(y, dtype=float)[()]
+
+    def reference(self, t):
+        """Reference position ``(xr, yr)`` at time(s) `t` (s), in m."""
+        return self._call("position", t)
+
+    def reference_velocity(self, t):
+        """Reference velocity ``(dxr, dyr)`` at time(s) `t` (s), in m/s."""
+        return self._call("velocity", t)
+
+    def reference_acceleration(self, t):
+        """Reference acceleration ``(ddxr, ddyr)`` at `t` (s), in m/s^2."""
+        return self._call("acceleration", t)
+
+    def reference_speed(self, t):
+        """Reference speed ``|dp/dt|`` at time(s) `t` (s), in m/s."""
+        return np.hypot(*self.reference_velocity(t))
+
+    def reference_heading(self, t):
+        """Direction of travel of the reference at `t` (s), rad in (-pi, pi].
+
+        Where the reference is at rest (a B-spline held beyond ``[0, T]``)
+        the heading is the one at the nearest end of ``[0, T]``, so the
+        held reference keeps facing the way it arrived.
+        """
+        t = as_finite_array(t, "t")
+        dx, dy = self.reference_velocity(t)
+        resting = np.hypot(dx, dy) < _REST_SPEED
+        if np.any(resting):
+            ex, ey = self.reference_velocity(np.clip(t, 0.0, self.T))
+            dx, dy = np.where(resting, ex, dx), np.where(resting, ey, dy)
+        heading = np.arctan2(dy, dx)
+        return np.where(heading == -np.pi, np.pi, heading)[()]
+
+    def reference_turn_rate(self, t):
+        """Yaw rate of the reference, ``(dx ddy - dy ddx)/|v|^2``, rad/s.
+
+        Zero where the reference is at rest.
+        """
+        dx, dy = self.reference_velocity(t)
+        ddx, ddy = self.reference_acceleration(t)
+        speed2 = dx * dx + dy * dy
+        moving = speed2 >= _REST_SPEED ** 2
+        rate = (dx * ddy - dy * ddx) / np.where(moving, speed2, 1.0)
+        return np.where(moving, rate, 0.0)[()]
+
+    def reference_inputs(self):
+        """Reference signals ``(xr, yr)`` at :attr:`timepts`, shape (2, H).
+
+        Rows follow :data:`zfl_analysis.signals.REFERENCE`, ready for the
+        ``inputs`` argument of :func:`control.input_output_response`.
+        """
+        return np.vstack(self.reference(self.timepts))
+
+
+def _canonical_name(name):
+    if not isinstance(name, str):
+        raise TypeError(f"scenario name must be a string, got {name!r}")
+    # "B-Spline 1", "bspline_1" and "BSPLINE1" all mean "bspline1".
+    key = "".join(ch for ch in name.lower() if ch not in " -_")
+    return check_choice(key, "scenario", SCENARIOS)
+
+
+def _paper_path(name, T):
+    # The analytic classes' defaults are the paper's eqs. 23-25.
+    analytic = {"line": LineReference, "circle": CircleReference,
+                "lemniscate": LemniscateReference}
+    if name in analytic:
+        return analytic[name]()
+    knots, points = {"bspline1": (_BSPLINE1_KNOTS, _BSPLINE1_POINTS),
+                     "bspline2": (_BSPLINE2_KNOTS, _BSPLINE2_POINTS)}[name]
+    return BSplineReference(knots, points, duration=T)
+
+
+def scenario(name, real_robot=False, h=None, T=None):
+    """Return one of the paper's five scenarios.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`SCENARIOS` (``"line"``, ``"circle"``,
+        ``"lemniscate"``, ``"bspline1"``, ``"bspline2"``). Case, spaces,
+        hyphens and underscores are ignored, so ``"B-Spline 1"`` works.
+    real_robot : bool, optional
+        If True, use the real-robot configuration of Sec. V: h = 1 s and
+        initial heading 0 rad (positions unchanged). Default False:
+        h = 0.05 s and initial heading -pi rad (Sec. IV-B).
+    h : float, optional
+        Sample time, s, overriding the configuration's.
+    T : float, optional
+        Run length, s, overriding the paper's (7, 25, 25, 28, 25 s). For
+        the B-splines `T` also sets the traversal time of eq. 30, so a
+        shorter `T` gives the same path at a higher speed.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ValueError
+        If `name` is unknown (the message lists the valid names), or if
+        `T` is not a whole number of sample times `h`.
+    """
+    key = _canonical_name(name)
+    paper_T, x0, y0 = _PAPER_T_AND_START[key]
+    T = paper_T if T is None else T
+    if h is None:
+        h = _REAL_ROBOT_H if real_robot else _SIM_H
+    heading = 0.0 if real_robot else -np.pi
+    return Scenario(key, T, h, (x0, y0, heading), _paper_path(key, T),
+                    real_robot=real_robot)
