@@ -1,0 +1,79 @@
+"""Smoke test of the benchmark suite's pure-Python parts (no timing asserts).
+
+Runs ``benchmarks/run.py --json --quick --no-anchor-venv``: no pyfuzzylite venv
+is built or used, every measurement is tiny, and only the shape of the report
+is checked.  Parts whose API is not there yet must be reported as unavailable,
+never crash the run.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+RUN_PY = Path(__file__).resolve().parents[1] / "benchmarks" / "run.py"
+
+RESULT_KEYS = {"name", "group", "available", "median_us", "min_us", "times_us",
+               "throughput_per_s", "throughput_unit", "baseline", "ratio", "target",
+               "target_text", "met"}
+
+
+@pytest.fixture(scope="module")
+def bench():
+    spec = importlib.util.spec_from_file_location("zfl_bench_run", RUN_PY)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def report(bench):
+    import contextlib
+    import io
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        rc = bench.main(["--json", "--quick", "--no-anchor-venv"])
+    assert rc == 0
+    return json.loads(out.getvalue())
+
+
+def test_report_top_level(report):
+    assert {"schema", "quick", "machine", "results", "anchors", "checks", "summary"} <= set(report)
+    assert report["quick"] is True
+    assert {"python", "numpy", "cpu_count"} <= set(report["machine"])
+    assert {"targets", "met", "unmet", "unknown"} <= set(report["summary"])
+
+
+def test_report_results(report):
+    results = report["results"]
+    assert {r["group"] for r in results} == {"single", "batch", "loop"}
+    names = {r["name"] for r in results}
+    for expected in ("zfl.evaluate(D, phi_e)", "fl1.evaluate(D, phi_e)", "zfl(X), N=1",
+                     "fl1(X), N=1", "pyit2fls T1TSK, 1 point"):
+        assert expected in names
+    assert any(n.startswith("pyfuzzylite TSK, N=") for n in names)
+    assert any(n.startswith("python-control interconnect") for n in names)
+    for method in ("interconnect", "fused"):
+        assert f"run('zfl', 'circle', method={method!r})" in names
+    for r in results:
+        assert RESULT_KEYS <= set(r), r["name"]
+        if r["available"]:
+            assert r["median_us"] > 0 and r["min_us"] > 0 and r["min_us"] <= r["median_us"]
+        else:
+            assert r["reason"]
+        if r["baseline"] is not None:
+            assert r["baseline"] in names
+
+
+def test_anchor_venv_disabled(report):
+    fl = report["anchors"]["pyfuzzylite"]
+    assert fl["available"] is False and "no-anchor-venv" in fl["reason"]
+
+
+def test_table_renders(bench, report):
+    text = bench.format_table(report)
+    assert "median us" in text and "zfl.evaluate(D, phi_e)" in text
