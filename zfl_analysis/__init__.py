@@ -1,2 +1,38 @@
-"""zfl_analysis: Z-number fuzzy trajectory-tracking controllers as python-control systems."""
+"""zfl_analysis: Z-number fuzzy trajectory-tracking controllers as python-control systems.
+
+The public surface::
+
+    import zfl_analysis as zfl
+    sc = zfl.scenario("circle")                  # reference, T, h, start pose
+    ctrl = zfl.controller("zfl")                 # nlsys: xr, yr, x, y, theta -> v, omega
+    fmap = zfl.fuzzy_map("zfl")                  # (N, 2) (D, phi_e) -> (N, 2) (v, omega)
+    plant = zfl.unicycle(dt=0.05)                # nlsys: v, omega, dwr, dwl -> x, y, theta
+    res = zfl.run("zfl", "circle", noise="high", seed=3)
+    res.response, res.metrics
+"""
+from . import fuzzy, metrics, noise, scenarios, signals, systems
+from .experiment import RunResult, run
+from .maps import FuzzyMap, OMEGA_MAX_PRESETS, P_PRESETS, fuzzy_map
+from .metrics import tracking_metrics
+from .noise import NOISE_LEVELS, wheel_noise
+from .scenarios import SCENARIOS, Scenario, scenario
+from .simulation import ClosedLoop, closed_loop, simulate
+from .systems import (tracking_error, tracking_error_system, unicycle,
+                      unicycle_continuous, WheelGeometry)
+from .systems.controllers import (available_controllers, controller,
+                                  register_controller)
+from .systems.fuzzy_map import fuzzy_controller, fuzzy_map_system
+from .fuzzy import load_rule_base, default_rule_base_path, RuleBaseError
+
 __version__ = "0.1.0"
+
+__all__ = [
+    "scenario", "SCENARIOS", "Scenario", "controller", "available_controllers",
+    "register_controller", "fuzzy_map", "FuzzyMap", "OMEGA_MAX_PRESETS",
+    "P_PRESETS", "unicycle", "unicycle_continuous", "WheelGeometry",
+    "tracking_error", "tracking_error_system", "fuzzy_controller",
+    "fuzzy_map_system", "closed_loop", "ClosedLoop", "simulate", "run",
+    "RunResult", "tracking_metrics", "wheel_noise", "NOISE_LEVELS",
+    "load_rule_base", "default_rule_base_path", "RuleBaseError",
+    "fuzzy", "metrics", "noise", "scenarios", "signals", "systems",
+]

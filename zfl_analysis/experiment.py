@@ -1,0 +1,124 @@
+"""One tracking run: controller x scenario x noise x seed -> response + metrics."""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .metrics import tracking_metrics
+from .noise import NOISE_LEVELS, wheel_noise
+from .scenarios import Scenario, scenario as make_scenario
+from .simulation import closed_loop, simulate
+from .systems.controllers import controller as make_controller
+from .systems.unicycle import WheelGeometry, unicycle
+
+#: Seed used when a noisy run is asked for without one, so every result is
+#: reproducible.
+DEFAULT_SEED = 0
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """The outcome of :func:`run`.
+
+    Attributes
+    ----------
+    controller : str
+        Controller name.
+    scenario : Scenario
+    noise : str or float
+        Noise level (name or delta in rad/s).
+    seed : int
+        Seed of the wheel noise.
+    response : control.TimeResponseData
+        Closed-loop response; outputs ``x, y, theta, v, omega, D, phi_e,
+        xr, yr``; inputs ``xr, yr, dwr, dwl``.
+    metrics : dict of str -> float
+        :func:`~zfl_analysis.metrics.tracking_metrics` of the run.
+    info : dict
+        The options the run was built with.
+    """
+
+    controller: str
+    scenario: Scenario
+    noise: object
+    seed: int
+    response: object
+    metrics: dict
+    info: dict = field(default_factory=dict)
+
+    def signal(self, name):
+        """One output signal of the response as a 1-D array."""
+        return self.response.outputs[self.response.output_labels.index(name)]
+
+
+def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
+        real_robot=False, h=None, plant=None, geometry=None,
+        method="fused", **controller_options):
+    """Simulate one closed-loop tracking run.
+
+    Parameters
+    ----------
+    controller : str or control.NonlinearIOSystem, default "zfl"
+        Controller name (see :func:`zfl_analysis.controller`) or a system
+        with inputs ``xr, yr, x, y, theta`` and outputs ``v, omega``.
+    scenario : str or Scenario, default "circle"
+        Reference scenario.
+    noise : {"none", "low", "high"} or float, default "none"
+        Wheel-speed noise level (delta in rad/s for a number).
+    seed : int, optional
+        Noise seed (default 0, so every run is reproducible).
+    real_robot : bool, default False
+        Use the paper's real-robot configuration (h = 1 s, heading 0)
+        when `scenario` is a name.
+    h : float, optional
+        Override the sample time, s, when `scenario` is a name.
+    plant : control.NonlinearIOSystem, optional
+        Plant with inputs ``v, omega, dwr, dwl`` and outputs ``x, y,
+        theta``; default the exact discrete unicycle at the scenario's h.
+    geometry : WheelGeometry, optional
+        Wheel geometry of the default plant.
+    method : {"fused", "interconnect"}, default "fused"
+        Simulator (see :func:`zfl_analysis.simulation.simulate`).
+    **controller_options
+        Passed to the controller factory when `controller` is a name
+        (e.g. ``omega_max="rpm"``, ``p=1``, ``rule_base="my_rules.toml"``).
+
+    Returns
+    -------
+    RunResult
+    """
+    sc = (scenario if isinstance(scenario, Scenario)
+          else make_scenario(scenario, real_robot=real_robot, h=h))
+    seed = DEFAULT_SEED if seed is None else seed
+    if isinstance(controller, str):
+        name = controller
+        ctrl = make_controller(controller, **controller_options)
+    else:
+        if controller_options:
+            raise TypeError(
+                "controller options "
+                f"{sorted(controller_options)} need a controller name, not a "
+                "system")
+        ctrl, name = controller, controller.name
+    if plant is None:
+        plant = unicycle(dt=sc.h, geometry=geometry or WheelGeometry())
+    elif plant.dt != sc.h:
+        raise ValueError(
+            f"plant {plant.name!r} has dt = {plant.dt} s but scenario "
+            f"{sc.name!r} samples at h = {sc.h} s")
+    loop = closed_loop(ctrl, plant)
+    t = sc.timepts
+    U = np.vstack([sc.reference_inputs(), wheel_noise(t, noise, seed=seed)])
+    resp = simulate(loop, t, U, loop.initial_state(sc.initial_pose),
+                    method=method)
+    out = dict(zip(resp.output_labels, resp.outputs))
+    metrics = tracking_metrics(t, out["x"], out["y"], out["xr"], out["yr"],
+                               v=out["v"], omega=out["omega"])
+    info = {"method": method, "h": sc.h, "T": sc.T,
+            "real_robot": sc.real_robot, "plant": plant.name,
+            **getattr(getattr(ctrl, "fuzzy_map", None), "params", {}),
+            **{k: v for k, v in controller_options.items()
+               if isinstance(v, (str, int, float))}}
+    return RunResult(name, sc, noise, seed, resp, metrics, info)
+
+
+__all__ = ["RunResult", "run", "DEFAULT_SEED", "NOISE_LEVELS"]

@@ -1,0 +1,17 @@
+"""Fuzzy mathematics: triangular numbers, Z-numbers, rule bases, inference.
+
+Nothing in this subpackage knows about robots or python-control.
+"""
+from .sets import membership, alpha_cuts, gmir, check_triangles, ALPHA_LEVELS
+from .znumber import ZNumber
+from .variables import LinguisticVariable, OutputVariable
+from .rules import RuleBase, RuleBaseError, load_rule_base, default_rule_base_path
+from .zfl import ZFLInference
+from .sugeno import SugenoInference
+
+__all__ = [
+    "membership", "alpha_cuts", "gmir", "check_triangles", "ALPHA_LEVELS",
+    "ZNumber", "LinguisticVariable", "OutputVariable",
+    "RuleBase", "RuleBaseError", "load_rule_base", "default_rule_base_path",
+    "ZFLInference", "SugenoInference",
+]

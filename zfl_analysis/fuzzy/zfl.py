@@ -1,0 +1,286 @@
+"""Z-number fuzzy inference by alpha-cut interpolation (the paper's Z-FL).
+
+Eqs. 13-17 of the paper with the resolutions of ``docs/method.md``: index
+coordinates, observation Z* = (A*, R*), alpha-cut distances over eleven
+levels combined Euclidean over the inputs, rule weights
+``f_i = (d_i(A*) + d_i(R*))**-p`` with an exact-match rule, consequent
+vertex averaging and defuzzification ``P(B*) * P(R*)``.
+
+The per-input alpha-cut distance between A*(u) and an antecedent term is an
+exactly piecewise-linear function of the index coordinate u (every alpha-cut
+end is affine in u within a cell, so the mean of absolute differences has
+kinks only where one of them changes sign). It is tabulated once, at every
+kink, when the engine is built; evaluation is then a table lookup that
+reproduces the direct formula to rounding (tested against
+:func:`alpha_cut_distance`).
+"""
+from bisect import bisect_right
+
+import numpy as np
+
+from .sets import ALPHA_LEVELS, alpha_cuts, gmir
+
+#: Distance (index units) below which an observation matches a rule exactly.
+EXACT_MATCH_TOL = 1e-12
+_CHUNK = 1024
+
+
+def alpha_cut_distance(a, b, alphas=ALPHA_LEVELS):
+    """Mean alpha-cut distance between triangles (docs/method.md, §3.3).
+
+    ``d = mean_alpha ( |L_alpha(a) - L_alpha(b)| + |U_alpha(a) - U_alpha(b)| ) / 2``
+
+    Parameters
+    ----------
+    a, b : array_like, shape (..., 3)
+        Triangles, broadcast against each other.
+    """
+    la, ua = alpha_cuts(a, alphas)
+    lb, ub = alpha_cuts(b, alphas)
+    return 0.5 * (np.abs(la - lb) + np.abs(ua - ub)).mean(axis=-1)
+
+
+class _InputDistances:
+    """Alpha-cut distances from an observation to every term of one input."""
+
+    def __init__(self, variable, alphas):
+        self.variable = variable
+        self.alphas = np.asarray(alphas, dtype=float)
+        c = np.array(variable.cores)
+        self.cores, self.cores_list = c, c.tolist()
+        self.lo, self.hi = float(c[0]), float(c[-1])
+        n = variable.n_terms
+        self.last_cell = n - 2
+        k, s = variable.index_coordinates(variable.triangles)
+        idx = k + s                                     # (n, 3) index coords
+        self.terms_idx = idx
+        self.left_spread = np.arange(n) - idx[:, 0]
+        self.right_spread = idx[:, 2] - np.arange(n)
+        grid = self._kinks()
+        self.grid, self.grid_list = grid, grid.tolist()
+        self.values = self.direct(grid)                 # (K, n)
+        self.slopes = np.diff(self.values, axis=0) / np.diff(grid)[:, None]
+
+    def index(self, x):
+        """Index coordinate u of clipped inputs `x` (array)."""
+        x = np.clip(x, self.lo, self.hi)
+        k = np.clip(np.searchsorted(self.cores, x, side="right") - 1,
+                    0, self.last_cell)
+        return (x - self.cores[k]) / (self.cores[k + 1] - self.cores[k]) + k
+
+    def index_one(self, x):
+        """Index coordinate u of one clipped input (float)."""
+        x = min(max(x, self.lo), self.hi)
+        c = self.cores_list
+        k = min(max(bisect_right(c, x) - 1, 0), self.last_cell)
+        return (x - c[k]) / (c[k + 1] - c[k]) + k
+
+    def observation(self, u):
+        """Observation triangles A*(u), shape (N, 3), in index coordinates."""
+        k = np.clip(np.floor(u).astype(int), 0, self.last_cell)
+        s = u - k
+        left = (1 - s) * self.left_spread[k] + s * self.left_spread[k + 1]
+        right = (1 - s) * self.right_spread[k] + s * self.right_spread[k + 1]
+        return np.stack([u - left, u, u + right], axis=-1)
+
+    def direct(self, u):
+        """Distances by the definition, shape (N, n_terms) (reference)."""
+        obs = self.observation(np.asarray(u, dtype=float))
+        return alpha_cut_distance(obs[:, None, :], self.terms_idx[None],
+                                  self.alphas)
+
+    def _kinks(self):
+        """All u where some alpha-cut end difference changes sign."""
+        n = self.variable.n_terms
+        lt, ut = alpha_cuts(self.terms_idx, self.alphas)   # (n, A)
+        w = 1.0 - self.alphas                              # (A,)
+        points = [np.arange(n, dtype=float)]
+        for k in range(n - 1):
+            ls, rs = self.left_spread, self.right_spread
+            # lower end: (k + s) - w (ls_k + s (ls_k1 - ls_k)) - lt = a + b s
+            a_lo = k - w * ls[k] - lt
+            b_lo = 1.0 - w * (ls[k + 1] - ls[k]) + 0 * lt
+            a_up = k + w * rs[k] - ut
+            b_up = 1.0 + w * (rs[k + 1] - rs[k]) + 0 * ut
+            for a, b in ((a_lo, b_lo), (a_up, b_up)):
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    s = -a / b
+                s = s[np.isfinite(s) & (s > 0) & (s < 1)]
+                points.append(k + s)
+        return np.unique(np.concatenate(points))
+
+    def distances(self, u):
+        """Tabulated distances for index coordinates `u` (N,) -> (N, n)."""
+        i = np.clip(np.searchsorted(self.grid, u, side="right") - 1,
+                    0, len(self.grid) - 2)
+        return self.values[i] + (u - self.grid[i])[:, None] * self.slopes[i]
+
+    def distances_one(self, u):
+        """Tabulated distances for one index coordinate (float) -> (n,)."""
+        i = min(max(bisect_right(self.grid_list, u) - 1, 0),
+                len(self.grid_list) - 2)
+        return self.values[i] + (u - self.grid_list[i]) * self.slopes[i]
+
+
+class ZFLInference:
+    """Z-number alpha-cut interpolative reasoning with GMIR defuzzification.
+
+    Parameters
+    ----------
+    rule_base : RuleBase
+        Rules with Z-number antecedents and consequents.
+    p : float, default 4
+        Weight exponent of ``f_i = delta_i**-p``; eq. 14 of the paper has
+        p = 1 (see ``docs/method.md`` for why the default is 4).
+    observation_reliability : str, default "U"
+        Name of the reliability term R* given to every observation.
+    alphas : array_like, optional
+        Alpha-levels of the distance (default 0, 0.1, ..., 1).
+
+    Notes
+    -----
+    Observations are in the rule base's units (e.g. phi_e in degrees);
+    :class:`zfl_analysis.maps.FuzzyMap` converts signals at the boundary.
+    Everything except the observation is computed here, once.
+    """
+
+    def __init__(self, rule_base, p=4, observation_reliability="U",
+                 alphas=ALPHA_LEVELS):
+        p = float(p)
+        if not (np.isfinite(p) and p > 0):
+            raise ValueError(f"weight exponent p must be positive, got {p!r}")
+        if observation_reliability not in rule_base.reliability:
+            raise ValueError(
+                f"observation reliability {observation_reliability!r} is not"
+                " a reliability term of the rule base; known: "
+                + ", ".join(rule_base.reliability))
+        self.rule_base, self.p = rule_base, p
+        self.alphas = np.asarray(alphas, dtype=float)
+        self._inputs = [_InputDistances(v, self.alphas)
+                        for v in rule_base.inputs]
+        r_obs = rule_base.reliability[observation_reliability]
+        d_rel = alpha_cut_distance(
+            r_obs, rule_base.antecedent_reliability_triangles(), self.alphas)
+        self.reliability_distance = np.sqrt((d_rel ** 2).sum(axis=1))  # (n,)
+        self._no_rel_distance = not np.any(self.reliability_distance)
+        n_out = len(rule_base.outputs)
+        self._n_out = n_out
+        # one product gives sum f P(B), sum f P(R) and sum f for all outputs
+        self._moments = np.hstack([
+            rule_base.consequent_values(),
+            gmir(rule_base.consequent_reliability_triangles()),
+            np.ones((rule_base.n_rules, 1))])
+        order = rule_base.grid_order()
+        self._grid = order if order is not None and len(order) == 2 else None
+        self._antecedents = [np.array(rule_base.antecedents[:, j])
+                             for j in range(len(rule_base.inputs))]
+        self._eps_sq = EXACT_MATCH_TOL ** 2
+
+    # ------------------------------------------------------------ pieces
+    def index_coordinates(self, X):
+        """Index coordinates of observations X (N, m) -> (N, m)."""
+        X = np.asarray(X, dtype=float)
+        return np.stack([t.index(X[:, j]) for j, t in enumerate(self._inputs)],
+                        axis=1)
+
+    def input_distances(self, X, exact=False):
+        """Per-input alpha-cut distances d^A_jt: list of (N, n_j) arrays.
+
+        ``exact=True`` evaluates the definition instead of the table.
+        """
+        U = self.index_coordinates(X)
+        return [(t.direct if exact else t.distances)(U[:, j])
+                for j, t in enumerate(self._inputs)]
+
+    def rule_distances(self, X, exact=False):
+        """``delta_i = d_i(A*) + d_i(R*)`` for every rule, shape (N, n)."""
+        d = self.input_distances(X, exact)
+        q = sum(dj[:, a] ** 2 for dj, a in zip(d, self._antecedents))
+        return np.sqrt(q) + self.reliability_distance
+
+    def weights(self, X, exact=False):
+        """Normalised rule weights f_i / sum f, shape (N, n)."""
+        f = self._weights_from_delta(self.rule_distances(X, exact))
+        return f / f.sum(axis=1, keepdims=True)
+
+    def _weights_from_delta(self, delta):
+        tol = EXACT_MATCH_TOL
+        f = np.maximum(delta, tol) ** -self.p
+        hit = delta.min(axis=1) <= tol
+        if hit.any():
+            f[hit] = delta[hit] <= tol
+        return f
+
+    # ------------------------------------------------------------ inference
+    def _squared(self, d):
+        """Sum over inputs of squared distances, (N, n), in rule order."""
+        if self._grid is not None:
+            a, b = self._grid
+            return (d[a][:, :, None] ** 2 + d[b][:, None, :] ** 2).reshape(
+                d[a].shape[0], -1)
+        return sum(dj[:, a] ** 2 for dj, a in zip(d, self._antecedents))
+
+    def _weights_from_squared(self, q):
+        """Un-normalised weights from the squared antecedent distance."""
+        eps_sq = self._eps_sq
+        if self._no_rel_distance:
+            qc = np.maximum(q, eps_sq)
+            half = 0.5 * self.p
+            if half == 2.0:
+                f = 1.0 / (qc * qc)
+            elif half == 1.0:
+                f = 1.0 / qc
+            else:
+                f = qc ** -half
+            hit_rows = q.min(axis=-1) <= eps_sq
+            if hit_rows.any():
+                f[hit_rows] = q[hit_rows] <= eps_sq
+            return f
+        return self._weights_from_delta(np.sqrt(q) + self.reliability_distance)
+
+    def _defuzzify(self, moments):
+        p = self._n_out
+        total = moments[..., -1:]
+        return (moments[..., :p] / total) * (moments[..., p:2 * p] / total)
+
+    def __call__(self, X):
+        """Crisp outputs ``P(B*) * P(R*)`` for observations X (N, m).
+
+        Observations are in the rule base's units and assumed finite (the
+        public :class:`~zfl_analysis.maps.FuzzyMap` checks them).
+        """
+        X = np.asarray(X, dtype=float)
+        out = np.empty((X.shape[0], self._n_out))
+        for start in range(0, X.shape[0], _CHUNK):
+            Xc = X[start:start + _CHUNK]
+            U = self.index_coordinates(Xc)
+            d = [t.distances(U[:, j]) for j, t in enumerate(self._inputs)]
+            f = self._weights_from_squared(self._squared(d))
+            out[start:start + _CHUNK] = self._defuzzify(f @ self._moments)
+        return out
+
+    def evaluate_one(self, x):
+        """Crisp outputs for one observation (sequence of m floats) -> (p,)."""
+        d = [t.distances_one(t.index_one(xj))
+             for t, xj in zip(self._inputs, x)]
+        if self._grid is not None:
+            a, b = self._grid
+            q = np.add.outer(d[a] * d[a], d[b] * d[b]).ravel()
+        else:
+            q = sum(dj[a] ** 2 for dj, a in zip(d, self._antecedents))
+        f = self._weights_from_squared(q[None, :])[0]
+        return self._defuzzify(f @ self._moments)
+
+    def consequent(self, X):
+        """The interpolated consequent Z-numbers before defuzzification.
+
+        Returns
+        -------
+        B, R : ndarray, shape (N, p, 3)
+            Vertex-averaged restriction and reliability triangles of eq. 13.
+        """
+        w = self.weights(X)
+        rb = self.rule_base
+        B = np.einsum("ni,ipk->npk", w, rb.consequent_triangles())
+        R = np.einsum("ni,ipk->npk", w, rb.consequent_reliability_triangles())
+        return B, R

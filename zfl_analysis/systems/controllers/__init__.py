@@ -1,0 +1,70 @@
+"""Controller factories, reachable by name through :func:`controller`.
+
+Every controller is a python-control ``NonlinearIOSystem`` with inputs
+``xr, yr, x, y, theta`` and outputs ``v, omega``. New controllers register
+a factory with :func:`register_controller`.
+"""
+from ..._checks import check_choice
+
+_FACTORIES = {}
+_DESCRIPTIONS = {}
+
+
+def register_controller(name, factory, description=""):
+    """Make `factory(**options)` available as ``controller(name, ...)``."""
+    _FACTORIES[name] = factory
+    _DESCRIPTIONS[name] = description
+
+
+def available_controllers():
+    """Names of the registered controllers, with one-line descriptions."""
+    return dict(_DESCRIPTIONS)
+
+
+def controller(name="zfl", **options):
+    """Build a tracking controller by name.
+
+    Parameters
+    ----------
+    name : str
+        ``"zfl"`` (Z-number fuzzy logic, the paper's controller) or
+        ``"fl1"`` (type-1 Sugeno baseline); see
+        :func:`available_controllers` for all.
+    **options
+        Passed to the controller's factory. The fuzzy controllers take
+        ``omega_max`` (``"rad_s"`` default, ``"rpm"`` or rad/s), ``p``
+        (Z-FL weight exponent, default 4), ``rule_base`` (a file or
+        RuleBase), ``observation_reliability``, ``composed``, ``name``
+        and ``dt``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``xr, yr, x, y, theta``; outputs ``v, omega``.
+    """
+    check_choice(name, "controller", tuple(_FACTORIES))
+    return _FACTORIES[name](**options)
+
+
+def _fuzzy_factory(map_name):
+    def factory(*, omega_max="rad_s", p=4, rule_base=None,
+                observation_reliability="U", composed=False, name=None,
+                dt=None):
+        from ...maps import fuzzy_map
+        from ..fuzzy_map import fuzzy_controller
+
+        options = dict(omega_max=omega_max, rule_base=rule_base)
+        if map_name == "zfl":
+            options.update(p=p, observation_reliability=observation_reliability)
+        fmap = fuzzy_map(map_name, **options)
+        return fuzzy_controller(fmap, name=name, dt=dt, composed=composed)
+
+    return factory
+
+
+register_controller("zfl", _fuzzy_factory("zfl"),
+                    "Z-number fuzzy logic: alpha-cut interpolation + GMIR (the paper)")
+register_controller("fl1", _fuzzy_factory("fl1"),
+                    "type-1 zero-order Sugeno fuzzy logic on the same rules")
+
+__all__ = ["controller", "register_controller", "available_controllers"]
