@@ -1,0 +1,18 @@
+"""python-control systems: the DH block and the unicycle plant.
+
+Every factory returns a `control.NonlinearIOSystem` whose signals use the
+names of :mod:`zfl_analysis.signals`.
+"""
+from .tracking_error import (D_MIN, tracking_error, tracking_error_paper,
+                             tracking_error_scalar, tracking_error_system)
+from .unicycle import (WheelGeometry, apply_wheel_limits, unicycle,
+                       unicycle_continuous, unicycle_step,
+                       unicycle_step_scalar, wrap_angle, wrap_angle_scalar)
+
+__all__ = [
+    "D_MIN", "tracking_error", "tracking_error_scalar",
+    "tracking_error_paper", "tracking_error_system",
+    "WheelGeometry", "apply_wheel_limits", "unicycle", "unicycle_continuous",
+    "unicycle_step", "unicycle_step_scalar", "wrap_angle",
+    "wrap_angle_scalar",
+]
