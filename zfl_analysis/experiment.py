@@ -7,7 +7,7 @@ from .metrics import tracking_metrics
 from .noise import NOISE_LEVELS, wheel_noise
 from .scenarios import Scenario, scenario as make_scenario
 from .simulation import closed_loop, simulate
-from .systems.controllers import controller as make_controller
+from .systems.controllers import controller as make_controller, needs_scenario
 from .systems.unicycle import WheelGeometry, unicycle
 
 #: Seed used when a noisy run is asked for without one, so every result is
@@ -91,7 +91,9 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
     seed = DEFAULT_SEED if seed is None else seed
     if isinstance(controller, str):
         name = controller
-        ctrl = make_controller(controller, **controller_options)
+        extra = ({"scenario": sc, "dt": sc.h} if needs_scenario(controller)
+                 else {})
+        ctrl = make_controller(controller, **extra, **controller_options)
     else:
         if controller_options:
             raise TypeError(
@@ -113,6 +115,11 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
     out = dict(zip(resp.output_labels, resp.outputs))
     metrics = tracking_metrics(t, out["x"], out["y"], out["xr"], out["yr"],
                                v=out["v"], omega=out["omega"])
+    # controllers with internal records (e.g. solver statistics of an MPC)
+    # report them from the response through this hook
+    statistics = getattr(ctrl, "run_statistics", None)
+    if callable(statistics):
+        metrics.update(statistics(resp))
     info = {"method": method, "h": sc.h, "T": sc.T,
             "real_robot": sc.real_robot, "plant": plant.name,
             **getattr(getattr(ctrl, "fuzzy_map", None), "params", {}),

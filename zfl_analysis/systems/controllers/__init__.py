@@ -8,12 +8,37 @@ from ..._checks import check_choice
 
 _FACTORIES = {}
 _DESCRIPTIONS = {}
+_NEEDS_SCENARIO = set()
 
 
-def register_controller(name, factory, description=""):
-    """Make `factory(**options)` available as ``controller(name, ...)``."""
+def register_controller(name, factory, description="", needs_scenario=False):
+    """Make `factory(**options)` available as ``controller(name, ...)``.
+
+    Parameters
+    ----------
+    name : str
+    factory : callable
+        Returns a system with inputs ``xr, yr, x, y, theta`` and outputs
+        ``v, omega``.
+    description : str
+        One line for listings.
+    needs_scenario : bool, default False
+        If True, :func:`zfl_analysis.run` passes ``scenario=`` (the
+        :class:`~zfl_analysis.scenarios.Scenario`, e.g. for a preview of the
+        reference or its derivatives) and ``dt=`` (its sample time, s) to
+        the factory.
+    """
     _FACTORIES[name] = factory
     _DESCRIPTIONS[name] = description
+    if needs_scenario:
+        _NEEDS_SCENARIO.add(name)
+    else:
+        _NEEDS_SCENARIO.discard(name)
+
+
+def needs_scenario(name):
+    """True if the controller's factory takes ``scenario=`` and ``dt=``."""
+    return name in _NEEDS_SCENARIO
 
 
 def available_controllers():
@@ -67,4 +92,5 @@ register_controller("zfl", _fuzzy_factory("zfl"),
 register_controller("fl1", _fuzzy_factory("fl1"),
                     "type-1 zero-order Sugeno fuzzy logic on the same rules")
 
-__all__ = ["controller", "register_controller", "available_controllers"]
+__all__ = ["controller", "register_controller", "available_controllers",
+           "needs_scenario"]
