@@ -212,29 +212,40 @@ class ZFLInference:
         return f
 
     # ------------------------------------------------------------ inference
-    def _squared(self, d):
-        """Sum over inputs of squared distances, (N, n), in rule order."""
-        if self._grid is not None:
-            a, b = self._grid
-            return (d[a][:, :, None] ** 2 + d[b][:, None, :] ** 2).reshape(
-                d[a].shape[0], -1)
-        return sum(dj[:, a] ** 2 for dj, a in zip(d, self._antecedents))
+    def _weights_from_inputs(self, d):
+        """Un-normalised rule weights (N, n) from per-input distances."""
+        eps_sq = self._eps_sq
+        if self._grid is None or not self._no_rel_distance:
+            q = sum(dj[:, a] ** 2 for dj, a in zip(d, self._antecedents))
+            return self._weights_from_squared(q)
+        a, b = self._grid
+        A, B = d[a] * d[a], d[b] * d[b]
+        q = (A[:, :, None] + B[:, None, :]).reshape(A.shape[0], -1)
+        # min over the grid of A_a + B_b is min A + min B: no pass over q
+        hit_rows = A.min(axis=1) + B.min(axis=1) <= eps_sq
+        f = self._inverse_power(q)
+        if hit_rows.any():
+            f[hit_rows] = q[hit_rows] <= eps_sq
+        return f
+
+    def _inverse_power(self, q):
+        """``max(q, eps**2) ** (-p/2)``, in place on `q`'s buffer."""
+        f = np.maximum(q, self._eps_sq)
+        half = 0.5 * self.p
+        if half == 2.0:
+            np.multiply(f, f, out=f)
+            return np.reciprocal(f, out=f)
+        if half == 1.0:
+            return np.reciprocal(f, out=f)
+        return np.power(f, -half, out=f)
 
     def _weights_from_squared(self, q):
         """Un-normalised weights from the squared antecedent distance."""
-        eps_sq = self._eps_sq
         if self._no_rel_distance:
-            qc = np.maximum(q, eps_sq)
-            half = 0.5 * self.p
-            if half == 2.0:
-                f = 1.0 / (qc * qc)
-            elif half == 1.0:
-                f = 1.0 / qc
-            else:
-                f = qc ** -half
-            hit_rows = q.min(axis=-1) <= eps_sq
+            f = self._inverse_power(q)
+            hit_rows = q.min(axis=-1) <= self._eps_sq
             if hit_rows.any():
-                f[hit_rows] = q[hit_rows] <= eps_sq
+                f[hit_rows] = q[hit_rows] <= self._eps_sq
             return f
         return self._weights_from_delta(np.sqrt(q) + self.reliability_distance)
 
@@ -255,20 +266,15 @@ class ZFLInference:
             Xc = X[start:start + _CHUNK]
             U = self.index_coordinates(Xc)
             d = [t.distances(U[:, j]) for j, t in enumerate(self._inputs)]
-            f = self._weights_from_squared(self._squared(d))
+            f = self._weights_from_inputs(d)
             out[start:start + _CHUNK] = self._defuzzify(f @ self._moments)
         return out
 
     def evaluate_one(self, x):
         """Crisp outputs for one observation (sequence of m floats) -> (p,)."""
-        d = [t.distances_one(t.index_one(xj))
+        d = [t.distances_one(t.index_one(xj))[None, :]
              for t, xj in zip(self._inputs, x)]
-        if self._grid is not None:
-            a, b = self._grid
-            q = np.add.outer(d[a] * d[a], d[b] * d[b]).ravel()
-        else:
-            q = sum(dj[a] ** 2 for dj, a in zip(d, self._antecedents))
-        f = self._weights_from_squared(q[None, :])[0]
+        f = self._weights_from_inputs(d)[0]
         return self._defuzzify(f @ self._moments)
 
     def consequent(self, X):
