@@ -444,6 +444,10 @@ def machine_info():
         "cpu_count": os.cpu_count(),
         "cpu_affinity": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
     }
+    if hasattr(os, "getloadavg"):
+        info["loadavg_1_5_15"] = [round(x, 2) for x in os.getloadavg()]
+    info["threads_env"] = {k: os.environ[k] for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
+                                                       "MKL_NUM_THREADS") if k in os.environ}
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):
@@ -491,7 +495,8 @@ def format_table(report):
             lines.append("  ".join("-" * w for w in widths))
     m = report["machine"]
     head = (f"zfl_analysis bench ({'quick' if report['quick'] else 'full'}) -- python {m['python']}, "
-            f"numpy {m['numpy']}, {m['cpu_count']} cpus ({m.get('cpu_model', '?')})")
+            f"numpy {m['numpy']}, {m['cpu_count']} cpus ({m.get('cpu_model', '?')}), "
+            f"load avg {m.get('loadavg_at_start')} -> {m.get('loadavg_1_5_15')}")
     notes = []
     for r in report["results"]:
         if not r["available"]:
@@ -519,6 +524,7 @@ def summarize(results):
 
 def run_all(quick=False, use_anchor_venv=True, log=print):
     cfg = Config(quick)
+    load_before = [round(x, 2) for x in os.getloadavg()] if hasattr(os, "getloadavg") else None
     table = _table1.read_table()
     maps, reason = load_fuzzy_maps()
     anchors = {}
@@ -536,10 +542,12 @@ def run_all(quick=False, use_anchor_venv=True, log=print):
     order = {"single": 0, "batch": 1, "loop": 2}
     results.sort(key=lambda r: order[r["group"]])      # stable within a group
     finish(results)
+    machine = machine_info()
+    machine["loadavg_at_start"] = load_before     # others' load on a shared box skews timings
     return {
         "schema": SCHEMA,
         "quick": quick,
-        "machine": machine_info(),
+        "machine": machine,
         "results": results,
         "anchors": anchors,
         "checks": checks,

@@ -19,9 +19,11 @@ triangles; omega triangles are in units of omega_max (preset "rad_s" = 6 rad/s,
 "rpm" = 6 rpm).  Inputs outside the universes are clipped before they reach
 an oracle, which is the map's contract.
 
-Also here, from section 3.9 of the method spec: Z-FL ("zfl") at every rule
-core equals P(U) times the Table 1 consequent (the exact-match property), and
-its outputs stay inside the bounds.
+Also here, for Z-FL ("zfl"): an independent reference implementation of the
+method spec sections 3.1-3.6 (written from the text, loops and all, not from
+the package), and from section 3.9: at every rule core the output equals P(U)
+times the Table 1 consequent (the exact-match property), and outputs stay
+inside the bounds.
 """
 
 from __future__ import annotations
@@ -340,3 +342,86 @@ def test_zfl_outputs_inside_bounds(zfl, points):
     assert np.all(np.isfinite(Y))
     assert np.all((Y[:, 0] >= 0.0) & (Y[:, 0] <= 0.5))
     assert np.all(np.abs(Y[:, 1]) <= OMEGA_MAX["rad_s"])
+
+
+# ----------------------------------- Z-FL reference, spec sections 3.1-3.6
+ALPHAS = np.linspace(0.0, 1.0, 11)
+EPS_EXACT = 1e-12
+
+
+def _index_coord(x, cores):
+    """Section 3.1: piecewise-linear map putting term cores on the integers."""
+    n = cores.size
+    k = int(np.clip(np.searchsorted(cores, x, side="right") - 1, 0, n - 2))
+    s = (x - cores[k]) / (cores[k + 1] - cores[k])
+    return k, s
+
+
+def _spreads(n):
+    """Left/right spreads of each term in index coordinates (shoulders: 0 outside)."""
+    left = np.ones(n)
+    right = np.ones(n)
+    left[0] = 0.0
+    right[-1] = 0.0
+    return left, right
+
+
+def _cut_distance(a, b):
+    """Section 3.3: mean over alpha of the mean lower/upper alpha-cut distance."""
+    La = a[0] + ALPHAS * (a[1] - a[0])
+    Ua = a[2] - ALPHAS * (a[2] - a[1])
+    Lb = b[0] + ALPHAS * (b[1] - b[0])
+    Ub = b[2] - ALPHAS * (b[2] - b[1])
+    return float(np.mean(0.5 * (np.abs(La - Lb) + np.abs(Ua - Ub))))
+
+
+def _input_distances(x, cores):
+    """Distances from the observation A* (section 3.2) to every term of one input."""
+    n = cores.size
+    left, right = _spreads(n)
+    k, s = _index_coord(x, cores)
+    u = k + s
+    lo = (1 - s) * left[k] + s * left[k + 1]
+    hi = (1 - s) * right[k] + s * right[k + 1]
+    obs = (u - lo, u, u + hi)
+    return np.array([_cut_distance(obs, (i - left[i], i, i + right[i])) for i in range(n)])
+
+
+def zfl_reference(X, p=4, preset="rad_s"):
+    """Z-FL map of sections 3.1-3.6 with R* = U and all reliabilities U."""
+    _, _, G = _consequents(preset)
+    d, ph = _oracle_input(np.asarray(X, dtype=float))
+    out = np.empty((d.size, 2))
+    for n_ in range(d.size):
+        dD = _input_distances(d[n_], D_CORES)          # (9,)
+        dP = _input_distances(ph[n_], P_CORES)         # (17,)
+        delta = np.sqrt(dP[:, None] ** 2 + dD[None, :] ** 2)   # (17, 9); d(R*) = 0
+        if delta.min() <= EPS_EXACT:
+            f = (delta <= EPS_EXACT).astype(float)
+        else:
+            f = delta ** (-float(p))
+        f /= f.sum()
+        y = TABLE["P_U"] * np.tensordot(f, G, axes=([0, 1], [0, 1]))
+        out[n_] = np.clip(y, [0.0, -OMEGA_MAX[preset]], [0.5, OMEGA_MAX[preset]])
+    return out
+
+
+@pytest.mark.parametrize("p", [4, 2, 1])
+def test_zfl_equals_reference_implementation(p, points):
+    fmap = zfl_analysis.fuzzy_map("zfl", p=p)
+    R = zfl_reference(points, p=p)
+    Y, Ys = _fmap_both(fmap, points)
+    _assert_close(Y, R, points, f"zfl(X) (p={p}) vs reference")
+    _assert_close(Ys, R, points, f"zfl.evaluate (p={p}) vs reference")
+
+
+def test_zfl_reference_self_checks():
+    """The reference reproduces section 3.9 (1) and (2) on its own."""
+    _, _, G = _consequents("rad_s")
+    X = _to_map_input(np.array([(d, p) for p in P_CORES for d in D_CORES]))
+    np.testing.assert_allclose(zfl_reference(X), TABLE["P_U"] * G.reshape(-1, 2), atol=1e-12)
+    # interior cell, interior term: distance = |u - k|
+    x = 0.5 * (P_CORES[6] + P_CORES[7])
+    dist = _input_distances(x, P_CORES)
+    for k in range(2, 15):
+        assert abs(dist[k] - abs(6.5 - k)) < 1e-12
