@@ -1,0 +1,250 @@
+"""The ``zfl-analysis`` command: run, reproduce, bench and its errors.
+
+Everything but one test calls :func:`zfl_analysis.cli.main` in-process; the
+subprocess test runs the installed console script (or ``python -m
+zfl_analysis`` when the script is not installed next to the interpreter).
+Metrics printed by the command are checked against an independent
+:func:`zfl_analysis.run` call with the same arguments.
+"""
+import csv
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import zfl_analysis as zfl
+from zfl_analysis import cli
+from zfl_analysis.metrics import METRIC_UNITS, PAPER_METRICS
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def call(capsys, *argv):
+    """Run ``main(argv)``; return (status, stdout, stderr)."""
+    status = cli.main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def assert_png(path):
+    data = Path(path).read_bytes()
+    assert data[:8] == PNG_MAGIC, f"{path} is not a PNG"
+    assert len(data) > 10_000, f"{path} is suspiciously small ({len(data)} B)"
+
+
+# ----------------------------------------------------------------- run
+def test_run_prints_table_of_every_paper_metric(capsys):
+    status, out, err = call(capsys, "run", "--controller", "zfl",
+                            "--scenario", "line", "--noise", "low",
+                            "--seed", "1")
+    assert status == 0, err
+    lines = out.splitlines()
+    assert "zfl" in lines[0] and "line" in lines[0] and "low" in lines[0]
+    expected = zfl.run("zfl", "line", noise="low", seed=1).metrics
+    for metric in PAPER_METRICS:
+        row = next(l for l in lines if l.split()[:1] == [metric])
+        name, value, unit = row.split()
+        assert unit == METRIC_UNITS[metric]
+        assert float(value) == pytest.approx(expected[metric], rel=1e-5)
+    # Aligned: every value column ends at the same character.
+    rows = [l for l in lines if l.split()[:1] and l.split()[0] in expected]
+    assert len({len(l) - len(l.split()[-1]) for l in rows}) == 1
+
+
+@pytest.mark.parametrize("argv, api", [
+    (["--controller", "zfl", "--scenario", "circle", "--noise", "high",
+      "--seed", "3"],
+     dict(controller="zfl", scenario="circle", noise="high", seed=3)),
+    (["--controller", "zfl", "--scenario", "lemniscate", "--noise", "low",
+      "--seed", "2", "--omega-max", "rpm", "--p", "2"],
+     dict(controller="zfl", scenario="lemniscate", noise="low", seed=2,
+          omega_max="rpm", p=2)),
+    (["--controller", "fl1", "--scenario", "B-Spline 1", "--noise", "high",
+      "--seed", "5", "--omega-max", "1.5", "--method", "interconnect",
+      "--real-robot"],
+     dict(controller="fl1", scenario="bspline1", noise="high", seed=5,
+          omega_max=1.5, method="interconnect", real_robot=True)),
+])
+def test_run_json_matches_api(capsys, argv, api):
+    status, out, err = call(capsys, "run", *argv, "--json")
+    assert status == 0, err
+    report = json.loads(out)
+    assert {"controller", "scenario", "noise", "seed", "options",
+            "metrics"} <= set(report)
+    assert report["controller"] == api["controller"]
+    assert report["scenario"] == api["scenario"]
+    assert report["noise"] == api["noise"] and report["seed"] == api["seed"]
+    assert report["options"]["method"] == api.get("method", "fused")
+    assert report["options"]["real_robot"] == api.get("real_robot", False)
+    expected = zfl.run(**api).metrics
+    assert report["metrics"] == expected
+    assert set(PAPER_METRICS) <= set(report["metrics"])
+
+
+def test_run_rule_base_file(capsys, tmp_path):
+    rules = tmp_path / "my_rules.toml"
+    shutil.copy(zfl.default_rule_base_path(), rules)
+    status, out, err = call(capsys, "run", "--scenario", "bspline2",
+                            "--rule-base", rules, "--json")
+    assert status == 0, err
+    report = json.loads(out)
+    assert report["options"]["rule_base"] == str(rules)
+    assert report["metrics"] == zfl.run("zfl", "bspline2",
+                                        rule_base=rules).metrics
+
+
+def test_run_plot_writes_png(capsys, tmp_path):
+    path = tmp_path / "sub" / "circle.png"
+    status, out, err = call(capsys, "run", "--controller", "zfl",
+                            "--scenario", "circle", "--noise", "high",
+                            "--seed", "3", "--plot", path)
+    assert status == 0, err
+    assert_png(path)
+    assert str(path) in out
+
+
+# ----------------------------------------------------------- reproduce
+def read_metrics_csv(path):
+    with open(path, newline="", encoding="utf-8") as fh:
+        reader = csv.reader(fh)
+        header = next(reader)
+        return header, [dict(zip(header, row)) for row in reader]
+
+
+def test_reproduce_quick(capsys, tmp_path):
+    out_dir = tmp_path / "figs"
+    status, out, err = call(capsys, "reproduce", "--quick", "--out", out_dir)
+    assert status == 0, err
+    header, rows = read_metrics_csv(out_dir / "metrics.csv")
+    assert header == ["scenario", "controller", "noise", "seed", "metric",
+                      "value"]
+    controllers = list(zfl.available_controllers())
+    scenarios = list(cli.QUICK_SCENARIOS)
+    # Noise-free once (seed 0) plus low and high with seed 0 each.
+    runs = {(s, c, n, sd) for s in scenarios for c in controllers
+            for n, sd in (("none", 0), ("low", 0), ("high", 0))}
+    n_metrics = len(zfl.run("zfl", "line").metrics)
+    assert len(rows) == len(runs) * n_metrics
+    got_runs = {(r["scenario"], r["controller"], r["noise"], int(r["seed"]))
+                for r in rows}
+    assert got_runs == runs
+    # Progress on stderr, one counter line per run.
+    progress = [l for l in err.splitlines() if l.startswith("[")]
+    assert len(progress) == len(runs)
+    assert progress[-1].startswith(f"[{len(runs)}/{len(runs)}] ")
+    # Values are those of the API.
+    expected = zfl.run("fl1", "circle", noise="high", seed=0).metrics
+    for r in rows:
+        if (r["scenario"], r["controller"], r["noise"]) == (
+                "circle", "fl1", "high"):
+            assert float(r["value"]) == expected[r["metric"]]
+    for s in scenarios:
+        assert_png(out_dir / f"fig_tracking_{s}.png")
+    for noise in zfl.NOISE_LEVELS:
+        assert_png(out_dir / f"fig_summary_{noise}.png")
+
+
+def test_reproduce_custom_grid_is_deterministic(capsys, tmp_path):
+    argv = ["reproduce", "--quick", "--controllers", "fl1", "--scenarios",
+            "B-Spline 2", "--seeds", "2"]
+    assert call(capsys, *argv, "--out", tmp_path / "a")[0] == 0
+    assert call(capsys, *argv, "--out", tmp_path / "b")[0] == 0
+    header, rows = read_metrics_csv(tmp_path / "a" / "metrics.csv")
+    n_metrics = len(zfl.run("fl1", "bspline2").metrics)
+    assert len(rows) == (1 + 2 * 2) * n_metrics          # none + 2 x 2 seeds
+    assert {r["scenario"] for r in rows} == {"bspline2"}
+    assert {(r["noise"], r["seed"]) for r in rows} == {
+        ("none", "0"), ("low", "0"), ("low", "1"), ("high", "0"),
+        ("high", "1")}
+    assert ((tmp_path / "a" / "metrics.csv").read_bytes()
+            == (tmp_path / "b" / "metrics.csv").read_bytes())
+
+
+# --------------------------------------------------------------- bench
+def test_bench_runs_the_suite(capsys):
+    if not cli.BENCH_SCRIPT.is_file():
+        pytest.skip("not a source checkout")
+    status, out, err = call(capsys, "bench", "--json", "--quick",
+                            "--no-anchor-venv")
+    assert status == 0, err
+    assert json.loads(out)["quick"] is True
+
+
+def test_bench_outside_a_checkout(capsys, monkeypatch, tmp_path):
+    monkeypatch.setattr(cli, "BENCH_SCRIPT", tmp_path / "nope" / "run.py")
+    status, out, err = call(capsys, "bench", "--quick")
+    assert status == 2
+    assert "source checkout" in err and out == ""
+
+
+# -------------------------------------------------------------- errors
+@pytest.fixture
+def bad_rules(tmp_path):
+    """A rule file with one broken triangle, and one that is not TOML."""
+    text = Path(zfl.default_rule_base_path()).read_text(encoding="utf-8")
+    broken = text.replace("VVN  = [0.05, 0.10, 0.20]",
+                          "VVN  = [0.05, 0.30, 0.20]")
+    assert broken != text
+    (tmp_path / "broken.toml").write_text(broken, encoding="utf-8")
+    (tmp_path / "garbage.toml").write_text("rules = [\n", encoding="utf-8")
+    return tmp_path
+
+
+@pytest.mark.parametrize("argv, named", [
+    (["run", "--controller", "nope"], "nope"),
+    (["run", "--scenario", "square"], "square"),
+    (["run", "--noise", "medium"], "medium"),
+    (["run", "--seed", "x1"], "x1"),
+    (["run", "--p", "-1"], "-1"),
+    (["run", "--omega-max", "fast"], "fast"),
+    (["run", "--omega-max", "inf"], "inf"),
+    (["run", "--method", "rk4"], "rk4"),
+    (["run", "--rule-base", "{tmp}/missing.toml"], "missing.toml"),
+    (["run", "--rule-base", "{tmp}/broken.toml"], "VVN"),
+    (["run", "--rule-base", "{tmp}/garbage.toml"], "garbage.toml"),
+    (["run", "--plot", "{tmp}/fig.nosuchformat"], "nosuchformat"),
+    (["reproduce", "--controllers", "zfl,bogus"], "bogus"),
+    (["reproduce", "--scenarios", "line,oval"], "oval"),
+    (["reproduce", "--seeds", "0"], "0"),
+    (["frobnicate"], "frobnicate"),
+    ([], "COMMAND"),
+])
+def test_user_errors_exit_2_with_one_line(capsys, bad_rules, argv, named):
+    argv = [a.replace("{tmp}", str(bad_rules)) for a in argv]
+    status, out, err = call(capsys, *argv)
+    assert status == 2
+    assert "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("zfl-analysis: error: ")
+    assert named in lines[0]
+    assert out == ""
+
+
+def test_help_exits_0(capsys):
+    status, out, _ = call(capsys, "run", "--help")
+    assert status == 0
+    assert "--controller" in out and "--rule-base" in out
+
+
+# ---------------------------------------------------------- subprocess
+def command():
+    script = Path(sys.executable).with_name("zfl-analysis")
+    return [str(script)] if script.is_file() else [sys.executable, "-m",
+                                                    "zfl_analysis"]
+
+
+def test_installed_command(capsys):
+    proc = subprocess.run(command() + ["run", "--controller", "fl1",
+                                       "--scenario", "line", "--json"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["metrics"] == zfl.run("fl1", "line").metrics
+    bad = subprocess.run(command() + ["run", "--scenario", "hexagon"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2
+    assert bad.stderr.startswith("zfl-analysis: error: ")
+    assert "hexagon" in bad.stderr and "Traceback" not in bad.stderr

@@ -1,0 +1,401 @@
+"""Figures of the paper, each returned as a :class:`matplotlib.figure.Figure`.
+
+The functions here only draw. They read :class:`~zfl_analysis.RunResult`
+objects (or rows of a metrics table) that were computed elsewhere, never
+simulate, and never call ``pyplot.show``: figures are built with the
+object API, so they work headless and can be saved with
+``fig.savefig(path)``.
+
+>>> import zfl_analysis as zfl
+>>> from zfl_analysis.figures import tracking_figure
+>>> runs = [zfl.run(c, "circle") for c in ("zfl", "fl1")]
+>>> fig = tracking_figure(runs, title="Circle")       # paper Figs. 8-12
+>>> fig.savefig("circle.png")                         # doctest: +SKIP
+
+Every axes-level helper takes ``ax=`` (a new figure is made when it is
+omitted) and returns the axes, so panels can be combined freely.
+"""
+from collections import defaultdict
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from .metrics import METRIC_UNITS, PAPER_METRICS
+from .systems.controllers import available_controllers
+
+__all__ = ["tracking_figure", "plot_trajectories", "plot_tracking_errors",
+           "plot_velocity", "metrics_bar_figure", "controller_color"]
+
+#: Colour cycle (matplotlib "tab10"); controllers get colours in the order
+#: of :func:`~zfl_analysis.available_controllers`, so a controller has the
+#: same colour in every figure.
+_PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+            "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf")
+_LINESTYLES = ("-", "--", ":", "-.")
+_REFERENCE_STYLE = dict(color="black", linestyle="--", linewidth=1.2)
+
+
+def controller_color(name, extra=()):
+    """Colour of controller `name`, fixed across figures.
+
+    Parameters
+    ----------
+    name : str
+        Controller name.
+    extra : sequence of str, optional
+        Names that are not registered controllers (e.g. a custom system's
+        name), coloured after the registered ones in this order.
+
+    Returns
+    -------
+    str
+        A hex colour.
+    """
+    names = list(available_controllers())
+    names += [n for n in extra if n not in names]
+    index = names.index(name) if name in names else len(names)
+    return _PALETTE[index % len(_PALETTE)]
+
+
+# --------------------------------------------------------------- helpers
+def _as_list(results):
+    if hasattr(results, "response"):
+        return [results]
+    results = list(results)
+    if not results:
+        raise ValueError("need at least one RunResult to plot")
+    return results
+
+
+def _common_scenario(results):
+    names = {r.scenario.name for r in results}
+    if len(names) > 1:
+        raise ValueError("all runs of one tracking figure must share a "
+                         f"scenario, got {sorted(names)}")
+    return results[0].scenario
+
+
+def _styles(results):
+    """(label, colour, linestyle) of every run.
+
+    One colour per controller; several runs of one controller differ in
+    line style, and their labels add what differs (noise, seed).
+    """
+    extra = list(dict.fromkeys(r.controller for r in results))
+    vary_noise = len({str(r.noise) for r in results}) > 1
+    vary_seed = len({r.seed for r in results}) > 1
+    count = defaultdict(int)
+    styles = []
+    for r in results:
+        k = count[r.controller]
+        count[r.controller] += 1
+        details = ([f"noise {r.noise}"] if vary_noise else []) + (
+            [f"seed {r.seed}"] if vary_seed else [])
+        label = r.controller + (f" ({', '.join(details)})" if details else "")
+        styles.append((label, controller_color(r.controller, extra),
+                       _LINESTYLES[k % len(_LINESTYLES)]))
+    return styles
+
+
+def _new_axes(ax, **subplot_kw):
+    if ax is not None:
+        return ax
+    fig = Figure(figsize=(7, 4), layout="constrained")
+    return fig.add_subplot(**subplot_kw)
+
+
+def _fine_time(sc, n=1001):
+    """Times on [0, T] at least as fine as the scenario's samples."""
+    return np.linspace(0.0, sc.T, max(n, sc.H))
+
+
+def _errors(result):
+    t = result.response.time
+    return (t, result.signal("xr") - result.signal("x"),
+            result.signal("yr") - result.signal("y"))
+
+
+# ------------------------------------------------------------ tracking
+def plot_trajectories(results, ax=None, legend=True):
+    """Reference and achieved paths in the x-y plane, start pose marked.
+
+    Parameters
+    ----------
+    results : RunResult or list of RunResult
+        Runs of one scenario.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure is made if omitted.
+    legend : bool, default True
+        Draw a legend in `ax`.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    results = _as_list(results)
+    sc = _common_scenario(results)
+    ax = _new_axes(ax)
+    # The reference path itself, finer than the samples (h = 1 s on the
+    # real robot would draw it as a polygon).
+    ax.plot(*sc.reference(_fine_time(sc)), label="reference", zorder=3,
+            **_REFERENCE_STYLE)
+    for r, (label, color, ls) in zip(results, _styles(results)):
+        ax.plot(r.signal("x"), r.signal("y"), color=color, linestyle=ls,
+                linewidth=1.4, label=label, zorder=2)
+        # End point, so a robot that barely moves still shows up.
+        ax.plot(r.signal("x")[-1:], r.signal("y")[-1:], marker="X",
+                color=color, markeredgecolor="white", markersize=8,
+                linestyle="none", zorder=5)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.autoscale_view()
+    # Arrow length relative to the drawn extent, so it reads on any scale.
+    xs = np.concatenate([np.concatenate([r.signal("x"), r.signal("xr")])
+                         for r in results])
+    ys = np.concatenate([np.concatenate([r.signal("y"), r.signal("yr")])
+                         for r in results])
+    extent = max(np.ptp(xs), np.ptp(ys), 1e-6)
+    x0, y0, th0 = sc.initial_pose
+    length = 0.12 * extent
+    ax.plot([x0], [y0], marker="o", color="black", markersize=6,
+            linestyle="none", label="start pose (arrow: heading)", zorder=4)
+    ax.plot([], [], marker="X", color="0.4", linestyle="none",
+            markersize=8, label="end of run")
+    ax.annotate("", xy=(x0 + length * np.cos(th0), y0 + length * np.sin(th0)),
+                xytext=(x0, y0), zorder=4,
+                arrowprops=dict(arrowstyle="-|>", color="black", lw=1.5,
+                                mutation_scale=14))
+    xr0, yr0 = sc.reference(0.0)
+    ax.plot([xr0], [yr0], marker="s", color="black", markerfacecolor="white",
+            markersize=6, linestyle="none", label="reference at t = 0",
+            zorder=4)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True, alpha=0.3)
+    if legend:
+        ax.legend(loc="best", fontsize="small", framealpha=0.85)
+    return ax
+
+
+def plot_tracking_errors(results, ax_x=None, ax_y=None):
+    """Position errors ``X_e = xr - x`` and ``Y_e = yr - y`` over time.
+
+    Parameters
+    ----------
+    results : RunResult or list of RunResult
+    ax_x, ax_y : matplotlib.axes.Axes, optional
+        Axes for ``X_e`` and ``Y_e``. If only `ax_x` is given, both errors
+        go there (``X_e`` solid, ``Y_e`` dotted); if neither, a new figure
+        with two axes is made.
+
+    Returns
+    -------
+    (matplotlib.axes.Axes, matplotlib.axes.Axes)
+        The axes of ``X_e`` and of ``Y_e`` (the same object when shared).
+    """
+    results = _as_list(results)
+    if ax_x is None:
+        fig = Figure(figsize=(9, 3.5), layout="constrained")
+        ax_x, ax_y = fig.subplots(1, 2, sharey=True)
+    shared = ax_y is None
+    ax_y = ax_x if shared else ax_y
+    for r, (label, color, ls) in zip(results, _styles(results)):
+        t, xe, ye = _errors(r)
+        ax_x.plot(t, xe, color=color, linestyle=ls, linewidth=1.2,
+                  label=f"{label}: X_e" if shared else label)
+        ax_y.plot(t, ye, color=color, linestyle=":" if shared else ls,
+                  linewidth=1.2, label=f"{label}: Y_e" if shared else label)
+    for ax, name in ((ax_x, "X"), (ax_y, "Y")):
+        ax.axhline(0.0, color="black", linewidth=0.6)
+        ax.set_xlabel("t (s)")
+        ax.grid(True, alpha=0.3)
+        ax.set_xlim(0, results[0].scenario.T)
+        if not shared:
+            ax.set_ylabel(f"{name}_e = {name.lower()}r - {name.lower()} (m)")
+            ax.set_title(f"Error in {name}", fontsize="medium")
+    if shared:
+        ax_x.set_ylabel("error (m)")
+    return ax_x, ax_y
+
+
+def plot_velocity(results, ax=None, reference=True):
+    """Linear velocity command ``v`` over time.
+
+    Parameters
+    ----------
+    results : RunResult or list of RunResult
+    ax : matplotlib.axes.Axes, optional
+    reference : bool, default True
+        Also draw the reference speed ``|d(xr, yr)/dt|`` (dashed black).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    results = _as_list(results)
+    ax = _new_axes(ax)
+    if reference:
+        # Wide and grey underneath, so runs that match it stay visible.
+        sc = results[0].scenario
+        t = _fine_time(sc)
+        ax.plot(t, sc.reference_speed(t), label="reference speed",
+                color="0.55", linestyle="--", linewidth=2.4, zorder=1)
+    for r, (label, color, ls) in zip(results, _styles(results)):
+        ax.step(r.response.time, r.signal("v"), where="post", color=color,
+                linestyle=ls, linewidth=1.2, label=label, zorder=2)
+    ax.set_xlim(0, results[0].scenario.T)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("v (m/s)")
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def tracking_figure(results, title=None, fig=None):
+    """Trajectories, X/Y errors and linear velocity (paper Figs. 8-12).
+
+    Parameters
+    ----------
+    results : RunResult or list of RunResult
+        Runs of one scenario, e.g. one per controller. Each controller is
+        drawn in its own colour (:func:`controller_color`).
+    title : str, optional
+        Figure title; default names the scenario and the noise level(s).
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (it should be empty); a new one otherwise.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Top: reference and achieved paths, equal aspect, robot start pose
+        with a heading arrow. Center: ``X_e`` and ``Y_e`` over time.
+        Bottom: linear velocity ``v`` and the reference speed.
+
+    Raises
+    ------
+    ValueError
+        If `results` is empty or mixes scenarios.
+    """
+    results = _as_list(results)
+    sc = _common_scenario(results)
+    if fig is None:
+        fig = Figure(figsize=(8.5, 10.5), layout="constrained")
+    grid = fig.add_gridspec(3, 2, height_ratios=(2.3, 1, 1))
+    ax_traj = fig.add_subplot(grid[0, :])
+    ax_x = fig.add_subplot(grid[1, 0])
+    ax_y = fig.add_subplot(grid[1, 1], sharex=ax_x, sharey=ax_x)
+    ax_v = fig.add_subplot(grid[2, :])
+    plot_trajectories(results, ax=ax_traj, legend=False)
+    ax_traj.set_title("Trajectories", fontsize="medium")
+    plot_tracking_errors(results, ax_x=ax_x, ax_y=ax_y)
+    plot_velocity(results, ax=ax_v)
+    ax_v.set_title("Linear velocity", fontsize="medium")
+    # One legend for all panels, below them, so it never hides data.
+    # Runs first, then the reference items; one row when it fits.
+    handles, labels = ax_traj.get_legend_handles_labels()
+    order = list(range(1, len(results) + 1)) + [0] + list(
+        range(len(results) + 1, len(labels)))
+    handles, labels = [handles[i] for i in order], [labels[i] for i in order]
+    v_handles, v_labels = ax_v.get_legend_handles_labels()
+    handles.insert(len(results) + 1, v_handles[0])
+    labels.insert(len(results) + 1, v_labels[0])
+    fig.legend(handles, labels, loc="outside lower center", fontsize="small",
+               ncol=min(len(labels), 6), frameon=False)
+    if title is None:
+        noises = ", ".join(dict.fromkeys(str(r.noise) for r in results))
+        robot = ", real-robot settings" if sc.real_robot else ""
+        title = (f"Trajectory tracking: {sc.name} (noise {noises}, "
+                 f"h = {sc.h:g} s{robot})")
+    fig.suptitle(title)
+    return fig
+
+
+# -------------------------------------------------------------- summary
+def _aggregate(rows, noise, metrics):
+    """Mean, standard deviation and count of every metric value.
+
+    Returns ``{(scenario, controller, metric): (mean, std, n)}`` and the
+    scenarios and controllers in order of first appearance.
+    """
+    values = defaultdict(list)
+    scenarios, controllers = {}, {}
+    for row in rows:
+        if str(row["noise"]) != str(noise) or row["metric"] not in metrics:
+            continue
+        scenarios.setdefault(row["scenario"])
+        controllers.setdefault(row["controller"])
+        values[row["scenario"], row["controller"], row["metric"]].append(
+            float(row["value"]))
+    stats = {key: (float(np.mean(v)), float(np.std(v)), len(v))
+             for key, v in values.items()}
+    return stats, list(scenarios), list(controllers)
+
+
+def metrics_bar_figure(rows, noise="none", metrics=PAPER_METRICS, title=None,
+                       fig=None):
+    """Grouped bars of tracking metrics per scenario and controller.
+
+    The summary of the paper's Figs. 13-15: one panel per metric, one
+    group of bars per scenario, one bar (in its colour) per controller,
+    the bar height the mean over seeds and the error bar one standard
+    deviation.
+
+    Parameters
+    ----------
+    rows : iterable of mapping
+        Long-form metric rows with keys ``scenario, controller, noise,
+        seed, metric, value`` (e.g. ``csv.DictReader`` of the
+        ``metrics.csv`` written by ``zfl-analysis reproduce``); `value`
+        may be a string.
+    noise : str, default "none"
+        Noise level whose rows are drawn.
+    metrics : sequence of str, default PAPER_METRICS
+        Metrics to draw, one panel each.
+    title : str, optional
+    fig : matplotlib.figure.Figure, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If no row has noise level `noise` and one of `metrics`.
+    """
+    metrics = tuple(metrics)
+    stats, scenarios, controllers = _aggregate(rows, noise, metrics)
+    if not stats:
+        raise ValueError(f"no metric rows with noise {noise!r} and metrics "
+                         f"{list(metrics)}")
+    n_panels = len(metrics) + 1         # the last cell holds the legend
+    ncols = 2 if n_panels > 2 else n_panels
+    nrows = -(-n_panels // ncols)
+    if fig is None:
+        fig = Figure(figsize=(5.2 * ncols, 3.0 * nrows), layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
+    pos = np.arange(len(scenarios))
+    width = 0.8 / len(controllers)
+    seeds = max(n for _, _, n in stats.values())
+    for ax, metric in zip(axes, metrics):
+        for k, name in enumerate(controllers):
+            got = [stats.get((s, name, metric), (np.nan, 0.0, 0))
+                   for s in scenarios]
+            ax.bar(pos + (k - (len(controllers) - 1) / 2) * width,
+                   [g[0] for g in got], width,
+                   yerr=[g[1] for g in got] if seeds > 1 else None,
+                   capsize=3, label=name,
+                   color=controller_color(name, controllers))
+        unit = METRIC_UNITS.get(metric, "")
+        ax.set_title(metric, fontsize="medium")
+        ax.set_ylabel(f"{metric} ({unit})" if unit else metric)
+        ax.set_xticks(pos, scenarios, fontsize="small")
+        ax.grid(True, axis="y", alpha=0.3)
+    handles, labels = axes[0].get_legend_handles_labels()
+    for ax in axes[len(metrics):]:
+        ax.axis("off")
+    axes[len(metrics)].legend(handles, labels, loc="center",
+                              title="controller", fontsize="medium")
+    if title is None:
+        spread = (f", mean ± sd over {seeds} seeds" if seeds > 1 else "")
+        title = f"Tracking metrics, noise {noise}{spread}"
+    fig.suptitle(title)
+    return fig
