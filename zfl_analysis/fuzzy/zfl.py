@@ -60,6 +60,10 @@ class _InputDistances:
         self.grid, self.grid_list = grid, grid.tolist()
         self.values = self.direct(grid)                 # (K, n)
         self.slopes = np.diff(self.values, axis=0) / np.diff(grid)[:, None]
+        # observation-last copies: batch arithmetic then runs along long,
+        # contiguous rows instead of the 9- or 17-term axis
+        self.values_t = np.ascontiguousarray(self.values.T)
+        self.slopes_t = np.ascontiguousarray(self.slopes.T)
 
     def index(self, x):
         """Index coordinate u of clipped inputs `x` (array)."""
@@ -114,6 +118,12 @@ class _InputDistances:
         i = np.clip(np.searchsorted(self.grid, u, side="right") - 1,
                     0, len(self.grid) - 2)
         return self.values[i] + (u - self.grid[i])[:, None] * self.slopes[i]
+
+    def distances_t(self, u):
+        """Tabulated distances, observation-last: (N,) -> (n, N)."""
+        i = np.clip(np.searchsorted(self.grid, u, side="right") - 1,
+                    0, len(self.grid) - 2)
+        return self.values_t[:, i] + (u - self.grid[i]) * self.slopes_t[:, i]
 
     def distances_one(self, u):
         """Tabulated distances for one index coordinate (float) -> (n,)."""
@@ -170,6 +180,7 @@ class ZFLInference:
             rule_base.consequent_values(),
             gmir(rule_base.consequent_reliability_triangles()),
             np.ones((rule_base.n_rules, 1))])
+        self._moments_t = np.ascontiguousarray(self._moments.T)
         order = rule_base.grid_order()
         self._grid = order if order is not None and len(order) == 2 else None
         self._antecedents = [np.array(rule_base.antecedents[:, j])
@@ -212,47 +223,58 @@ class ZFLInference:
         return f
 
     # ------------------------------------------------------------ inference
-    def _weights_from_inputs(self, d):
-        """Un-normalised rule weights (N, n) from per-input distances."""
+    def _weights_t(self, d):
+        """Un-normalised rule weights, observation-last.
+
+        Parameters
+        ----------
+        d : list of ndarray, shape (n_j, N)
+            Per-input distances to every term.
+
+        Returns
+        -------
+        ndarray, shape (n, N)
+        """
         eps_sq = self._eps_sq
-        if self._grid is None or not self._no_rel_distance:
-            q = sum(dj[:, a] ** 2 for dj, a in zip(d, self._antecedents))
-            return self._weights_from_squared(q)
-        a, b = self._grid
-        A, B = d[a] * d[a], d[b] * d[b]
-        q = (A[:, :, None] + B[:, None, :]).reshape(A.shape[0], -1)
-        # min over the grid of A_a + B_b is min A + min B: no pass over q
-        hit_rows = A.min(axis=1) + B.min(axis=1) <= eps_sq
-        f = self._inverse_power(q)
-        if hit_rows.any():
-            f[hit_rows] = q[hit_rows] <= eps_sq
-        return f
+        if self._grid is not None and self._no_rel_distance:
+            a, b = self._grid
+            A, B = d[a] * d[a], d[b] * d[b]
+            n_obs = A.shape[1]
+            f = (A[:, None, :] + B[None, :, :]).reshape(-1, n_obs)
+            # min over the grid of A_a + B_b is min A + min B
+            hit = A.min(axis=0) + B.min(axis=0) <= eps_sq
+            self._inverse_power(f)
+            if hit.any():
+                q_hit = (A[:, None, hit] + B[None, :, hit]).reshape(-1, hit.sum())
+                f[:, hit] = q_hit <= eps_sq
+            return f
+        q = sum(dj[a] ** 2 for dj, a in zip(d, self._antecedents))
+        if self._no_rel_distance:
+            hit = q.min(axis=0) <= eps_sq
+            f = self._inverse_power(q.copy())
+            if hit.any():
+                f[:, hit] = q[:, hit] <= eps_sq
+            return f
+        delta = np.sqrt(q) + self.reliability_distance[:, None]
+        return self._weights_from_delta(delta.T).T
 
     def _inverse_power(self, q):
-        """``max(q, eps**2) ** (-p/2)``, in place on `q`'s buffer."""
-        f = np.maximum(q, self._eps_sq)
+        """``q ** (-p/2)`` in place; q = 0 gives inf (exact matches are
+        handled by the caller)."""
         half = 0.5 * self.p
-        if half == 2.0:
-            np.multiply(f, f, out=f)
-            return np.reciprocal(f, out=f)
-        if half == 1.0:
-            return np.reciprocal(f, out=f)
-        return np.power(f, -half, out=f)
-
-    def _weights_from_squared(self, q):
-        """Un-normalised weights from the squared antecedent distance."""
-        if self._no_rel_distance:
-            f = self._inverse_power(q)
-            hit_rows = q.min(axis=-1) <= self._eps_sq
-            if hit_rows.any():
-                f[hit_rows] = q[hit_rows] <= self._eps_sq
-            return f
-        return self._weights_from_delta(np.sqrt(q) + self.reliability_distance)
+        with np.errstate(divide="ignore", over="ignore"):
+            if half == 2.0:
+                np.multiply(q, q, out=q)
+                return np.reciprocal(q, out=q)
+            if half == 1.0:
+                return np.reciprocal(q, out=q)
+            return np.power(q, -half, out=q)
 
     def _defuzzify(self, moments):
+        """Crisp outputs from ``[sum f P(B), sum f P(R), sum f]`` rows."""
         p = self._n_out
-        total = moments[..., -1:]
-        return (moments[..., :p] / total) * (moments[..., p:2 * p] / total)
+        total = moments[-1]
+        return (moments[:p] / total) * (moments[p:2 * p] / total)
 
     def __call__(self, X):
         """Crisp outputs ``P(B*) * P(R*)`` for observations X (N, m).
@@ -262,20 +284,20 @@ class ZFLInference:
         """
         X = np.asarray(X, dtype=float)
         out = np.empty((X.shape[0], self._n_out))
+        moments_t = self._moments_t
         for start in range(0, X.shape[0], _CHUNK):
             Xc = X[start:start + _CHUNK]
-            U = self.index_coordinates(Xc)
-            d = [t.distances(U[:, j]) for j, t in enumerate(self._inputs)]
-            f = self._weights_from_inputs(d)
-            out[start:start + _CHUNK] = self._defuzzify(f @ self._moments)
+            d = [t.distances_t(t.index(Xc[:, j]))
+                 for j, t in enumerate(self._inputs)]
+            out[start:start + _CHUNK] = self._defuzzify(
+                moments_t @ self._weights_t(d)).T
         return out
 
     def evaluate_one(self, x):
         """Crisp outputs for one observation (sequence of m floats) -> (p,)."""
-        d = [t.distances_one(t.index_one(xj))[None, :]
+        d = [t.distances_one(t.index_one(xj))[:, None]
              for t, xj in zip(self._inputs, x)]
-        f = self._weights_from_inputs(d)[0]
-        return self._defuzzify(f @ self._moments)
+        return self._defuzzify(self._moments_t @ self._weights_t(d))[:, 0]
 
     def consequent(self, X):
         """The interpolated consequent Z-numbers before defuzzification.
