@@ -92,5 +92,14 @@ register_controller("zfl", _fuzzy_factory("zfl"),
 register_controller("fl1", _fuzzy_factory("fl1"),
                     "type-1 zero-order Sugeno fuzzy logic on the same rules")
 
+from .classic import kanayama as _kanayama, purepursuit as _purepursuit  # noqa: E402
+
+register_controller("kanayama", _kanayama,
+                    "Kanayama et al. (1990) tracking law (reference heading, "
+                    "speed, turn rate)", needs_scenario=True)
+register_controller("purepursuit", _purepursuit,
+                    "pure pursuit of the reference 0.5 s ahead, arc-time speed law",
+                    needs_scenario=True)
+
 __all__ = ["controller", "register_controller", "available_controllers",
            "needs_scenario"]

@@ -1,0 +1,402 @@
+"""Classic trackers a user would pick instead of a fuzzy map.
+
+Two static python-control systems with the controller signals of
+:mod:`zfl_analysis.signals` (inputs ``xr, yr, x, y, theta``, outputs
+``v, omega``); docs/method.md, "Classic trackers", gives the laws, the
+defaults and why.
+
+``kanayama``
+    Kanayama, Kimura, Miyazaki, Noguchi (1990), "A stable tracking control
+    method for an autonomous mobile robot", Proc. IEEE ICRA, 384-389. With
+    the error in the robot frame ``e = R(theta)^T (p_r - p)`` and
+    ``e_theta = wrap(theta_r - theta)``::
+
+        v     = v_r cos e_theta + K_x e_x
+        omega = omega_r + v_r (K_y e_y + K_theta sin e_theta)
+
+    ``theta_r, v_r, omega_r`` (reference heading, speed, turn rate) come
+    analytically from the scenario at the controller's time ``t``; the
+    position ``p_r = (xr, yr)`` comes from the inputs.
+
+``purepursuit``
+    Pure pursuit of a look-ahead point ``g = (xr, yr) + p_r(t + tau) -
+    p_r(t)`` (the reference ``tau`` seconds ahead): curvature
+    ``kappa = 2 sin(alpha) / L_d`` (``alpha`` the bearing of ``g`` from the
+    heading, ``L_d = |g - p|``), speed "travel the pursuit arc to ``g`` in
+    ``tau``", ``v = s / tau`` with the arc length ``s = L_d alpha / sin
+    alpha``, and ``omega = kappa v``. Position only: it uses the
+    reference's positions, not its heading or derivatives.
+
+Both clip their commands to ``v in [v_min, v_max]`` (default ``[0, 0.5]``
+m/s, the fuzzy controllers' range) and ``|omega| <= omega_max`` (presets as
+the fuzzy maps: ``"rad_s"`` = 6 rad/s default, ``"rpm"``), never return a
+non-finite command, and refuse a non-finite input with an error naming the
+signal.
+"""
+import math
+import sys
+from functools import lru_cache
+from math import atan2, copysign, cos, hypot, isfinite, sin
+
+import control as ct
+
+from ...maps import resolve_omega_max
+from ...signals import COMMAND, CONTROLLER_INPUTS
+from ..tracking_error import D_MIN, _raise_nonfinite
+from ..unicycle import wrap_angle_scalar
+
+__all__ = ["KANAYAMA_GAINS", "V_MAX", "LOOKAHEAD_TIME", "ClassicController",
+           "KanayamaController", "PurePursuitController", "kanayama",
+           "purepursuit"]
+
+#: Default speed bound, m/s (the paper's [0, 0.5] m/s, Sec. IV-C).
+V_MAX = 0.5
+#: Default Kanayama gains: K_x in 1/s, K_y in 1/m^2, K_theta in 1/m
+#: (docs/method.md, "Classic trackers", for why these values).
+KANAYAMA_GAINS = {"K_x": 2.0, "K_y": 25.0, "K_theta": 10.0}
+#: Default pure-pursuit look-ahead time tau, s.
+LOOKAHEAD_TIME = 0.5
+
+# Position errors beyond this (m) are capped, direction kept: no effect on
+# any physical pose (the commands are saturated long before), but it keeps
+# every intermediate finite for any finite input (xr - x can overflow).
+_ERROR_CAP = 1e150
+_HALF_PI = 0.5 * math.pi
+_FLOAT_MAX = sys.float_info.max
+
+
+def _capped(dx, dy):
+    """Position error (dx, dy), m, scaled down to at most _ERROR_CAP."""
+    if not isfinite(dx):                    # xr - x overflowed
+        dx = copysign(_FLOAT_MAX, dx)
+    if not isfinite(dy):
+        dy = copysign(_FLOAT_MAX, dy)
+    big = max(abs(dx), abs(dy))
+    if big > _ERROR_CAP:
+        scale = _ERROR_CAP / big
+        dx, dy = dx * scale, dy * scale
+    return dx, dy
+
+
+def _positive(value, name):
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number, got {value!r}") from None
+    if not (isfinite(value) and value > 0.0):
+        raise ValueError(f"{name} must be finite and positive, got {value!r}")
+    return value
+
+
+def _resolve_scenario(scenario, who):
+    """A Scenario (or duck-typed equivalent) from an object or a name."""
+    if scenario is None:
+        raise TypeError(
+            f"{who} needs the reference trajectory: pass scenario= (a "
+            "zfl_analysis.Scenario or a scenario name such as 'circle'); "
+            "zfl.run passes it automatically")
+    if isinstance(scenario, str):
+        from ...scenarios import scenario as make_scenario
+        return make_scenario(scenario)
+    needed = ("reference", "reference_speed", "reference_heading",
+              "reference_turn_rate")
+    missing = [m for m in needed if not callable(getattr(scenario, m, None))]
+    if missing:
+        raise TypeError(
+            f"{who}: scenario must be a zfl_analysis.Scenario; "
+            f"{scenario!r} lacks {missing}")
+    return scenario
+
+
+class ClassicController(ct.NonlinearIOSystem):
+    """A static tracking controller defined by a scalar law.
+
+    Subclasses implement :meth:`command`; this class turns it into a
+    :class:`control.NonlinearIOSystem` with inputs ``xr, yr, x, y, theta``
+    (m, m, m, m, rad) and outputs ``v`` (m/s), ``omega`` (rad/s), checks
+    the inputs (a non-finite one raises ``ValueError`` naming the
+    controller, the time and the signal), and guarantees a finite command
+    inside ``[v_min, v_max] x [-omega_max, omega_max]``.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        Where the reference's future and derivatives come from.
+    v_min, v_max, omega_max : float
+        Command bounds, m/s and rad/s.
+    params : dict
+        The options the controller was built with (for records).
+    """
+
+    def __init__(self, scenario, *, v_min, v_max, omega_max, name, dt,
+                 params):
+        self.scenario = scenario
+        self.v_min, self.v_max, self.omega_max = v_min, v_max, omega_max
+        self.params = dict(params, v_min=v_min, v_max=v_max,
+                           omega_max=omega_max)
+        law = self.command
+        prefix = f"{name}: "
+
+        def outfcn(t, state, u, params):
+            xr, yr, x, y, theta = u.tolist()
+            if not (isfinite(xr) and isfinite(yr) and isfinite(x)
+                    and isfinite(y) and isfinite(theta)):
+                _raise_nonfinite((xr, yr, x, y, theta),
+                                 context=f"{prefix}at t = {t} s, ")
+            return law(t, xr, yr, x, y, theta)
+
+        super().__init__(None, outfcn, inputs=CONTROLLER_INPUTS,
+                         outputs=COMMAND, name=name, dt=dt)
+
+    def _check_time(self, t):
+        t = float(t)
+        if not isfinite(t):
+            raise ValueError(f"{self.name}: time t must be finite, got {t!r}")
+        return t
+
+    def _bounded(self, v, omega, t):
+        if v != v or omega != omega:    # NaN; infinities saturate below
+            raise FloatingPointError(
+                f"{self.name}: non-finite command (v={v!r}, omega={omega!r})"
+                f" at t = {t} s")
+        w = self.omega_max
+        return (min(max(v, self.v_min), self.v_max), min(max(omega, -w), w))
+
+    def command(self, t, xr, yr, x, y, theta):
+        """Command ``(v, omega)`` for one observation at time `t` (s)."""
+        raise NotImplementedError
+
+    def __str__(self):
+        opts = ", ".join(f"{k}={v}" for k, v in self.params.items())
+        return super().__str__() + f"\nLaw: {type(self).__name__}({opts})"
+
+
+class KanayamaController(ClassicController):
+    """Kanayama et al. (1990) tracking law as a static system.
+
+    See :func:`kanayama` for the parameters.
+    """
+
+    def __init__(self, scenario, *, K_x, K_y, K_theta, v_min, v_max,
+                 omega_max, name, dt):
+        self.K_x, self.K_y, self.K_theta = K_x, K_y, K_theta
+        sc = scenario
+
+        # Memoised pure function of t (not of call order): inside an
+        # interconnect the output function runs ~6x per step at the same t.
+        @lru_cache(maxsize=16)
+        def reference_state(t):
+            return (float(sc.reference_heading(t)),
+                    float(sc.reference_speed(t)),
+                    float(sc.reference_turn_rate(t)))
+
+        self.reference_state = reference_state
+        super().__init__(scenario, v_min=v_min, v_max=v_max,
+                         omega_max=omega_max, name=name, dt=dt,
+                         params={"K_x": K_x, "K_y": K_y, "K_theta": K_theta})
+
+    def errors(self, t, xr, yr, x, y, theta):
+        """Robot-frame errors ``(e_x, e_y, e_theta)`` (m, m, rad) at `t`.
+
+        ``e_x`` is along the heading, ``e_y`` to its left, ``e_theta =
+        wrap(theta_r(t) - theta)`` in ``(-pi, pi]``.
+        """
+        t = self._check_time(t)
+        dx, dy = _capped(xr - x, yr - y)
+        c, s = cos(theta), sin(theta)
+        theta_r = self.reference_state(t)[0]
+        return (c * dx + s * dy, c * dy - s * dx,
+                wrap_angle_scalar(theta_r - theta))
+
+    def command(self, t, xr, yr, x, y, theta):
+        """Kanayama's ``(v, omega)`` at time `t` (s), clipped to the bounds.
+
+        Parameters
+        ----------
+        t : float
+            Time, s (where the scenario's heading, speed and turn rate are
+            evaluated).
+        xr, yr, x, y : float
+            Reference and robot positions, m.
+        theta : float
+            Robot heading, rad.
+
+        Returns
+        -------
+        (float, float)
+            ``v`` (m/s) in ``[v_min, v_max]``, ``omega`` (rad/s) in
+            ``[-omega_max, omega_max]``.
+        """
+        t = self._check_time(t)
+        e_x, e_y, e_theta = self.errors(t, xr, yr, x, y, theta)
+        _, v_r, omega_r = self.reference_state(t)
+        v = v_r * cos(e_theta) + self.K_x * e_x
+        omega = omega_r + v_r * (self.K_y * e_y + self.K_theta * sin(e_theta))
+        return self._bounded(v, omega, t)
+
+    def lyapunov(self, t, xr, yr, x, y, theta):
+        """Kanayama's ``V = (e_x^2 + e_y^2)/2 + (1 - cos e_theta)/K_y``.
+
+        Without saturation ``dV/dt = -K_x e_x^2 - v_r K_theta sin^2
+        e_theta / K_y <= 0`` (continuous time).
+        """
+        e_x, e_y, e_theta = self.errors(t, xr, yr, x, y, theta)
+        return 0.5 * (e_x * e_x + e_y * e_y) + (1.0 - cos(e_theta)) / self.K_y
+
+
+class PurePursuitController(ClassicController):
+    """Pure pursuit of the reference `lookahead_time` ahead, static system.
+
+    See :func:`purepursuit` for the law and the parameters.
+    """
+
+    def __init__(self, scenario, *, lookahead_time, v_max, omega_max, name,
+                 dt):
+        self.lookahead_time = tau = lookahead_time
+        sc = scenario
+
+        @lru_cache(maxsize=16)
+        def preview(t):
+            # displacement of the reference over the look-ahead, m
+            x0, y0 = sc.reference(t)
+            x1, y1 = sc.reference(t + tau)
+            return float(x1) - float(x0), float(y1) - float(y0)
+
+        self.preview = preview
+        super().__init__(scenario, v_min=0.0, v_max=v_max,
+                         omega_max=omega_max, name=name, dt=dt,
+                         params={"lookahead_time": tau})
+
+    def goal(self, t, xr, yr):
+        """Look-ahead point ``(xr, yr) + p_r(t + tau) - p_r(t)``, m."""
+        t = self._check_time(t)
+        ddx, ddy = self.preview(t)
+        return xr + ddx, yr + ddy
+
+    def geometry(self, t, xr, yr, x, y, theta):
+        """``(L_d, alpha, kappa, s)`` of the pursuit arc at `t`.
+
+        ``L_d`` (m) distance and ``alpha`` (rad, ``(-pi, pi]``) bearing of
+        the goal from the heading; ``kappa`` (1/m) the curvature of the
+        arc tangent to the heading through the goal, ``2 sin(alpha) /
+        L_d`` for ``|alpha| <= pi/2`` and ``2 sgn(alpha) / L_d`` when the
+        goal is behind; ``s`` (m) the arc length ``L_d a / sin a`` with
+        ``a = min(|alpha|, pi/2)``. ``L_d < D_MIN`` gives all zeros.
+        """
+        gx, gy = self.goal(t, xr, yr)
+        dx, dy = _capped(gx - x, gy - y)
+        L = hypot(dx, dy)
+        if not L >= D_MIN:
+            return L, 0.0, 0.0, 0.0
+        alpha = wrap_angle_scalar(atan2(dy, dx) - wrap_angle_scalar(theta))
+        a = abs(alpha)
+        if a <= _HALF_PI:
+            kappa = 2.0 * sin(alpha) / L
+            s = L if a == 0.0 else L * (a / sin(a))
+        else:                               # goal behind: tightest turn
+            kappa = copysign(2.0 / L, alpha)
+            s = L * _HALF_PI
+        return L, alpha, kappa, s
+
+    def command(self, t, xr, yr, x, y, theta):
+        """Pure-pursuit ``(v, omega)`` at time `t` (s), inside the bounds.
+
+        ``v = min(s / tau, v_max, omega_max / |kappa|)``, ``omega = kappa
+        v``: the speed is lowered, not the curvature, when ``omega`` would
+        exceed its bound, so the commanded arc is the pursuit arc.
+        """
+        L, alpha, kappa, s = self.geometry(t, xr, yr, x, y, theta)
+        v = min(s / self.lookahead_time, self.v_max)
+        if abs(kappa) * v > self.omega_max:
+            v = self.omega_max / abs(kappa)
+        return self._bounded(v, kappa * v, t)
+
+
+def kanayama(*, scenario=None, dt=None, K_x=KANAYAMA_GAINS["K_x"],
+             K_y=KANAYAMA_GAINS["K_y"], K_theta=KANAYAMA_GAINS["K_theta"],
+             v_max=V_MAX, v_min=0.0, omega_max="rad_s", name="kanayama"):
+    """Kanayama et al. (1990) trajectory tracker.
+
+    ``v = v_r cos e_theta + K_x e_x``, ``omega = omega_r + v_r (K_y e_y +
+    K_theta sin e_theta)``, with ``(e_x, e_y) = R(theta)^T (p_r - p)`` and
+    ``e_theta = wrap(theta_r - theta)``; ``theta_r, v_r, omega_r`` from
+    ``scenario.reference_heading/speed/turn_rate(t)`` at the controller's
+    time, ``p_r`` from the inputs ``xr, yr``.
+
+    Parameters
+    ----------
+    scenario : Scenario or str
+        The reference (``zfl.run`` passes it).
+    dt : None or float, optional
+        Time base (``None`` adopts the loop's).
+    K_x : float, default 2
+        Along-track gain, 1/s.
+    K_y : float, default 25
+        Cross-track gain, 1/m^2.
+    K_theta : float, default 10
+        Heading gain, 1/m (``2 sqrt(K_y)``: critically damped linearisation).
+    v_max : float, default 0.5
+        Speed bound, m/s.
+    v_min : float, default 0
+        Lower speed bound, m/s. Kanayama's law may command reverse; the
+        default ``0`` is the fuzzy controllers' range (a departure from the
+        original, which has no bound); ``v_min=-v_max`` allows reversing.
+    omega_max : {"rad_s", "rpm"} or float, default "rad_s"
+        Yaw-rate bound: 6 rad/s, 6 rpm, or a value in rad/s.
+    name : str, default "kanayama"
+
+    Returns
+    -------
+    KanayamaController
+    """
+    sc = _resolve_scenario(scenario, "kanayama")
+    K_x, K_y, K_theta = (_positive(K_x, "K_x"), _positive(K_y, "K_y"),
+                         _positive(K_theta, "K_theta"))
+    v_max = _positive(v_max, "v_max")
+    try:
+        v_min = float(v_min)
+    except (TypeError, ValueError):
+        raise TypeError(f"v_min must be a number, got {v_min!r}") from None
+    if not (isfinite(v_min) and -v_max <= v_min <= 0.0):
+        raise ValueError(
+            f"v_min must be in [-v_max, 0] = [{-v_max}, 0], got {v_min!r}")
+    return KanayamaController(sc, K_x=K_x, K_y=K_y, K_theta=K_theta,
+                              v_min=v_min, v_max=v_max,
+                              omega_max=resolve_omega_max(omega_max),
+                              name=name, dt=dt)
+
+
+def purepursuit(*, scenario=None, dt=None, lookahead_time=LOOKAHEAD_TIME,
+                v_max=V_MAX, omega_max="rad_s", name="purepursuit"):
+    """Pure-pursuit trajectory tracker with a time look-ahead.
+
+    Goal ``g = (xr, yr) + p_r(t + tau) - p_r(t)``; with ``L_d = |g - p|``
+    and ``alpha`` the bearing of ``g`` from the heading: ``kappa = 2
+    sin(alpha) / L_d`` (``2 sgn(alpha) / L_d`` when ``|alpha| > pi/2``),
+    ``v = min(s / tau, v_max, omega_max / |kappa|)`` with the arc length
+    ``s = L_d alpha / sin(alpha)``, ``omega = kappa v``. On the reference
+    ``s / tau`` is the reference's mean speed over the look-ahead; a lag
+    ``delta`` behind it adds ``delta / tau`` (catch-up gain ``1/tau``).
+
+    Parameters
+    ----------
+    scenario : Scenario or str
+        The reference (``zfl.run`` passes it); only its positions are used.
+    dt : None or float, optional
+        Time base (``None`` adopts the loop's).
+    lookahead_time : float, default 0.5
+        tau, s: look-ahead time and speed-law time constant.
+    v_max : float, default 0.5
+        Speed bound, m/s (``v >= 0`` always).
+    omega_max : {"rad_s", "rpm"} or float, default "rad_s"
+    name : str, default "purepursuit"
+
+    Returns
+    -------
+    PurePursuitController
+    """
+    sc = _resolve_scenario(scenario, "purepursuit")
+    return PurePursuitController(
+        sc, lookahead_time=_positive(lookahead_time, "lookahead_time"),
+        v_max=_positive(v_max, "v_max"),
+        omega_max=resolve_omega_max(omega_max), name=name, dt=dt)
