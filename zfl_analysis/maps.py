@@ -110,7 +110,10 @@ class FuzzyMap:
         """
         X = as_finite_array(X, "observations (" + ", ".join(self.input_names)
                             + ")", shape=(None, len(self.input_names)))
-        Xr = X if self._identity_scale else X * self._scale
+        # a huge finite value may overflow to +-inf in the unit conversion;
+        # every engine clips it to the universe edge, which is its meaning
+        with np.errstate(over="ignore"):
+            Xr = X if self._identity_scale else X * self._scale
         return self._checked(self.engine(Xr), X)
 
     def evaluate(self, *x):
