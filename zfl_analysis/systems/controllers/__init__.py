@@ -100,6 +100,8 @@ register_controller("kanayama", _kanayama,
 register_controller("purepursuit", _purepursuit,
                     "pure pursuit of the reference 0.5 s ahead, arc-time speed law",
                     needs_scenario=True)
+from .fuzzy_pid import fuzzy_pid_controller as _flpid  # noqa: E402
+register_controller("flpid", _flpid, "Zhao fuzzy gain-scheduled PID, two loops (Mamdani min-max, centroid)", needs_scenario=True)
 
 __all__ = ["controller", "register_controller", "available_controllers",
            "needs_scenario"]

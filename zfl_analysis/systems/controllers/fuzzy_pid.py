@@ -1,0 +1,368 @@
+"""FL-PID: two fuzzy gain-scheduled PID loops (the paper's fuzzy-PID baseline).
+
+The paper (Sec. IV-A) says only that FL-PID's rules are "based on [16]"
+(Tiep et al.: a PID whose gains a fuzzy system tunes online from the error
+and its rate), with Mamdani inference, min-max composition and centroid
+defuzzification, and no explicit bound on v or omega.  Following the design
+note (``zfl-method.md`` section 4.3, a proposal, not the paper's letter),
+each loop is a Zhao-Tomizuka-Isaka fuzzy gain-scheduled PID:
+
+- linear loop, error ``e_v = D cos(phi_e)`` (m): the along-heading
+  component of the position error, signed so that its integral can unwind
+  (``D >= 0`` itself would wind the integral up for ever);
+- angular loop, error ``e_omega = phi_e`` (rad), its change wrapped to
+  ``(-pi, pi]``.
+
+Per loop, at step k (sample time h)::
+
+    de_k   = e_k - e_{k-1}           (de_0 = 0; angular: wrapped)
+    e_hat  = clip(e_k / E, -1, 1),   de_hat = clip(de_k / (Edot h), -1, 1)
+    K'p, K'd, alpha = Mamdani(e_hat, de_hat)        (7 x 7 Zhao tables)
+    Kp = Kp_min + K'p (Kp_max - Kp_min),  Kd = Kd_min + K'd (Kd_max - Kd_min)
+    Ki = Kp^2 / (alpha Kd)                           (Ti = alpha Td)
+    I_k = I_{k-1} + h e_k            (I_{-1} = 0)
+    u_k = Kp e_k + Ki I_k + Kd de_k / h
+
+The tables and membership functions are data
+(``zfl_analysis/data/zhao_fgs_pid.toml``, read by
+:func:`zfl_analysis.fuzzy.mamdani.load_mamdani`); the inference is
+:class:`~zfl_analysis.fuzzy.mamdani.MamdaniInference` (min firing, min
+implication, max aggregation, exact centroid by default).
+
+State, not closures: the integral and the previous error of each loop, and
+a "started" flag, are the state of the discrete-time ``nlsys``; the output
+function is a pure function of (state, input) and the update function
+returns the next state.  Why a flag rather than "previous error = first
+error": the first error is only known once the first measurement arrives,
+so initialising it would tie the initial state to a scenario's start pose
+and reference; with the flag, the all-zero state *is* the reset state
+(``de_0 = 0`` whatever the first measurement), python-control's default
+initial state is correct, and a warm start is just a state with
+``started = 1``.
+
+No bound is applied to (v, omega) (the paper: "no explicit mechanism");
+the plant's wheel-speed clip (``WheelGeometry.wheel_speed_limit``, 12 rad/s)
+keeps the robot physical.  A non-finite command is an error, never an
+output.
+"""
+import math
+from importlib import resources
+from math import cos, isfinite
+from pathlib import Path
+
+import control as ct
+import numpy as np
+
+from ...fuzzy.mamdani import DEFUZZIFICATIONS, MamdaniInference, load_mamdani
+from ...signals import COMMAND, CONTROLLER_INPUTS
+from ..tracking_error import _raise_nonfinite, tracking_error_scalar
+from ..unicycle import wrap_angle_scalar
+
+__all__ = ["FuzzyPIDController", "fuzzy_pid_controller",
+           "default_fuzzy_pid_tables_path", "FUZZY_PID_STATES"]
+
+#: State of the FL-PID controller, in order: the two integrals (m s, rad s),
+#: the two previous errors (m, rad), and the "started" flag (0 before the
+#: first update, 1 after).
+FUZZY_PID_STATES = ("I_v", "I_omega", "e_v_prev", "e_omega_prev", "started")
+
+# The engine's outputs, in the order the tables file must define them.
+_GAIN_OUTPUTS = ("Kp_prime", "Kd_prime", "alpha")
+
+
+def default_fuzzy_pid_tables_path():
+    """Path of the shipped Zhao rule tables (``data/zhao_fgs_pid.toml``)."""
+    return Path(str(resources.files("zfl_analysis") / "data"
+                    / "zhao_fgs_pid.toml"))
+
+
+def _positive(value, name):
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number, got {value!r}") from None
+    if not (isfinite(value) and value > 0.0):
+        raise ValueError(f"{name} must be positive and finite, got {value!r}")
+    return value
+
+
+def _gain_range(value, name, *, positive_min):
+    """Check a ``(min, max)`` gain range and return it as two floats."""
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a pair (min, max) of numbers, got "
+                        f"{value!r}") from None
+    short = name.split("_")[0]
+    if not (isfinite(lo) and isfinite(hi)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    if positive_min and not lo > 0.0:
+        raise ValueError(
+            f"{name}: {short}_min must be > 0 (Ki = Kp^2 / (alpha Kd) "
+            f"divides by it), got {lo!r}")
+    if lo < 0.0:
+        raise ValueError(f"{name}: {short}_min must be >= 0, got {lo!r}")
+    if lo > hi:
+        raise ValueError(f"{name}: {short}_min ({lo!r}) must be <= "
+                         f"{short}_max ({hi!r})")
+    return lo, hi
+
+
+class _Loop:
+    """Constants of one gain-scheduled PID loop (checked, as floats)."""
+
+    def __init__(self, name, kp, kd, e_scale, de_scale, h, wrap):
+        self.name = name
+        self.kp_min, self.kp_max = _gain_range(kp, f"kp_{name}",
+                                               positive_min=False)
+        self.kd_min, self.kd_max = _gain_range(kd, f"kd_{name}",
+                                               positive_min=True)
+        self.e_scale = _positive(e_scale, f"e_scale_{name}")
+        self.de_scale = _positive(de_scale, f"de_scale_{name}")
+        self.de_full = self.de_scale * h    # de at which de_hat saturates
+        self.wrap = wrap
+
+    def as_dict(self):
+        return {"kp": (self.kp_min, self.kp_max),
+                "kd": (self.kd_min, self.kd_max),
+                "e_scale": self.e_scale, "de_scale": self.de_scale,
+                "wrap_de": self.wrap}
+
+
+class FuzzyPIDController(ct.NonlinearIOSystem):
+    """FL-PID tracking controller (see the module docstring).
+
+    A discrete-time :class:`control.NonlinearIOSystem` with inputs ``xr, yr,
+    x, y, theta`` (m, m, m, m, rad), outputs ``v`` (m/s) and ``omega``
+    (rad/s), and the five states :data:`FUZZY_PID_STATES`. Build it with
+    :func:`fuzzy_pid_controller`.
+
+    Attributes
+    ----------
+    initial_state : ndarray, shape (5,)
+        The reset state (all zeros; read-only). Read by
+        :meth:`zfl_analysis.simulation.ClosedLoop.initial_state`.
+    engine : MamdaniInference
+        The gain scheduler, ``(e_hat, de_hat) -> (K'p, K'd, alpha)``.
+    loops : dict
+        Gain ranges and normalisation constants of the ``"v"`` and
+        ``"omega"`` loops.
+    h : float
+        Sample time, s.
+    """
+
+    def __init__(self, engine, loops, h, name):
+        self.engine = engine
+        self._loops = loops
+        self.h = h
+        evaluate = engine.evaluate_one
+        lin, ang = loops
+        prefix = f"{name}: "
+
+        def errors(t, u):
+            xr, yr, x, y, theta = u.tolist()
+            try:
+                D, phi_e = tracking_error_scalar(xr, yr, x, y, theta)
+            except ValueError:
+                _raise_nonfinite((xr, yr, x, y, theta),
+                                 context=f"{prefix}at t = {t} s, ")
+                raise
+            return D * cos(phi_e), phi_e
+
+        def state_of(t, state):
+            values = state.tolist()
+            if not all(isfinite(s) for s in values):
+                bad = next(i for i, s in enumerate(values) if not isfinite(s))
+                raise ValueError(
+                    f"{prefix}state {FUZZY_PID_STATES[bad]} must be finite at"
+                    f" t = {t} s, got {values[bad]!r}")
+            return values
+
+        def loop_command(loop, e, de, integral):
+            e_hat = min(max(e / loop.e_scale, -1.0), 1.0)
+            de_hat = min(max(de / loop.de_full, -1.0), 1.0)
+            kp_s, kd_s, alpha = evaluate((e_hat, de_hat))
+            kp = loop.kp_min + kp_s * (loop.kp_max - loop.kp_min)
+            kd = loop.kd_min + kd_s * (loop.kd_max - loop.kd_min)
+            ki = kp * kp / (alpha * kd)
+            return kp * e + ki * integral + kd * de / h, (
+                e, de, e_hat, de_hat, kp_s, kd_s, alpha, kp, ki, kd, integral)
+
+        def step_terms(t, state, u):
+            I_v, I_w, prev_v, prev_w, started = state_of(t, state)
+            e_v, e_w = errors(t, u)
+            if started > 0.5:
+                de_v = e_v - prev_v
+                de_w = e_w - prev_w
+                if lin.wrap:
+                    de_v = wrap_angle_scalar(de_v)
+                if ang.wrap:
+                    de_w = wrap_angle_scalar(de_w)
+            else:
+                de_v = de_w = 0.0
+            I_v += h * e_v
+            I_w += h * e_w
+            v, terms_v = loop_command(lin, e_v, de_v, I_v)
+            w, terms_w = loop_command(ang, e_w, de_w, I_w)
+            return v, w, terms_v, terms_w
+
+        def outfcn(t, state, u, params):
+            v, w, terms_v, terms_w = step_terms(t, state, u)
+            if not (isfinite(v) and isfinite(w)):
+                raise ValueError(
+                    f"{prefix}non-finite command (v, omega) = ({v!r}, {w!r}) "
+                    f"at t = {t} s; loop terms (e, de, e_hat, de_hat, K'p, "
+                    f"K'd, alpha, Kp, Ki, Kd, I): v {terms_v}, omega "
+                    f"{terms_w}")
+            return v, w
+
+        def updfcn(t, state, u, params):
+            I_v, I_w, _, _, _ = state_of(t, state)
+            e_v, e_w = errors(t, u)
+            return I_v + h * e_v, I_w + h * e_w, e_v, e_w, 1.0
+
+        super().__init__(updfcn, outfcn, inputs=CONTROLLER_INPUTS,
+                         outputs=COMMAND, states=FUZZY_PID_STATES,
+                         name=name, dt=h)
+        self._step_terms = step_terms
+        initial = np.zeros(len(FUZZY_PID_STATES))
+        initial.setflags(write=False)
+        self.initial_state = initial
+
+    @property
+    def loops(self):
+        """Gain ranges and normalisation constants per loop."""
+        return {loop.name: loop.as_dict() for loop in self._loops}
+
+    def gains(self, e_hat, de_hat, loop="v"):
+        """Scheduled ``(Kp, Ki, Kd)`` of a loop at normalised inputs.
+
+        Parameters
+        ----------
+        e_hat, de_hat : float
+            Normalised error and error change, in [-1, 1] (clipped).
+        loop : {"v", "omega"}
+
+        Returns
+        -------
+        tuple of float
+            ``Kp`` (1/s), ``Ki`` (1/s^2), ``Kd`` (dimensionless).
+        """
+        spec = {lp.name: lp for lp in self._loops}
+        if loop not in spec:
+            raise ValueError(f"unknown loop {loop!r}; choose 'v' or 'omega'")
+        lp = spec[loop]
+        e_hat = min(max(float(e_hat), -1.0), 1.0)
+        de_hat = min(max(float(de_hat), -1.0), 1.0)
+        kp_s, kd_s, alpha = self.engine.evaluate_one((e_hat, de_hat))
+        kp = lp.kp_min + kp_s * (lp.kp_max - lp.kp_min)
+        kd = lp.kd_min + kd_s * (lp.kd_max - lp.kd_min)
+        return kp, kp * kp / (alpha * kd), kd
+
+    def step_terms(self, state, u, t=0.0):
+        """Every intermediate of one output evaluation, for inspection.
+
+        Parameters
+        ----------
+        state : array_like, shape (5,)
+        u : array_like, shape (5,)
+            ``xr, yr, x, y, theta``.
+
+        Returns
+        -------
+        dict
+            ``"v"``, ``"omega"`` (the command) and, per loop, a dict with
+            ``e, de, e_hat, de_hat, Kp_prime, Kd_prime, alpha, Kp, Ki, Kd,
+            I`` (``I`` already includes ``h e_k``).
+        """
+        keys = ("e", "de", "e_hat", "de_hat", "Kp_prime", "Kd_prime",
+                "alpha", "Kp", "Ki", "Kd", "I")
+        v, w, tv, tw = self._step_terms(t, np.asarray(state, dtype=float),
+                                        np.asarray(u, dtype=float))
+        return {"v": v, "omega": w, "loop_v": dict(zip(keys, tv)),
+                "loop_omega": dict(zip(keys, tw))}
+
+    def __str__(self):
+        return (super().__str__() + f"\nGain scheduler: Mamdani "
+                f"({self.engine.defuzzification} centroid) from "
+                f"{self.engine.source}\nLoops: {self.loops}")
+
+
+def fuzzy_pid_controller(*, dt=0.05,
+                         kp_v=(0.5, 1.5), kd_v=(0.1, 0.3),
+                         e_scale_v=1.0, de_scale_v=1.0,
+                         kp_omega=(1.5, 4.0), kd_omega=(0.3, 0.8),
+                         e_scale_omega=math.pi, de_scale_omega=2.0,
+                         defuzzification="exact", tables=None,
+                         name="flpid", scenario=None):
+    """Build the FL-PID controller (two Zhao fuzzy gain-scheduled PIDs).
+
+    Parameters
+    ----------
+    dt : float, default 0.05
+        Sample time h, s (``zfl.run`` passes the scenario's).
+    kp_v, kd_v : (float, float)
+        Linear loop gain ranges ``(min, max)``: Kp in 1/s (default
+        0.5-1.5), Kd dimensionless (default 0.1-0.3); ``0 <= kp_min <=
+        kp_max``, ``0 < kd_min <= kd_max``.
+    e_scale_v, de_scale_v : float
+        Normalisation of the linear loop: ``e_hat = e_v / E_v`` with
+        ``E_v`` = 1 m, ``de_hat = de_v / (Edot_v h)`` with ``Edot_v`` = 1 m/s.
+    kp_omega, kd_omega : (float, float)
+        Angular loop gain ranges (defaults 1.5-4.0 1/s and 0.3-0.8).
+    e_scale_omega, de_scale_omega : float
+        ``E_omega`` = pi rad, ``Edot_omega`` = 2 rad/s.
+    defuzzification : {"exact", "grid"}, default "exact"
+        Centroid computed exactly on the piecewise-linear aggregate, or on
+        the file's grids (201 points for K'p, K'd; 301 for alpha).
+    tables : str, Path or MamdaniInference, optional
+        Rule tables (default ``data/zhao_fgs_pid.toml``); an engine must
+        have outputs ``Kp_prime, Kd_prime, alpha`` and two inputs.
+    name : str, default "flpid"
+    scenario : Scenario, optional
+        Ignored (accepted because the registry passes it).
+
+    Returns
+    -------
+    FuzzyPIDController
+        Discrete-time nlsys, inputs ``xr, yr, x, y, theta``, outputs ``v,
+        omega``, states :data:`FUZZY_PID_STATES`.
+
+    Raises
+    ------
+    ValueError, TypeError
+        For a bad sample time, gain range or normalisation constant (the
+        message names the parameter), or malformed tables.
+    """
+    del scenario
+    h = _positive(dt, "dt")
+    if defuzzification not in DEFUZZIFICATIONS:
+        raise ValueError(
+            f"unknown defuzzification {defuzzification!r}; choose one of "
+            + ", ".join(repr(d) for d in DEFUZZIFICATIONS))
+    if isinstance(tables, MamdaniInference):
+        engine = tables
+        if engine.defuzzification != defuzzification:
+            raise ValueError(
+                f"tables engine uses {engine.defuzzification!r} "
+                f"defuzzification but {defuzzification!r} was asked for")
+    else:
+        engine = load_mamdani(tables or default_fuzzy_pid_tables_path(),
+                              defuzzification=defuzzification)
+    if (len(engine.input_names) != 2
+            or tuple(engine.output_names) != _GAIN_OUTPUTS):
+        raise ValueError(
+            f"FL-PID tables {engine.source} must have two inputs (e, de) and "
+            f"the outputs {_GAIN_OUTPUTS}, got inputs {engine.input_names} "
+            f"and outputs {engine.output_names}")
+    for o, (lo, hi) in zip(_GAIN_OUTPUTS, engine.universes):
+        if o != "alpha" and (lo < 0.0 or hi > 1.0):
+            raise ValueError(f"FL-PID tables {engine.source}: {o} must live "
+                             f"on [0, 1], got universe [{lo}, {hi}]")
+        if o == "alpha" and not lo > 0.0:
+            raise ValueError(f"FL-PID tables {engine.source}: alpha must be "
+                             f"positive, got universe [{lo}, {hi}]")
+    loops = (_Loop("v", kp_v, kd_v, e_scale_v, de_scale_v, h, wrap=False),
+             _Loop("omega", kp_omega, kd_omega, e_scale_omega,
+                   de_scale_omega, h, wrap=True))
+    return FuzzyPIDController(engine, loops, h, name)
