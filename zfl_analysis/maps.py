@@ -12,13 +12,14 @@ import numpy as np
 
 from ._checks import as_finite_array, check_choice
 from .fuzzy import SugenoInference, ZFLInference, load_rule_base
+from .fuzzy.type2 import IntervalType2Inference
 
 #: Angular-velocity bound presets, rad/s (docs/method.md, "omega_max").
 OMEGA_MAX_PRESETS = {"rad_s": 6.0, "rpm": 6.0 * 2.0 * math.pi / 60.0}
 #: Named Z-FL weight exponents (docs/method.md, "weight exponent").
 P_PRESETS = {"default": 4.0, "paper-literal": 1.0, "kh-stabilised": 2.0}
 #: Fuzzy maps known to :func:`fuzzy_map`.
-FUZZY_MAPS = ("zfl", "fl1")
+FUZZY_MAPS = ("zfl", "fl1", "fl2")
 _UNIT_FACTORS = {"deg": 180.0 / math.pi, "rad": 1.0, "m": 1.0, "": 1.0}
 
 
@@ -148,15 +149,18 @@ class FuzzyMap:
 
 
 def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
-              observation_reliability="U"):
+              observation_reliability="U", type_reducer="km", fou_shrink=0.25,
+              lower_height=0.5):
     """Build a fuzzy map by name.
 
     Parameters
     ----------
-    name : {"zfl", "fl1"}
+    name : {"zfl", "fl1", "fl2"}
         ``"zfl"``: the paper's Z-number fuzzy logic (alpha-cut interpolation
         and GMIR). ``"fl1"``: the type-1 zero-order Sugeno baseline on the
         same rules and membership functions, reliabilities neglected.
+        ``"fl2"``: the interval type-2 Sugeno baseline (FOU around the same
+        MFs, Karnik-Mendel type reduction).
     omega_max : {"rad_s", "rpm"} or float, default "rad_s"
         Angular-velocity bound: preset ``"rad_s"`` = 6 rad/s, ``"rpm"`` =
         6 rpm = 0.628 rad/s (the paper's letter), or a value in rad/s.
@@ -168,6 +172,14 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
         paper's Table 1.
     observation_reliability : str, default "U"
         Reliability term R* of every observation (Z-FL only).
+    type_reducer : {"km", "ekm", "exhaustive"}, default "km"
+        ``fl2`` only: Karnik-Mendel, enhanced KM, or the exhaustive
+        switch-point formula (all exact).
+    fou_shrink : float in [0, 1), default 0.25
+        ``fl2`` only: rho, each lower-MF foot moves inward by this fraction
+        of its side's width.
+    lower_height : float in (0, 1], default 0.5
+        ``fl2`` only: h_L, the height of the lower MFs.
 
     Returns
     -------
@@ -183,6 +195,12 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
         engine = ZFLInference(rule_base, p=p,
                               observation_reliability=observation_reliability)
         params.update(p=p, observation_reliability=observation_reliability)
+    elif name == "fl2":
+        engine = IntervalType2Inference(rule_base, type_reducer=type_reducer,
+                                        fou_shrink=fou_shrink,
+                                        lower_height=lower_height)
+        params.update(type_reducer=type_reducer, fou_shrink=engine.fou_shrink,
+                      lower_height=engine.lower_height)
     else:
         engine = SugenoInference(rule_base)
     return FuzzyMap(name, engine, rule_base, params)

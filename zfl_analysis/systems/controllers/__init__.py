@@ -91,6 +91,8 @@ register_controller("zfl", _fuzzy_factory("zfl"),
                     "Z-number fuzzy logic: alpha-cut interpolation + GMIR (the paper)")
 register_controller("fl1", _fuzzy_factory("fl1"),
                     "type-1 zero-order Sugeno fuzzy logic on the same rules")
+register_controller("fl2", _fuzzy_factory("fl2"),
+                    "interval type-2 Sugeno fuzzy logic (FOU, Karnik-Mendel) on the same rules")
 
 from .classic import kanayama as _kanayama, purepursuit as _purepursuit  # noqa: E402
 
