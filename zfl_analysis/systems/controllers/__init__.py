@@ -105,5 +105,8 @@ register_controller("purepursuit", _purepursuit,
 from .fuzzy_pid import fuzzy_pid_controller as _flpid  # noqa: E402
 register_controller("flpid", _flpid, "Zhao fuzzy gain-scheduled PID, two loops (Mamdani min-max, centroid)", needs_scenario=True)
 
+from .nmpc import nmpc as _nmpc  # noqa: E402
+register_controller("nmpc", _nmpc, "nonlinear MPC (CasADi multiple shooting; IPOPT, FATROP, GN-SQP / RTI), 1 s preview", needs_scenario=True)
+
 __all__ = ["controller", "register_controller", "available_controllers",
            "needs_scenario"]

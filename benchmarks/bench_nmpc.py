@@ -1,0 +1,210 @@
+"""NMPC benchmark: per-step solve time of each solver option on the circle.
+
+    python benchmarks/bench_nmpc.py [--quick] [--json]
+
+For every solver of ``zfl.controller("nmpc")`` (``ipopt``, ``fatrop``,
+``sqp-rti``, ``sqp``; N = 20, h = 0.05 s, exact-arc model, wheel limits)
+the noise-free circle is run closed loop (fused simulator) and the
+controller's own record of every sample is read back:
+
+* ``solve`` -- wall time of the CasADi solver call, warm steps (samples
+  1 ... H-1; sample 0 is the cold start from rest, always IPOPT, reported
+  separately as ``cold_start_ms``);
+* ``solve_cpu`` -- thread CPU time of the same call: what it would take
+  on an unloaded core (the machine is shared; when the two differ a lot,
+  other processes were running);
+* ``step`` -- the whole update function (input checks, reference window,
+  heading alignment, solve, shift, projection): what a real controller
+  must fit into its period.
+
+Median, 99th percentile and maximum are over all warm samples of all
+repeats; the real-time margin is the period (50 ms) over the p99 and the
+max of ``step``. Targets: IPOPT median <= 3 ms; the fast options (FATROP,
+SQP-RTI) median <= 1 ms and p99 <= 5 ms. ``sqp`` (GN-SQP to convergence)
+has no target. The machine is shared (2 cores): read medians first.
+
+``measure(quick=False)`` returns ``{"schema", "machine", "results",
+"nmpc"}``; ``results`` uses the record schema of ``benchmarks/run.py``
+(``name, group, median_us, min_us, ..., target, target_text, met``) with
+``met`` judged here (median and p99), so ``run.py`` can append them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+SCHEMA = "zfl-bench-nmpc/1"
+PERIOD_MS = 50.0
+SOLVERS = ("ipopt", "fatrop", "sqp-rti", "sqp")
+TARGETS_MS = {"ipopt": {"median": 3.0},
+              "fatrop": {"median": 1.0, "p99": 5.0},
+              "sqp-rti": {"median": 1.0, "p99": 5.0},
+              "sqp": {}}
+
+
+def _stats(ms):
+    ms = np.asarray(ms, dtype=float)
+    return {"median": float(np.median(ms)), "p99": float(np.percentile(ms, 99)),
+            "max": float(ms.max()), "min": float(ms.min()), "n": int(ms.size)}
+
+
+def _target_text(t):
+    parts = [f"{k} <= {v:g} ms" for k, v in t.items()]
+    return ", ".join(parts)
+
+
+def measure_solver(solver, scenario, repeat):
+    """Per-sample records of `repeat` closed-loop runs with one solver."""
+    import zfl_analysis as zfl
+
+    solve, cpu, step, cold, wall, iae, failures = [], [], [], [], [], [], 0
+    for _ in range(repeat):
+        ctrl = zfl.controller("nmpc", scenario=scenario, solver=solver)
+        gc.collect()
+        gc.disable()
+        try:
+            t0 = time.perf_counter()
+            res = zfl.run(ctrl, scenario)
+            wall.append(time.perf_counter() - t0)
+        finally:
+            gc.enable()
+        log = ctrl.solve_log(res.response)
+        cold.append(log["step_ms"][0])
+        solve.extend(log["solve_ms"][1:])
+        cpu.extend(log["solve_cpu_ms"][1:])
+        step.extend(log["step_ms"][1:])
+        iae.append(res.metrics["IAE_D"])
+        failures += res.metrics["solver_failures"]
+    s_solve, s_cpu, s_step = _stats(solve), _stats(cpu), _stats(step)
+    t = TARGETS_MS[solver]
+    met = None
+    if t:
+        met = all(s_solve[k] <= v for k, v in t.items())
+    return {
+        "solver": solver, "scenario": scenario.name, "T": scenario.T,
+        "repeats": repeat, "solve_ms": s_solve, "solve_cpu_ms": s_cpu,
+        "step_ms": s_step,
+        "cold_start_ms": float(np.median(cold)),
+        "run_wall_s": float(np.median(wall)),
+        "margin_p99_x": PERIOD_MS / s_step["p99"],
+        "margin_max_x": PERIOD_MS / s_step["max"],
+        "slack_max_ms": PERIOD_MS - s_step["max"],
+        "solver_failures": failures, "IAE_D": float(np.median(iae)),
+        "target_ms": t, "met": met,
+    }
+
+
+def _record(d):
+    """One record in the schema of benchmarks/run.py."""
+    s = d["solve_ms"]
+    return {
+        "name": f"nmpc {d['solver']} solve", "group": "nmpc",
+        "available": True, "median_us": 1e3 * s["median"],
+        "min_us": 1e3 * s["min"], "times_us": None,
+        "throughput_per_s": 1e3 / s["median"], "throughput_unit": "solves/s",
+        "baseline": None, "ratio": None,
+        "target": {f"{k}_max_us": 1e3 * v for k, v in d["target_ms"].items()}
+        or None,
+        "target_text": _target_text(d["target_ms"]), "met": d["met"],
+        "info": {"p99_us": 1e3 * s["p99"], "max_us": 1e3 * s["max"],
+                 "cpu_median_us": 1e3 * d["solve_cpu_ms"]["median"],
+                 "cpu_p99_us": 1e3 * d["solve_cpu_ms"]["p99"],
+                 "step_median_us": 1e3 * d["step_ms"]["median"],
+                 "step_p99_us": 1e3 * d["step_ms"]["p99"],
+                 "cold_start_us": 1e3 * d["cold_start_ms"],
+                 "margin_p99_x": d["margin_p99_x"],
+                 "solver_failures": d["solver_failures"],
+                 "IAE_D": d["IAE_D"]},
+    }
+
+
+def machine_info():
+    import casadi
+    import control
+
+    try:
+        load = os.getloadavg()
+    except OSError:
+        load = None
+    return {"python": platform.python_version(), "platform": platform.platform(),
+            "cpu_count": os.cpu_count(), "loadavg": load,
+            "casadi": casadi.__version__, "control": control.__version__}
+
+
+def measure(quick=False, solvers=SOLVERS, log=None):
+    """Solve-time statistics of every solver option on the circle.
+
+    Parameters
+    ----------
+    quick : bool
+        5 s of the circle, one run per solver (seconds in all) instead of
+        the full 25 s circle, three runs per solver.
+
+    Returns
+    -------
+    dict
+        ``schema``, ``machine``, ``results`` (run.py records) and ``nmpc``
+        (one detailed dict per solver).
+    """
+    import zfl_analysis as zfl
+
+    sc = zfl.scenario("circle", T=5) if quick else zfl.scenario("circle")
+    repeat = 1 if quick else 3
+    details = []
+    for solver in solvers:
+        if log:
+            log(f"nmpc: {solver} x {repeat} on {sc.name} (T = {sc.T:g} s)")
+        details.append(measure_solver(solver, sc, repeat))
+    return {"schema": SCHEMA, "quick": quick, "machine": machine_info(),
+            "period_ms": PERIOD_MS,
+            "results": [_record(d) for d in details], "nmpc": details}
+
+
+def format_table(report):
+    rows = [f"NMPC per-step times on the circle (N = 20, h = 0.05 s, period "
+            f"{report['period_ms']:g} ms; warm steps; ms)",
+            f"{'solver':8s} {'solve med':>9s} {'p99':>6s} {'max':>6s} "
+            f"{'cpu med':>8s} {'p99':>6s} "
+            f"{'step med':>9s} {'p99':>6s} {'max':>6s} {'cold':>6s} "
+            f"{'margin':>7s} {'fail':>4s} {'IAE_D':>7s}  target"]
+    for d in report["nmpc"]:
+        s, c, p = d["solve_ms"], d["solve_cpu_ms"], d["step_ms"]
+        met = {True: "met", False: "MISSED", None: ""}[d["met"]]
+        rows.append(
+            f"{d['solver']:8s} {s['median']:9.3f} {s['p99']:6.2f} "
+            f"{s['max']:6.2f} {c['median']:8.3f} {c['p99']:6.2f} "
+            f"{p['median']:9.3f} {p['p99']:6.2f} "
+            f"{p['max']:6.2f} {d['cold_start_ms']:6.1f} "
+            f"{d['margin_p99_x']:6.0f}x {d['solver_failures']:4d} "
+            f"{d['IAE_D']:7.4f}  {_target_text(d['target_ms'])} {met}")
+    rows.append("margin = period / p99 of the whole step; cold = first "
+                "solve from rest (IPOPT); targets judged on the solve wall "
+                "time")
+    load = report["machine"].get("loadavg")
+    if load:
+        rows.append(f"load average {load[0]:.2f} on "
+                    f"{report['machine']['cpu_count']} cores")
+    return "\n".join(rows)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    report = measure(quick=args.quick,
+                     log=lambda m: print(m, file=sys.stderr))
+    print(json.dumps(report, indent=2) if args.json else format_table(report))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
