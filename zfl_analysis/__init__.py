@@ -24,6 +24,8 @@ from .systems.controllers import (available_controllers, controller,
 from .systems.fuzzy_map import fuzzy_controller, fuzzy_map_system
 from .fuzzy import load_rule_base, default_rule_base_path, RuleBaseError
 
+from . import analysis  # noqa: E402  (control surfaces, describing functions)
+
 __version__ = "0.1.0"
 
 __all__ = [
@@ -35,4 +37,5 @@ __all__ = [
     "RunResult", "tracking_metrics", "wheel_noise", "NOISE_LEVELS",
     "load_rule_base", "default_rule_base_path", "RuleBaseError",
     "fuzzy", "metrics", "noise", "scenarios", "signals", "systems",
+    "analysis",
 ]

@@ -7,6 +7,8 @@
     zfl-analysis run ... --plot run.png    # paper-style tracking figure
     zfl-analysis reproduce [--out paper_figures] [--seeds 3] [--quick]
     zfl-analysis bench [--json] [--quick]  # benchmarks/run.py (source checkout)
+    zfl-analysis surface --controller zfl [--vs fl1] [--output omega] [--out surface.png]
+    zfl-analysis describe --controller zfl --h 1.0 [--out df.png]   # limit cycles
 
 User errors (an unknown controller or scenario, a bad rule-base file, a bad
 number) print one line ``zfl-analysis: error: ...`` on stderr and exit with
@@ -132,6 +134,9 @@ def build_parser():
                    help="skip the pyfuzzylite anchor and its virtualenv")
     b.add_argument("--strict", action="store_true",
                    help="exit 1 if a measurable target is missed")
+
+    from .analysis.commands import add_parsers as add_analysis_parsers
+    add_analysis_parsers(sub)          # surface, describe
     return ap
 
 
@@ -361,6 +366,17 @@ def cmd_bench(args):
 
 
 COMMANDS = {"run": cmd_run, "reproduce": cmd_reproduce, "bench": cmd_bench}
+
+
+def _analysis_command(name):
+    def command(args):
+        from .analysis import commands
+        return getattr(commands, f"cmd_{name}")(args)
+    return command
+
+
+COMMANDS.update(surface=_analysis_command("surface"),
+                describe=_analysis_command("describe"))
 
 
 def main(argv=None):
