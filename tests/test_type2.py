@@ -706,3 +706,84 @@ def test_fl2_closed_form_near_zero_heading():
     slope1 = zfl.fuzzy_map("fl1").evaluate(0.6, 1e-6)[1] / 1e-6
     assert slope1 == pytest.approx(3.0 / math.radians(5.0), rel=1e-9)
     assert slope2 == pytest.approx(9.0 / math.radians(5.0), rel=1e-6)
+
+
+def test_rounding_plateaus_at_tied_consequents():
+    """Weights spanning hundreds of decades plus tied consequents.
+
+    y(k) can round onto a consequent value for several k in a row (found by
+    hypothesis: c = (0.5, -2, 0.5), f_upper = (1, 1e-267, 0), f_lower = 0,
+    where y_l = -2 exactly but every KM step from the mid-point start
+    rounds to 0.5).  Checked against exact rational vertex enumeration.
+    """
+    c, fl, fu = [0.5, -2.0, 0.5], [0.0, 0.0, 0.0], [1.0, 1.08574051e-267, 0.0]
+    for method, fn in REDUCERS.items():
+        assert fn(c, fl, fu, presorted=False) == (-2.0, 0.5), method
+    eng_one = {m: _one for m, _one in (("km", "_km_py"), ("ekm", "_ekm_py"),
+                                       ("exhaustive", "_exhaustive_py"))}
+    from zfl_analysis.fuzzy import type2
+    for m, name in eng_one.items():                 # the per-step reducers
+        assert getattr(type2, name)([-2.0, 0.5], [0.0, 0.0], [1.08574051e-267, 1.0]) \
+            == (-2.0, 0.5), m
+    rng = np.random.default_rng(12)
+    for n in (2, 3, 4, 5):
+        c = rng.choice([-2.0, 0.0, 0.5, 1.0], size=(200, n))
+        fu = 10.0 ** rng.uniform(-300, 0, (200, n))
+        fu[rng.random((200, n)) < 0.3] = 0.0
+        fu[np.arange(200), rng.integers(0, n, 200)] = 1.0
+        fl = fu * rng.choice([0.0, 1e-250, 0.5, 1.0], size=(200, n))
+        truth = np.array([_vertex_truth_exact(*r) for r in _rows(c, fl, fu)]).T
+        for method, fn in REDUCERS.items():
+            _assert_pair(fn(c, fl, fu, presorted=False), truth,
+                         f"{method}, n={n}, ties + 300 decades", atol=1e-12)
+
+
+def test_per_step_reducers_equal_vertex_enumeration():
+    """The plain-Python reducers of the per-step path (sorted, f_upper > 0)."""
+    from zfl_analysis.fuzzy import type2
+    fns = {"km": type2._km_py, "ekm": type2._ekm_py, "exhaustive": type2._exhaustive_py}
+    count = 0
+    for c, fl, fu in _batches(seed=17, sizes=(1, 2, 3, 4, 5, 6), rows=25):
+        for ci, li, ui in _rows(c, fl, fu):
+            keep = ui > 0
+            o = np.argsort(ci[keep], kind="stable")
+            args = [a[keep][o].tolist() for a in (ci, li, ui)]
+            truth = _vertex_truth(ci, li, ui)
+            for m, fn in fns.items():
+                got = fn(*args)
+                assert abs(got[0] - truth[0]) <= ATOL and abs(got[1] - truth[1]) <= ATOL, (
+                    m, args, got, truth)
+            count += 1
+    assert count >= 2000
+
+
+#: Cases where a naive floating-point KM / EKM stops on the wrong side of a
+#: consequent that y rounds onto (found while building this engine, by
+#: hypothesis and by the multi-decade test): exact truth by rationals.
+PINNED = [
+    ([0.5, -2.0, 0.5], [0.0, 0.0, 0.0], [1.0, 1.08574051e-267, 0.0]),
+    ([-0.25, 0.5, -1.634800186221058e-170, -2.0], [0.0, 1e-300, 0.0, 0.0],
+     [1e-300, 1e-300, 0.625, 0.0]),
+    ([-2.0, -2.0, -0.5], [0.0, 0.0, 5e-281], [5e-301, 5e-201, 0.5]),
+    ([1.28401586, -0.52905439, -0.98346918], [0.0, 2.36594994e-19, 1.81579219e-19],
+     [1.78599530e-12, 2.36594994e-01, 1.81579219e-19]),
+]
+
+
+@pytest.mark.parametrize("case", PINNED)
+def test_pinned_rounding_cases(case):
+    from zfl_analysis.fuzzy import type2
+    c, fl, fu = (np.array(a) for a in case)
+    truth = _vertex_truth_exact(c, fl, fu)
+    scale = float(np.abs(c).max())
+    for method, fn in REDUCERS.items():
+        got = fn(c, fl, fu, presorted=False)
+        assert abs(got[0] - truth[0]) <= 1e-12 * scale, (method, got, truth)
+        assert abs(got[1] - truth[1]) <= 1e-12 * scale, (method, got, truth)
+    keep = fu > 0
+    o = np.argsort(c[keep], kind="stable")
+    args = [a[keep][o].tolist() for a in (c, fl, fu)]
+    for fn in (type2._km_py, type2._ekm_py, type2._exhaustive_py):
+        got = fn(*args)
+        assert abs(got[0] - truth[0]) <= 1e-12 * scale, (fn.__name__, got, truth)
+        assert abs(got[1] - truth[1]) <= 1e-12 * scale, (fn.__name__, got, truth)

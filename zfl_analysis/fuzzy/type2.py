@@ -31,15 +31,14 @@ Switch index convention: for ``y_l`` the first ``k`` rules (in ascending
 ``c``) take ``f_upper`` and the rest ``f_lower``, ``k = #{i: c_i <= y}``; for
 ``y_r`` the first ``k`` take ``f_lower``, ``k = #{i: c_i < y}``.  ``k`` is
 clamped so that the group carrying ``f_upper`` contains a fired rule (a
-positive denominator), and the iterations use the monotonicity of KM
-(``y_l`` never increases, ``y_r`` never decreases) so that rounding at a tie
-can never make them cycle.  A converged KM / EKM also evaluates the
-neighbouring switch point once: when y(k) rounds onto c_k the stop test
-cannot tell on which side of c_k the exact y lies, and with weights that
-span many decades stopping there can be far off (a no-op in exact
-arithmetic).  Sums of weights are formed from like-signed terms only
-(prefix sums from the left, suffix sums from the right), never as a total
-minus a prefix.
+positive denominator).  Rounding guard (a no-op in exact arithmetic): a
+consequent within y's rounding error may lie on either side of the exact y,
+so each step evaluates the switch points with all such consequents on
+either side and takes the better, moving only on a strict improvement (no
+cycling); with weights that span many decades, stopping on the wrong side
+of a consequent that y rounds onto can be far off.  Sums of weights are
+formed from like-signed terms only (prefix sums from the left, suffix sums
+from the right), never as a total minus a prefix.
 
 With Ruspini antecedent partitions and a complete rule grid (the paper's
 rule base), the upper MFs are the type-1 Ruspini MFs, so at most ``2**m``
@@ -60,6 +59,7 @@ from .sets import membership
 TYPE_REDUCERS = ("km", "ekm", "exhaustive")
 
 _CHUNK = 8192
+_EPS = float(np.finfo(float).eps)
 #: Batches smaller than this take the per-observation path.
 _SMALL_BATCH = 16
 #: Observations per chunk on the grid-cell batch path, per reducer: small
@@ -149,9 +149,13 @@ def _prepare(c, f_lower, f_upper, presorted, what):
             f"{what}: row {int(np.argmax(dead))} has no rule with a positive "
             "upper firing strength (the output is undefined)")
     # weighted means are scale-free: bring each row's largest f_upper into
-    # [0.5, 1) by an exact power of two, so tiny rows cannot underflow
+    # [0.5, 1) by an exact power of two, so tiny rows cannot underflow; what
+    # is then below the normal range (< 2.2e-308 of the row's largest) is 0
     _, e = np.frexp(fu.max(axis=1, keepdims=True))
     fl, fu = np.ldexp(fl, -e), np.ldexp(fu, -e)
+    tiny = np.finfo(float).tiny
+    fl[fl < tiny] = 0.0
+    fu[fu < tiny] = 0.0
     cc = np.broadcast_to(cc, fl.shape)
     if presorted:
         if np.any(np.diff(cc, axis=1) < 0):
@@ -179,20 +183,6 @@ def _result(yl, yr, single):
 # contiguous rows.  c is (n, N) or (n, 1) (consequents shared by all
 # observations), sorted ascending along axis 0; every column has a rule
 # with f_upper > 0.
-def _fired_span(fu):
-    """First and last rule (sorted order) with f_upper > 0, per column."""
-    fired = fu > 0
-    n = fu.shape[0]
-    return np.argmax(fired, axis=0), n - 1 - np.argmax(fired[::-1], axis=0)
-
-
-def _cols(a, rows):
-    """Columns `rows` of a (n, N) array (all of them for rows=None)."""
-    if rows is None or a.shape[1] == 1:
-        return a
-    return np.take(a, rows, axis=1)         # much faster than a[:, rows]
-
-
 def _sum_tables(c, fl, fu):
     """Prefix sums (over i < k) and suffix sums (over i >= k), (n + 1, N)."""
     n, N = fl.shape
@@ -236,28 +226,92 @@ def _exhaustive(c, fl, fu):
     return yl, yr
 
 
-def _km_side(c, fl, fu, y0, left, first, last):
-    """One side of vectorised KM; returns (y, iterations per column).
+def _switch_search(left, K0, mean, data, lo, hi):
+    """The switch-point iteration shared by KM and EKM, all columns at once.
 
-    All columns iterate together until every column's switch index is
-    stable.  Converged columns are recomputed (idempotently) until at most a
-    quarter of the working set is still moving; then the working set is
-    compacted to the moving columns (few gathers, no per-step indexing).
-    Floating-point safeguard: the stop test cannot tell on which side of
-    c_k a y within rounding of c_k lies, so a converged column also
-    evaluates the neighbouring switch point (k - 1 for y_l, k + 1 for y_r)
-    and goes on from there if that is better.  In exact arithmetic it never
-    is.
+    ``mean(K, data)`` is y at switch points K (KM: recomputed from the
+    weights; EKM: from the prefix / suffix tables); ``data["C"]`` holds the
+    sorted consequents and ``data["DELTA"]`` the rounding band of y (below).
+    Step: the next switch point is k' = #{c <= y} (y_l) or #{c < y} (y_r),
+    clamped to [lo, hi]; stop when it repeats -- the switch index, not a
+    tolerance.
+
+    Floating-point safeguards, no-ops in exact arithmetic (where every KM
+    step improves y and the band is empty): y carries a rounding error of at
+    most delta = (2n + 4) eps max|c|, so a consequent within delta of y may
+    lie on either side of the exact y.  Each step therefore evaluates both
+    switch points, with every such consequent on the lower side
+    (#{c < y - delta}) and on the upper side (#{c <= y + delta}), and takes
+    the better; a move is made only if it strictly improves y, so rounding
+    can neither cycle nor make things worse.  (Stopping on the wrong side of
+    a consequent that y rounds onto can be far off when the weights span
+    many decades.)  Converged columns are recomputed (idempotently) until at
+    most a quarter of the working set still moves; then the working set is
+    compacted.
+
+    Returns y (N,) and the number of switch points visited per column.
     """
-    n, N = fl.shape
-    idx = np.arange(n)[:, None]
-    lo, hi = (first + 1, np.full(N, n)) if left else (np.zeros(N, int), last)
-    C, FL, FU = c, fl, fu
+    N = lo.shape[0]
+    n = data["C"].shape[0]
 
-    def mean(K):
+    def better(a, b):
+        return a < b if left else a > b
+
+    K = K0
+    Y = mean(K, data)
+    y = Y.copy()
+    iters = np.ones(N, dtype=int)
+    ids = np.arange(N)
+    for _ in range(2 * n + 4):
+        C, delta = data["C"], data["DELTA"][0]
+        Ka = np.clip((C < Y - delta).sum(axis=0), lo, hi)
+        Kb = np.clip((C <= Y + delta).sum(axis=0), lo, hi)
+        Ya = np.where(Ka == K, Y, mean(Ka, data))
+        split = Kb != Ka
+        if split.any():
+            Yb = np.where(Kb == K, Y, mean(Kb, data))
+            take_b = split & better(Yb, Ya)
+            Kn, Yn = np.where(take_b, Kb, Ka), np.where(take_b, Yb, Ya)
+        else:
+            Kn, Yn = Ka, Ya
+        active = (Kn != K) & better(Yn, Y)
+        K = np.where(active, Kn, K)
+        Y = np.where(active, Yn, Y)
+        y[ids] = Y
+        iters[ids[active]] += 1
+        n_active = int(active.sum())
+        if n_active == 0:
+            break
+        if n_active <= active.size // 4:     # compact the working set
+            keep = np.flatnonzero(active)
+            ids, K, Y, lo, hi = ids[keep], K[keep], Y[keep], lo[keep], hi[keep]
+            data = {key: (v if v.shape[1] == 1 else np.take(v, keep, axis=1))
+                    for key, v in data.items()}
+    return y, iters
+
+
+def _rounding_band(c):
+    """delta = (2n + 4) eps max|c| per column, shape (1, N) or (1, 1)."""
+    n = c.shape[0]
+    return (2 * n + 4) * _EPS * np.abs(c).max(axis=0, keepdims=True)
+
+
+def _bounds(fu, left):
+    """Admissible switch points: the f_upper group must hold a fired rule."""
+    n, N = fu.shape
+    fired = fu > 0
+    if left:                                  # first k upper: k > first fired
+        return np.argmax(fired, axis=0) + 1, np.full(N, n)
+    return np.zeros(N, int), n - 1 - np.argmax(fired[::-1], axis=0)
+
+
+def _km_mean(left):
+    def mean(K, d):
+        C, FL, FU = d["C"], d["FL"], d["FU"]
+        n = FL.shape[0]
         with np.errstate(divide="ignore", invalid="ignore"):
             if n > 8:
-                first_group = idx < K
+                first_group = np.arange(n)[:, None] < K
                 w = (np.where(first_group, FU, FL) if left
                      else np.where(first_group, FL, FU))
                 return (C * w).sum(axis=0) / w.sum(axis=0)
@@ -270,117 +324,59 @@ def _km_side(c, fl, fu, y0, left, first, last):
                 num = num + C[i] * w
                 den = den + w
             return num / den
-
-    K = np.clip(((C <= y0) if left else (C < y0)).sum(axis=0), lo, hi)
-    y = np.empty(N)
-    iters = np.zeros(N, dtype=int)
-    ids = np.arange(N)                       # global column of each working column
-    active = np.ones(N, dtype=bool)
-    for _ in range(2 * n + 4):
-        Y = mean(K)
-        K_new = np.clip(((C <= Y) if left else (C < Y)).sum(axis=0), lo, hi)
-        # KM is monotone (y_l never rises, y_r never falls): keep k monotone
-        # too, so rounding at a tie cannot make the iteration cycle.
-        K_new = np.minimum(K_new, K) if left else np.maximum(K_new, K)
-        moved = K_new != K
-        K_c = K - 1 if left else K + 1
-        ok = ~moved & ((K_c >= lo) if left else (K_c <= hi))
-        better = np.zeros_like(ok)
-        if ok.any():
-            Y_c = mean(np.where(ok, K_c, K))
-            better = ok & ((Y_c < Y) if left else (Y_c > Y))
-        y[ids] = Y
-        iters[ids[active]] += 1
-        K = np.where(moved, K_new, np.where(better, K_c, K))
-        active = moved | better
-        n_active = int(active.sum())
-        if n_active == 0:
-            break
-        if n_active <= active.size // 4:     # compact the working set
-            keep = np.flatnonzero(active)
-            ids, K, lo, hi = ids[keep], K[keep], lo[keep], hi[keep]
-            FL, FU = np.take(FL, keep, axis=1), np.take(FU, keep, axis=1)
-            C = C if C.shape[1] == 1 else np.take(C, keep, axis=1)
-            active = np.ones(keep.size, dtype=bool)
-    return y, iters
-
-
-def _sel(a, rows):
-    return a if rows is None else a[rows]
+    return mean
 
 
 def _km(c, fl, fu, return_iterations=False):
-    """Karnik-Mendel on sorted rule-major (n, N) arrays, all columns at once."""
-    first, last = _fired_span(fu)
+    """Karnik-Mendel on sorted rule-major (n, N) arrays, all columns at once.
+
+    Start: the mean with the mid-point weights (f_lower + f_upper) / 2 gives
+    the first switch point; every step recomputes y from the weights.
+    """
     w = fl + fu                      # the mid-point weights, times 2
     y0 = (c * w).sum(axis=0) / w.sum(axis=0)
-    yl, il = _km_side(c, fl, fu, y0, True, first, last)
-    yr, ir = _km_side(c, fl, fu, y0, False, first, last)
+    data = {"C": c, "DELTA": _rounding_band(c), "FL": fl, "FU": fu}
+    out = []
+    for left in (True, False):
+        lo, hi = _bounds(fu, left)
+        K0 = np.clip(((c <= y0) if left else (c < y0)).sum(axis=0), lo, hi)
+        out.append(_switch_search(left, K0, _km_mean(left), data, lo, hi))
+    (yl, il), (yr, ir) = out
     if return_iterations:
         return yl, yr, il, ir
     return yl, yr
 
 
-def _ekm_side(c, fl, fu, left, first, last, T):
-    """One side of vectorised EKM (Wu & Mendel).
+def _ekm(c, fl, fu):
+    """Enhanced KM (Wu & Mendel) on sorted rule-major (n, N) arrays.
 
-    EKM's incremental update a' = a + s sum_{min(k,k') <= i < max(k,k')}
-    c_i (f_up_i - f_lo_i) (likewise b) is carried out on its two parts, the
-    upper-weight sum over the first group and the lower-weight sum over the
-    second, each held as a prefix / suffix table: a(k) = PCU[k] + SCL[k],
-    b(k) = PU[k] + SL[k] for y_l.  Mathematically the same update, O(1) per
-    step and column, and b is a sum of non-negative terms (no cancellation,
-    which the literal update can suffer when weights span many decades).
+    Start switch points round(n / 2.4) (y_l) and round(n / 1.7) (y_r),
+    rounded half up as MATLAB's round().  EKM's incremental update
+    a' = a + s sum_{min(k,k') <= i < max(k,k')} c_i (f_up_i - f_lo_i)
+    (likewise b) is carried out on its two parts, the upper-weight sum over
+    the first group and the lower-weight sum over the second, each held as
+    a prefix / suffix table, a(k) = PCU[k] + SCL[k], b(k) = PU[k] + SL[k]
+    for y_l: mathematically the same update, O(1) per step and column, and
+    b is a sum of non-negative terms (no cancellation, which the literal
+    update suffers when weights span many decades).
     """
     n, N = fl.shape
-    if left:
-        lo, hi = first + 1, np.full(N, n)
-        k0 = math.floor(n / 2.4 + 0.5)       # MATLAB round(), as the original
-        A1, A2, B1, B2 = T["PCU"], T["SCL"], T["PU"], T["SL"]
-    else:
-        lo, hi = np.zeros(N, int), last
-        k0 = math.floor(n / 1.7 + 0.5)
-        A1, A2, B1, B2 = T["PCL"], T["SCU"], T["PL"], T["SU"]
-
-    def mean_at(rows, kr):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return (A1[kr, rows] + A2[kr, rows]) / (B1[kr, rows] + B2[kr, rows])
-
-    rows = np.arange(N)
-    k = np.clip(k0, lo, hi)
-    y = mean_at(rows, k)
-    for it in range(2 * n + 4):
-        cr = _cols(c, rows)
-        cmp = (cr <= y[rows]) if left else (cr < y[rows])
-        k_new = np.clip(cmp.sum(axis=0), lo[rows], hi[rows])
-        kr = k[rows]
-        if it > 0:      # from the second switch point on, EKM is monotone
-            k_new = np.minimum(k_new, kr) if left else np.maximum(k_new, kr)
-        moved = k_new != kr
-        # converged columns: the neighbouring switch point (see _km_side)
-        stay = rows[~moved]
-        kc = k[stay] - 1 if left else k[stay] + 1
-        ok = (kc >= lo[stay]) if left else (kc <= hi[stay])
-        stay, kc = stay[ok], kc[ok]
-        yc = mean_at(stay, kc)
-        better = (yc < y[stay]) if left else (yc > y[stay])
-        stay, kc = stay[better], kc[better]
-        y[stay], k[stay] = yc[better], kc
-        rows, k_new = rows[moved], k_new[moved]
-        if rows.size:
-            y[rows] = mean_at(rows, k_new)
-            k[rows] = k_new
-        rows = np.concatenate([rows, stay])
-        if rows.size == 0:
-            break
-    return y
-
-
-def _ekm(c, fl, fu):
-    first, last = _fired_span(fu)
     T = _sum_tables(c, fl, fu)
-    return (_ekm_side(c, fl, fu, True, first, last, T),
-            _ekm_side(c, fl, fu, False, first, last, T))
+    out = []
+    for left, start, keys in ((True, 2.4, ("PCU", "SCL", "PU", "SL")),
+                              (False, 1.7, ("PCL", "SCU", "PL", "SU"))):
+        lo, hi = _bounds(fu, left)
+        data = {"C": c, "DELTA": _rounding_band(c), **{k: T[k] for k in keys}}
+        a1, a2, b1, b2 = keys
+
+        def mean(K, d, a1=a1, a2=a2, b1=b1, b2=b2):
+            j = np.arange(K.shape[0])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return (d[a1][K, j] + d[a2][K, j]) / (d[b1][K, j] + d[b2][K, j])
+
+        K0 = np.clip(np.full(N, math.floor(n / start + 0.5)), lo, hi)
+        out.append(_switch_search(left, K0, mean, data, lo, hi)[0])
+    return tuple(out)
 
 
 _BATCH_REDUCERS = {"km": _km, "ekm": _ekm, "exhaustive": _exhaustive}
@@ -397,7 +393,10 @@ def km_type_reduction(c, f_lower, f_upper, *, presorted=True,
         ``presorted=False``).
     f_lower, f_upper : array_like, shape (n,) or (N, n)
         Firing intervals, ``0 <= f_lower <= f_upper``, each row with a
-        positive ``f_upper``.
+        positive ``f_upper``.  Each row is rescaled by a power of two (exact)
+        so that its largest ``f_upper`` lies in [0.5, 1); strengths that are
+        then below the normal floating-point range (below ~2.2e-308 times
+        the row's largest) count as 0.
     presorted : bool, default True
         If False, each row is sorted by ``c`` first (stable).
     return_iterations : bool, default False
@@ -461,6 +460,27 @@ def type_reduction(c, f_lower, f_upper, method="km", *, presorted=True):
 
 # ------------------------------------------ scalar reducers (few rules, lists)
 # c sorted ascending, every f_upper > 0; plain floats, for the per-step path.
+def _search_py(c, mean, k, left):
+    """Scalar twin of :func:`_switch_search` (c sorted, every f_upper > 0)."""
+    n = len(c)
+    lo, hi = (1, n) if left else (0, n - 1)
+    delta = (2 * n + 4) * _EPS * max(abs(c[0]), abs(c[-1]))
+    y = mean(k)
+    for _ in range(2 * n + 4):
+        ka = min(max(bisect_left(c, y - delta), lo), hi)
+        kb = min(max(bisect_right(c, y + delta), lo), hi)
+        ya = y if ka == k else mean(ka)
+        kn, yn = ka, ya
+        if kb != ka:
+            yb = y if kb == k else mean(kb)
+            if (yb < ya) if left else (yb > ya):
+                kn, yn = kb, yb
+        if kn == k or not ((yn < y) if left else (yn > y)):
+            break
+        k, y = kn, yn
+    return y
+
+
 def _km_py(c, fl, fu):
     n = len(c)
     if n == 1:
@@ -471,38 +491,25 @@ def _km_py(c, fl, fu):
         den += a + b
     y0 = num / den
 
-    def mean(k, left):
+    def mean_l(k):                     # the first k rules take f_upper
         num = den = 0.0
         for i in range(n):
-            w = (fu[i] if i < k else fl[i]) if left else (fl[i] if i < k else fu[i])
+            w = fu[i] if i < k else fl[i]
             num += c[i] * w
             den += w
-        return num / den if den > 0 else (math.inf if left else -math.inf)
+        return num / den if den > 0 else math.inf
 
-    # y_l: the first k rules take f_upper
-    k = min(max(bisect_right(c, y0), 1), n)
-    while True:
-        y = mean(k, True)
-        k2 = min(max(bisect_right(c, y), 1), n, k)
-        if k2 == k:                     # converged; check k - 1 (see _km_side)
-            if k > 1 and mean(k - 1, True) < y:
-                k -= 1
-                continue
-            break
-        k = k2
-    yl = y
-    # y_r: the first k rules take f_lower
-    k = min(bisect_left(c, y0), n - 1)
-    while True:
-        y = mean(k, False)
-        k2 = max(min(bisect_left(c, y), n - 1), k)
-        if k2 == k:
-            if k < n - 1 and mean(k + 1, False) > y:
-                k += 1
-                continue
-            break
-        k = k2
-    return yl, y
+    def mean_r(k):                     # the first k rules take f_lower
+        num = den = 0.0
+        for i in range(n):
+            w = fl[i] if i < k else fu[i]
+            num += c[i] * w
+            den += w
+        return num / den if den > 0 else -math.inf
+
+    yl = _search_py(c, mean_l, min(max(bisect_right(c, y0), 1), n), True)
+    yr = _search_py(c, mean_r, min(bisect_left(c, y0), n - 1), False)
+    return yl, yr
 
 
 def _tables_py(c, fl, fu):
@@ -528,49 +535,22 @@ def _ekm_py(c, fl, fu):
         return c[0], c[0]
     PU, PCU, PL, PCL, SU, SCU, SL, SCL = _tables_py(c, fl, fu)
 
-    def y_left(k):
+    def mean_l(k):
         d = PU[k] + SL[k]
         return (PCU[k] + SCL[k]) / d if d > 0 else math.inf
 
-    def y_right(k):
+    def mean_r(k):
         d = PL[k] + SU[k]
         return (PCL[k] + SCU[k]) / d if d > 0 else -math.inf
 
-    # y_l: the first k rules take f_upper (see _ekm_side for the update)
-    k = min(max(int(math.floor(n / 2.4 + 0.5)), 1), n)
-    y, first = y_left(k), True
-    while True:
-        k2 = min(max(bisect_right(c, y), 1), n)
-        if not first:
-            k2 = min(k2, k)
-        first = False
-        if k2 == k:                     # converged; check k - 1 (see _km_side)
-            if k > 1 and y_left(k - 1) < y:
-                k2 = k - 1
-            else:
-                break
-        k = k2
-        y = y_left(k)
-    yl = y
-    # y_r: the first k rules take f_lower
-    k = min(int(math.floor(n / 1.7 + 0.5)), n - 1)
-    y, first = y_right(k), True
-    while True:
-        k2 = min(bisect_left(c, y), n - 1)
-        if not first:
-            k2 = max(k2, k)
-        first = False
-        if k2 == k:
-            if k < n - 1 and y_right(k + 1) > y:
-                k2 = k + 1
-            else:
-                break
-        k = k2
-        y = y_right(k)
-    return yl, y
+    yl = _search_py(c, mean_l, min(max(int(math.floor(n / 2.4 + 0.5)), 1), n), True)
+    yr = _search_py(c, mean_r, min(int(math.floor(n / 1.7 + 0.5)), n - 1), False)
+    return yl, yr
 
 
 def _exhaustive_py(c, fl, fu):
+    if len(c) == 1:
+        return c[0], c[0]
     PU, PCU, PL, PCL, SU, SCU, SL, SCL = _tables_py(c, fl, fu)
     yl, yr = math.inf, -math.inf
     for k in range(len(c) + 1):
