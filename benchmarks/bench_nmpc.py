@@ -15,7 +15,7 @@ controller's own record of every sample is read back:
   other processes were running);
 * ``step`` -- the whole update function (input checks, reference window,
   heading alignment, solve, shift, projection): what a real controller
-  must fit into its period.
+  must fit into its period; ``ovh`` is the median of step - solve.
 
 Median, 99th percentile and maximum are over all warm samples of all
 repeats; the real-time margin is the period (50 ms) over the p99 and the
@@ -92,6 +92,7 @@ def measure_solver(solver, scenario, repeat):
         "solver": solver, "scenario": scenario.name, "T": scenario.T,
         "repeats": repeat, "solve_ms": s_solve, "solve_cpu_ms": s_cpu,
         "step_ms": s_step,
+        "overhead_median_ms": float(np.median(np.subtract(step, solve))),
         "cold_start_ms": float(np.median(cold)),
         "run_wall_s": float(np.median(wall)),
         "margin_p99_x": PERIOD_MS / s_step["p99"],
@@ -118,6 +119,7 @@ def _record(d):
                  "cpu_median_us": 1e3 * d["solve_cpu_ms"]["median"],
                  "cpu_p99_us": 1e3 * d["solve_cpu_ms"]["p99"],
                  "step_median_us": 1e3 * d["step_ms"]["median"],
+                 "overhead_median_us": 1e3 * d["overhead_median_ms"],
                  "step_p99_us": 1e3 * d["step_ms"]["p99"],
                  "cold_start_us": 1e3 * d["cold_start_ms"],
                  "margin_p99_x": d["margin_p99_x"],
@@ -172,7 +174,7 @@ def format_table(report):
     rows = [f"NMPC per-step times on the circle (N = 20, h = 0.05 s, period "
             f"{report['period_ms']:g} ms; warm steps; ms)",
             f"{'solver':8s} {'solve med':>9s} {'p99':>6s} {'max':>6s} "
-            f"{'cpu med':>8s} {'p99':>6s} "
+            f"{'cpu med':>8s} {'p99':>6s} {'ovh':>5s} "
             f"{'step med':>9s} {'p99':>6s} {'max':>6s} {'cold':>6s} "
             f"{'margin':>7s} {'fail':>4s} {'IAE_D':>7s}  target"]
     for d in report["nmpc"]:
@@ -181,13 +183,15 @@ def format_table(report):
         rows.append(
             f"{d['solver']:8s} {s['median']:9.3f} {s['p99']:6.2f} "
             f"{s['max']:6.2f} {c['median']:8.3f} {c['p99']:6.2f} "
+            f"{d['overhead_median_ms']:5.2f} "
             f"{p['median']:9.3f} {p['p99']:6.2f} "
             f"{p['max']:6.2f} {d['cold_start_ms']:6.1f} "
             f"{d['margin_p99_x']:6.0f}x {d['solver_failures']:4d} "
             f"{d['IAE_D']:7.4f}  {_target_text(d['target_ms'])} {met}")
-    rows.append("margin = period / p99 of the whole step; cold = first "
-                "solve from rest (IPOPT); targets judged on the solve wall "
-                "time")
+    rows.append("ovh = median of (step - solve): the Python around the "
+                "solver; margin = period / p99 of the whole step; cold = "
+                "first solve from rest (IPOPT); targets judged on the solve "
+                "wall time")
     load = report["machine"].get("loadavg")
     if load:
         rows.append(f"load average {load[0]:.2f} on "

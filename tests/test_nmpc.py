@@ -305,3 +305,17 @@ def test_horizon_one_runs():
     res = zfl.run("nmpc", sc, horizon=1, solver="ipopt")
     assert res.metrics["solver_failures"] == 0
     assert np.all(np.isfinite(res.signal("v")))
+
+
+def test_benchmark_measure_smoke():
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import bench_nmpc
+
+    report = bench_nmpc.measure(quick=True, solvers=("sqp-rti",))
+    (rec,), (d,) = report["results"], report["nmpc"]
+    assert rec["name"] == "nmpc sqp-rti solve" and rec["median_us"] > 0
+    assert d["solve_ms"]["n"] == zfl.scenario("circle", T=5).H - 1
+    assert d["margin_p99_x"] > 1 and d["solver_failures"] == 0
+    assert "sqp-rti" in bench_nmpc.format_table(report)
