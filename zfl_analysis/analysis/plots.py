@@ -402,6 +402,8 @@ def plot_heading_simulation(analysis, ax=None, periods=6):
     """
     ax = _new_axes(ax)
     h = analysis.loop.h
+    if not any(c.sustained for c in analysis.attractors):
+        return _plot_transients(analysis, ax)
     longest = max([c.samples or 2 for c in analysis.attractors] + [2])
     n_show = max(periods * longest, 8)
     shown, centre = [], None
@@ -451,6 +453,34 @@ def plot_heading_simulation(analysis, ax=None, periods=6):
     ax.legend(fontsize="x-small", loc="upper right")
     ax.set_title("Sampled heading loop, simulated", fontsize="medium")
     return ax.figure
+
+
+def _plot_transients(analysis, ax, n_show=40):
+    """Every simulation from t = 0 (when all of them settle)."""
+    h = analysis.loop.h
+    for k, (p0, resp, cyc) in enumerate(analysis.simulations):
+        n = min(n_show, resp.phi_k.size)
+        sel = resp.t <= resp.t_k[n - 1]
+        ax.plot(resp.t[sel], np.degrees(wrap_display(resp.phi_e[sel])),
+                linewidth=1.0, color=f"C{k % 10}",
+                label=f"from {math.degrees(p0):.3g}\u00b0: settles at "
+                f"{math.degrees(cyc.mean):.2g}\u00b0")
+        ax.plot(resp.t_k[:n], np.degrees(resp.phi_k[:n]), marker=".",
+                linestyle="none", color=f"C{k % 10}", markersize=4)
+    ax.set_xlabel(f"t (s), first {n_show} samples (h = {h:g} s)")
+    ax.set_ylabel("\u03c6_e (deg)")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="x-small", loc="upper right")
+    ax.set_title("Sampled heading loop, simulated: every start settles",
+                 fontsize="medium")
+    return ax.figure
+
+
+def wrap_display(phi):
+    """Continuous heading error shifted by whole turns so it starts in (-pi, pi]."""
+    phi = np.asarray(phi, dtype=float)
+    return phi - 2 * math.pi * np.round(phi[0] / (2 * math.pi))
 
 
 def describing_function_figure(analyses, fig=None, title=None):
