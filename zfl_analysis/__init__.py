@@ -19,6 +19,7 @@ from .scenarios import SCENARIOS, Scenario, scenario
 from .simulation import ClosedLoop, closed_loop, simulate
 from .systems import (tracking_error, tracking_error_system, unicycle,
                       unicycle_continuous, WheelGeometry)
+from .systems.p3dx import p3dx_plant
 from .systems.controllers import (available_controllers, controller,
                                   register_controller)
 from .systems.fuzzy_map import fuzzy_controller, fuzzy_map_system
@@ -32,7 +33,7 @@ __all__ = [
     "scenario", "SCENARIOS", "Scenario", "controller", "available_controllers",
     "register_controller", "fuzzy_map", "FuzzyMap", "OMEGA_MAX_PRESETS",
     "P_PRESETS", "unicycle", "unicycle_continuous", "WheelGeometry",
-    "tracking_error", "tracking_error_system", "fuzzy_controller",
+    "p3dx_plant", "tracking_error", "tracking_error_system", "fuzzy_controller",
     "fuzzy_map_system", "closed_loop", "ClosedLoop", "simulate", "run",
     "RunResult", "tracking_metrics", "wheel_noise", "NOISE_LEVELS",
     "load_rule_base", "default_rule_base_path", "RuleBaseError",

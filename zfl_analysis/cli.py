@@ -125,6 +125,10 @@ def build_parser():
                    "--quick: " + ",".join(QUICK_SCENARIOS) + ")")
     p.add_argument("--quick", action="store_true",
                    help="a small grid, for smoke tests")
+    p.add_argument("--plant", default="unicycle", choices=("unicycle", "p3dx"),
+                   help="p3dx: the paper's Sec. V on the MuJoCo Pioneer 3DX "
+                   "and a kinematic-vs-physics table, files p3dx_* "
+                   "(zfl_analysis.p3dx_experiments; default unicycle)")
 
     b = sub.add_parser("bench", help="run the benchmark suite "
                        "(benchmarks/run.py, source checkout only)")
@@ -326,6 +330,9 @@ def reproduce(out, controllers, scenarios, seeds, log=None):
 
 
 def cmd_reproduce(args):
+    if getattr(args, "plant", "unicycle") == "p3dx":
+        from .p3dx_experiments import cmd_reproduce_p3dx
+        return cmd_reproduce_p3dx(args)
     controllers = args.controllers or list(available_controllers())
     for c in controllers:
         _check_controller(c)

@@ -8,6 +8,7 @@ from .noise import NOISE_LEVELS, wheel_noise
 from .scenarios import Scenario, scenario as make_scenario
 from .simulation import closed_loop, simulate
 from .systems.controllers import controller as make_controller, needs_scenario
+from .systems.plants import named_plant
 from .systems.unicycle import WheelGeometry, unicycle
 
 #: Seed used when a noisy run is asked for without one, so every result is
@@ -71,11 +72,13 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         when `scenario` is a name.
     h : float, optional
         Override the sample time, s, when `scenario` is a name.
-    plant : control.NonlinearIOSystem, optional
+    plant : control.NonlinearIOSystem or {"unicycle", "p3dx"}, optional
         Plant with inputs ``v, omega, dwr, dwl`` and outputs ``x, y,
-        theta``; default the exact discrete unicycle at the scenario's h.
+        theta``, or a name built at the scenario's h (``"p3dx"``: the
+        MuJoCo Pioneer 3DX, :func:`zfl_analysis.p3dx_plant`); default the
+        exact discrete unicycle at the scenario's h.
     geometry : WheelGeometry, optional
-        Wheel geometry of the default plant.
+        Wheel geometry of a default or named plant.
     method : {"fused", "interconnect"}, default "fused"
         Simulator (see :func:`zfl_analysis.simulation.simulate`).
     **controller_options
@@ -101,6 +104,8 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
                 f"{sorted(controller_options)} need a controller name, not a "
                 "system")
         ctrl, name = controller, controller.name
+    if isinstance(plant, str):
+        plant = named_plant(plant, dt=sc.h, geometry=geometry)
     if plant is None:
         plant = unicycle(dt=sc.h, geometry=geometry or WheelGeometry())
     elif plant.dt != sc.h:

@@ -52,12 +52,18 @@ class ClosedLoop:
     order: tuple
 
     def initial_state(self, pose):
-        """Loop state vector for an initial pose ``(x, y, theta)``."""
+        """Loop state vector for an initial pose ``(x, y, theta)``.
+
+        A plant whose state is not the pose (e.g. the MuJoCo plant) provides
+        ``state_from_pose(pose)``.
+        """
         pose = as_finite_array(pose, "initial pose (x, y, theta)", shape=(3,))
         ctrl = np.asarray(getattr(self.controller, "initial_state",
                                   np.zeros(self.controller.nstates)),
                           dtype=float).reshape(-1)
-        return np.concatenate([ctrl, pose])
+        from_pose = getattr(self.plant, "state_from_pose", None)
+        plant = pose if from_pose is None else from_pose(pose)
+        return np.concatenate([ctrl, plant])
 
 
 def closed_loop(controller, plant, name="tracking_loop"):

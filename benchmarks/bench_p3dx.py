@@ -1,0 +1,192 @@
+"""Physics-plant benchmark: real-time factor of the MuJoCo Pioneer 3DX.
+
+    python benchmarks/bench_p3dx.py [--quick] [--json]
+
+Measures, in one process:
+
+* full runs -- ``zfl.run(controller, "circle", plant="p3dx")`` (25 s of
+  simulated time, 501 control steps of 50 ms, 5 RK4 physics steps each;
+  the plant is built inside the call) with the fuzzy controllers ``zfl``
+  and ``fl1``, through the fused simulator; and ``zfl`` in the real-robot
+  configuration (h = 1 s, 100 physics steps per control step);
+* the plant alone -- ``control.input_output_response`` of
+  ``zfl.p3dx_plant(dt=0.05)`` under a recorded command sequence;
+* baselines -- the same ``zfl`` run on the kinematic unicycle, and bare
+  ``mujoco.mj_step`` calls on the same model (the physics floor).
+
+The figure of merit is the real-time factor, simulated seconds per wall
+second (``throughput_per_s`` in "sim-s/s"); target >= 100x real time for a
+full run with a fuzzy controller.  Timings are the median and minimum of
+several repeats (the machine is noisy: read the median).  Records use the
+schema of ``benchmarks/run.py`` so that it can append ``measure()["results"]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+
+import numpy as np
+
+SCHEMA = "zfl-bench-p3dx/1"
+#: Target: simulated seconds per wall second.
+TARGET_RTF = {"min_throughput": 100.0}
+
+
+def _time(fn, repeat):
+    """Wall seconds of `fn()` over `repeat` repeats after one warm-up."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), min(times), times
+
+
+def _record(name, med, mn, times, *, sim_seconds, baseline=None, target=None,
+            info=None):
+    r = {"name": name, "group": "physics", "available": True,
+         "median_us": med * 1e6, "min_us": mn * 1e6,
+         "times_us": [t * 1e6 for t in times],
+         "throughput_per_s": sim_seconds / med, "throughput_unit": "sim-s/s",
+         "baseline": baseline, "ratio": None, "target": target,
+         "target_text": None, "met": None,
+         "real_time_factor": sim_seconds / med,
+         "real_time_factor_best": sim_seconds / mn}
+    if info:
+        r["info"] = info
+    return r
+
+
+def _unavailable(name, reason, target=None):
+    return {"name": name, "group": "physics", "available": False,
+            "reason": reason, "median_us": None, "min_us": None,
+            "times_us": None, "throughput_per_s": None,
+            "throughput_unit": "sim-s/s", "baseline": None, "ratio": None,
+            "target": target, "target_text": None, "met": None}
+
+
+def _finish(results):
+    by_name = {r["name"]: r for r in results}
+    for r in results:
+        b = by_name.get(r["baseline"])
+        if r["available"] and b is not None and b["available"]:
+            r["ratio"] = b["median_us"] / r["median_us"]
+        t = r["target"]
+        if t:
+            r["target_text"] = f">= {t['min_throughput']:g}x real time"
+            if r["available"]:
+                r["met"] = r["throughput_per_s"] >= t["min_throughput"]
+    return results
+
+
+def measure(quick=False):
+    """Run the physics benchmarks; returns a report dict (see module doc).
+
+    Keys: ``schema``, ``quick``, ``results`` (records as in
+    ``benchmarks/run.py``), ``real_time_factor`` (median, of the Z-FL
+    circle run), ``target_met``, ``info``.
+    """
+    repeat = 3 if quick else 7
+    try:
+        import mujoco
+        import control as ct
+        import zfl_analysis as zfl
+    except ImportError as exc:             # mujoco missing: report, no crash
+        r = _unavailable("p3dx: zfl circle run (h=0.05)", str(exc), TARGET_RTF)
+        return {"schema": SCHEMA, "quick": quick, "results": [r],
+                "real_time_factor": None, "target_met": None, "info": {}}
+
+    sc = zfl.scenario("circle")
+    real = zfl.scenario("circle", real_robot=True)
+    results = []
+    base = "unicycle: zfl circle run (h=0.05)"
+    med, mn, ts = _time(lambda: zfl.run("zfl", sc), repeat)
+    results.append(_record(base, med, mn, ts, sim_seconds=sc.T))
+    for c in ("zfl", "fl1"):
+        med, mn, ts = _time(lambda c=c: zfl.run(c, sc, plant="p3dx"), repeat)
+        results.append(_record(f"p3dx: {c} circle run (h=0.05)", med, mn, ts,
+                               sim_seconds=sc.T, baseline=base,
+                               target=TARGET_RTF))
+    med, mn, ts = _time(lambda: zfl.run("zfl", real, plant="p3dx"), repeat)
+    results.append(_record("p3dx: zfl circle run (h=1, real robot)", med, mn,
+                           ts, sim_seconds=real.T, target=TARGET_RTF))
+
+    # the plant alone, under the commands of a kinematic Z-FL run
+    plant = zfl.p3dx_plant(dt=sc.h)
+    ref = zfl.run("zfl", sc)
+    U = np.vstack([ref.signal("v"), ref.signal("omega"),
+                   np.zeros((2, sc.H))])
+    x0 = plant.state_from_pose(sc.initial_pose)
+    med, mn, ts = _time(
+        lambda: ct.input_output_response(plant, sc.timepts, U, x0), repeat)
+    results.append(_record("p3dx plant alone (501 steps, h=0.05)", med, mn,
+                           ts, sim_seconds=sc.T))
+
+    # physics floor: bare mj_step on the same model, same number of steps
+    ph = plant.physics
+    data = mujoco.MjData(ph.model)
+    n = ph.substeps * (sc.H - 1)
+
+    def bare():
+        mujoco.mj_resetData(ph.model, data)
+        mujoco.mj_step(ph.model, data, nstep=n)
+    med, mn, ts = _time(bare, repeat)
+    results.append(_record(f"mj_step x {n} (physics floor)", med, mn, ts,
+                           sim_seconds=sc.T,
+                           info={"steps_per_s": n / med}))
+    results = _finish(results)
+    main = results[1]
+    return {"schema": SCHEMA, "quick": quick, "results": results,
+            "real_time_factor": main["real_time_factor"],
+            "target_met": main["met"],
+            "info": {"mujoco": mujoco.__version__,
+                     "physics_timestep_s": ph.model.opt.timestep,
+                     "substeps_per_control_step": ph.substeps,
+                     "integrator": "RK4", "repeats": repeat}}
+
+
+def format_table(report):
+    rows = [("name", "median ms", "min ms", "x real time (median)",
+             "vs unicycle", "target", "met?")]
+    for r in report["results"]:
+        if not r["available"]:
+            rows.append((r["name"], "n/a", "", "", "", "",
+                         r.get("reason", "")))
+            continue
+        rows.append((r["name"], f"{r['median_us'] / 1e3:,.1f}",
+                     f"{r['min_us'] / 1e3:,.1f}",
+                     f"{r['throughput_per_s']:,.0f}",
+                     "-" if r["ratio"] is None else f"{r['ratio']:.2f}x",
+                     r["target_text"] or "",
+                     {True: "yes", False: "NO", None: ""}[r["met"]]))
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(c.ljust(w) if j == 0 else c.rjust(w)
+                       for j, (c, w) in enumerate(zip(row, widths)))
+             for row in rows]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    info = ", ".join(f"{k} {v}" for k, v in report["info"].items())
+    return "\n".join([f"p3dx physics-plant bench "
+                      f"({'quick' if report['quick'] else 'full'}); "
+                      "x real time = simulated s / wall s", ""] + lines
+                     + ["", info])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="benchmarks/bench_p3dx.py",
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="few repeats")
+    ap.add_argument("--json", action="store_true",
+                    help="print JSON instead of the table")
+    args = ap.parse_args(argv)
+    report = measure(quick=args.quick)
+    print(json.dumps(report, indent=2) if args.json else format_table(report))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
