@@ -72,16 +72,23 @@ def controller(name="zfl", **options):
 
 
 def _fuzzy_factory(map_name):
-    def factory(*, omega_max="rad_s", p=4, rule_base=None,
-                observation_reliability="U", composed=False, name=None,
-                dt=None):
+    # options each map understands beyond the common ones
+    specific = {"zfl": ("p", "observation_reliability"),
+                "fl2": ("type_reducer", "fou_shrink", "lower_height")}
+
+    def factory(*, omega_max="rad_s", rule_base=None, composed=False,
+                name=None, dt=None, **map_options):
         from ...maps import fuzzy_map
         from ..fuzzy_map import fuzzy_controller
 
-        options = dict(omega_max=omega_max, rule_base=rule_base)
-        if map_name == "zfl":
-            options.update(p=p, observation_reliability=observation_reliability)
-        fmap = fuzzy_map(map_name, **options)
+        unknown = sorted(set(map_options) - set(specific.get(map_name, ())))
+        if unknown:
+            raise TypeError(
+                f"controller {map_name!r} got unexpected option(s) {unknown};"
+                " it takes omega_max, rule_base, composed, name, dt"
+                + "".join(f", {o}" for o in specific.get(map_name, ())))
+        fmap = fuzzy_map(map_name, omega_max=omega_max, rule_base=rule_base,
+                         **map_options)
         return fuzzy_controller(fmap, name=name, dt=dt, composed=composed)
 
     return factory
