@@ -522,7 +522,49 @@ def summarize(results):
     }
 
 
-def run_all(quick=False, use_anchor_venv=True, log=print):
+#: Optional parts, each a module of this folder with ``measure(quick)``.
+EXTRA_PARTS = {
+    "type2": "bench_type2",       # fl2 vs PyIT2FLS IT2TSK (KM)
+    "nmpc": "bench_nmpc",         # CasADi solve times per solver
+    "physics": "bench_p3dx",      # MuJoCo plant real-time factor
+    "reproduce": "bench_reproduce",   # the paper grid wall time
+}
+PARTS = ("fuzzy",) + tuple(EXTRA_PARTS)
+
+
+def _reproduce_record(rep):
+    """The paper-grid report as one record of this suite's schema."""
+    wall = rep["wall_s"]
+    r = result(f"paper grid: {rep['runs']} runs, {rep['jobs']} jobs",
+               "reproduce", median=wall, minimum=wall, times=[wall],
+               per_call_items=rep["runs"], unit="runs",
+               target={"max_us": rep["target_s"] * 1e6},
+               info={k: rep[k] for k in ("grid", "sequential_s", "speedup",
+                                          "parallel_equals_sequential",
+                                          "ms_per_run_by_controller")
+                     if k in rep})
+    return [r]
+
+
+def run_extra(part, quick, log):
+    """Records of one optional part; unavailable records if it fails."""
+    import importlib
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    try:
+        module = importlib.import_module(EXTRA_PARTS[part])
+        rep = module.measure(quick=quick)
+    except Exception as exc:  # a missing optional piece must not sink the suite
+        log(f"{part}: unavailable ({type(exc).__name__}: {exc})")
+        return [unavailable(part, part, f"{type(exc).__name__}: {exc}")]
+    finally:
+        sys.path.pop(0)
+    if part == "reproduce":
+        return _reproduce_record(rep)
+    return list(rep.get("results", []))
+
+
+def run_all(quick=False, use_anchor_venv=True, log=print, parts=PARTS):
     cfg = Config(quick)
     load_before = [round(x, 2) for x in os.getloadavg()] if hasattr(os, "getloadavg") else None
     table = _table1.read_table()
@@ -530,17 +572,22 @@ def run_all(quick=False, use_anchor_venv=True, log=print):
     anchors = {}
     checks = {}
     results = []
-    log("single evaluation ...")
-    results += bench_single(cfg, maps, reason, table, checks)
-    anchors["pyit2fls"] = {"available": any(r["name"].startswith("pyit2fls") and r["available"]
-                                            for r in results),
-                           "pyit2fls_version": _dist_version("pyit2fls")}
-    log("batch throughput ...")
-    results += bench_batch(cfg, maps, reason, anchors, checks, use_anchor_venv, log)
-    log("closed loop ...")
-    results += bench_loop(cfg, log)
+    if "fuzzy" in parts:
+        log("single evaluation ...")
+        results += bench_single(cfg, maps, reason, table, checks)
+        anchors["pyit2fls"] = {"available": any(r["name"].startswith("pyit2fls") and r["available"]
+                                                for r in results),
+                               "pyit2fls_version": _dist_version("pyit2fls")}
+        log("batch throughput ...")
+        results += bench_batch(cfg, maps, reason, anchors, checks, use_anchor_venv, log)
+        log("closed loop ...")
+        results += bench_loop(cfg, log)
+    for part in EXTRA_PARTS:
+        if part in parts:
+            log(f"{part} ...")
+            results += run_extra(part, quick, log)
     order = {"single": 0, "batch": 1, "loop": 2}
-    results.sort(key=lambda r: order[r["group"]])      # stable within a group
+    results.sort(key=lambda r: order.get(r["group"], 3))      # stable within a group
     finish(results)
     machine = machine_info()
     machine["loadavg_at_start"] = load_before     # others' load on a shared box skews timings
@@ -563,12 +610,19 @@ def main(argv=None):
                     help="do not build/use benchmarks/.venv-fuzzylite (pyfuzzylite anchor off)")
     ap.add_argument("--output", help="also write the JSON report to this file")
     ap.add_argument("--strict", action="store_true", help="exit 1 if a measurable target is missed")
+    ap.add_argument("--only", default=",".join(PARTS),
+                    help="comma-separated parts to run (default all): " + ", ".join(PARTS))
     args = ap.parse_args(argv)
+    parts = tuple(p.strip() for p in args.only.split(",") if p.strip())
+    bad = [p for p in parts if p not in PARTS]
+    if bad:
+        ap.error(f"unknown part(s) {bad}; choose from {', '.join(PARTS)}")
 
     def log(msg):
         print(msg, file=sys.stderr, flush=True)
 
-    report = run_all(quick=args.quick, use_anchor_venv=not args.no_anchor_venv, log=log)
+    report = run_all(quick=args.quick, use_anchor_venv=not args.no_anchor_venv, log=log,
+                     parts=parts)
     text = json.dumps(report, indent=2)
     if args.output:
         Path(args.output).write_text(text + "\n")

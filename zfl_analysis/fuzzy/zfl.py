@@ -180,12 +180,14 @@ class ZFLInference:
             rule_base.consequent_values(),
             gmir(rule_base.consequent_reliability_triangles()),
             np.ones((rule_base.n_rules, 1))])
-        self._moments_t = np.ascontiguousarray(self._moments.T)
         order = rule_base.grid_order()
         self._grid = order if order is not None and len(order) == 2 else None
         self._antecedents = [np.array(rule_base.antecedents[:, j])
                              for j in range(len(rule_base.inputs))]
         self._eps_sq = EXACT_MATCH_TOL ** 2
+        # twice the proven bound, for rounding in u and the tables
+        self._core_bound = (2.0 * len(self.alphas) * EXACT_MATCH_TOL
+                            if np.any(self.alphas == 1.0) else None)
 
     # ------------------------------------------------------------ pieces
     def index_coordinates(self, X):
@@ -223,13 +225,18 @@ class ZFLInference:
         return f
 
     # ------------------------------------------------------------ inference
-    def _weights_t(self, d):
+    def _weights_t(self, d, candidates=None, out=None):
         """Un-normalised rule weights, observation-last.
 
         Parameters
         ----------
         d : list of ndarray, shape (n_j, N)
             Per-input distances to every term.
+        candidates : ndarray of int, optional
+            Observations that may match a rule exactly (see
+            :meth:`_match_candidates`); default all.
+        out : ndarray, shape (n, N), optional
+            Buffer for the result (grid rule bases only).
 
         Returns
         -------
@@ -240,12 +247,20 @@ class ZFLInference:
             a, b = self._grid
             A, B = d[a] * d[a], d[b] * d[b]
             n_obs = A.shape[1]
-            f = (A[:, None, :] + B[None, :, :]).reshape(-1, n_obs)
+            if out is None:
+                out = np.empty((A.shape[0] * B.shape[0], n_obs))
+            f = out
+            np.add(A[:, None, :], B[None, :, :],
+                   out=f.reshape(A.shape[0], B.shape[0], n_obs))
             # min over the grid of A_a + B_b is min A + min B
-            hit = A.min(axis=0) + B.min(axis=0) <= eps_sq
+            if candidates is None:
+                hit = np.flatnonzero(A.min(axis=0) + B.min(axis=0) <= eps_sq)
+            else:
+                hit = candidates[A[:, candidates].min(axis=0)
+                                 + B[:, candidates].min(axis=0) <= eps_sq]
             self._inverse_power(f)
-            if hit.any():
-                q_hit = (A[:, None, hit] + B[None, :, hit]).reshape(-1, hit.sum())
+            if hit.size:
+                q_hit = (A[:, None, hit] + B[None, :, hit]).reshape(-1, hit.size)
                 f[:, hit] = q_hit <= eps_sq
             return f
         q = sum(dj[a] ** 2 for dj, a in zip(d, self._antecedents))
@@ -257,6 +272,20 @@ class ZFLInference:
             return f
         delta = np.sqrt(q) + self.reliability_distance[:, None]
         return self._weights_from_delta(delta.T).T
+
+    def _match_candidates(self, U):
+        """Observations (indices) that may coincide with a rule's antecedents.
+
+        The alpha = 1 level alone contributes ``|u - k|`` to the mean
+        distance to term k (whose core sits at index k), so a distance of at
+        most ``EXACT_MATCH_TOL`` needs every input within
+        ``len(alphas) * EXACT_MATCH_TOL`` of a core. Only those observations
+        need the exact test; None means test all (alphas without 1).
+        """
+        if self._core_bound is None:
+            return None
+        near = np.abs(U - np.rint(U)) <= self._core_bound
+        return np.flatnonzero(near.all(axis=1))
 
     def _inverse_power(self, q):
         """``q ** (-p/2)`` in place; q = 0 gives inf (exact matches are
@@ -271,10 +300,10 @@ class ZFLInference:
             return np.power(q, -half, out=q)
 
     def _defuzzify(self, moments):
-        """Crisp outputs from ``[sum f P(B), sum f P(R), sum f]`` rows."""
+        """Crisp outputs from ``[sum f P(B), sum f P(R), sum f]`` columns."""
         p = self._n_out
-        total = moments[-1]
-        return (moments[:p] / total) * (moments[p:2 * p] / total)
+        total = moments[..., -1:]
+        return (moments[..., :p] / total) * (moments[..., p:2 * p] / total)
 
     def __call__(self, X):
         """Crisp outputs ``P(B*) * P(R*)`` for observations X (N, m).
@@ -284,20 +313,26 @@ class ZFLInference:
         """
         X = np.asarray(X, dtype=float)
         out = np.empty((X.shape[0], self._n_out))
-        moments_t = self._moments_t
+        moments = self._moments
+        buffer = np.empty((self.rule_base.n_rules, min(_CHUNK, len(X))))
         for start in range(0, X.shape[0], _CHUNK):
             Xc = X[start:start + _CHUNK]
-            d = [t.distances_t(t.index(Xc[:, j]))
-                 for j, t in enumerate(self._inputs)]
-            out[start:start + _CHUNK] = self._defuzzify(
-                moments_t @ self._weights_t(d)).T
+            U = np.stack([t.index(Xc[:, j]) for j, t in enumerate(self._inputs)],
+                         axis=1)
+            d = [t.distances_t(U[:, j]) for j, t in enumerate(self._inputs)]
+            f = self._weights_t(d, self._match_candidates(U),
+                                out=buffer[:, :len(Xc)])
+            # (N, n) @ (n, 2p+1) with the weights' transposed view: this
+            # BLAS shape stays single-threaded, so it does not stall when
+            # the other core is busy (the (2p+1, n) @ (n, N) form did)
+            out[start:start + _CHUNK] = self._defuzzify(f.T @ moments)
         return out
 
     def evaluate_one(self, x):
         """Crisp outputs for one observation (sequence of m floats) -> (p,)."""
         d = [t.distances_one(t.index_one(xj))[:, None]
              for t, xj in zip(self._inputs, x)]
-        return self._defuzzify(self._moments_t @ self._weights_t(d))[:, 0]
+        return self._defuzzify(self._weights_t(d)[:, 0] @ self._moments)
 
     def consequent(self, X):
         """The interpolated consequent Z-numbers before defuzzification.
