@@ -114,53 +114,56 @@ def read_metrics_csv(path):
         return header, [dict(zip(header, row)) for row in reader]
 
 
-def test_reproduce_quick(capsys, tmp_path):
+def test_reproduce_small_grid(capsys, tmp_path):
+    # The full --quick output is checked in tests/test_reproduce.py.
     out_dir = tmp_path / "figs"
-    status, out, err = call(capsys, "reproduce", "--quick", "--out", out_dir)
+    status, out, err = call(capsys, "reproduce", "--quick", "--out", out_dir,
+                            "--controllers", "zfl,fl1", "--scenarios",
+                            "line", "--seeds", "2", "--jobs", "1")
     assert status == 0, err
     header, rows = read_metrics_csv(out_dir / "metrics.csv")
     assert header == ["scenario", "controller", "noise", "seed", "metric",
                       "value"]
-    controllers = list(zfl.available_controllers())
-    scenarios = list(cli.QUICK_SCENARIOS)
-    # Noise-free once (seed 0) plus low and high with seed 0 each.
-    runs = {(s, c, n, sd) for s in scenarios for c in controllers
-            for n, sd in (("none", 0), ("low", 0), ("high", 0))}
-    n_metrics = len(zfl.run("zfl", "line").metrics)
-    assert len(rows) == len(runs) * n_metrics
+    runs = {("line", c, n, sd) for c in ("zfl", "fl1")
+            for n, sd in (("none", 0), ("low", 0), ("low", 1), ("high", 0),
+                          ("high", 1))}
     got_runs = {(r["scenario"], r["controller"], r["noise"], int(r["seed"]))
                 for r in rows}
     assert got_runs == runs
-    # Progress on stderr, one counter line per run.
+    # Progress on stderr (a few lines without a terminal), ending at N/N.
     progress = [l for l in err.splitlines() if l.startswith("[")]
-    assert len(progress) == len(runs)
-    assert progress[-1].startswith(f"[{len(runs)}/{len(runs)}] ")
+    assert progress and progress[-1].startswith("[")
+    total = progress[-1][1:].split("]")[0]
+    assert total.split("/")[0] == total.split("/")[1]
     # Values are those of the API.
-    expected = zfl.run("fl1", "circle", noise="high", seed=0).metrics
+    expected = zfl.run("fl1", "line", noise="high", seed=1).metrics
     for r in rows:
-        if (r["scenario"], r["controller"], r["noise"]) == (
-                "circle", "fl1", "high"):
-            assert float(r["value"]) == expected[r["metric"]]
-    for s in scenarios:
-        assert_png(out_dir / f"fig_tracking_{s}.png")
-    for noise in zfl.NOISE_LEVELS:
-        assert_png(out_dir / f"fig_summary_{noise}.png")
+        if (r["controller"], r["noise"], r["seed"]) == ("fl1", "high", "1"):
+            if r["metric"] in expected:
+                assert float(r["value"]) == expected[r["metric"]]
+    assert_png(out_dir / "fig08_tracking_line.png")
+    for noise in ("noise_free", "low_noise", "high_noise"):
+        assert_png(next(out_dir.glob(f"fig1?_metrics_{noise}.png")))
+    assert (out_dir / "claims.md").stat().st_size > 0
+    assert "claims:" in out and str(out_dir / "metrics.csv") in out
 
 
 def test_reproduce_custom_grid_is_deterministic(capsys, tmp_path):
     argv = ["reproduce", "--quick", "--controllers", "fl1", "--scenarios",
             "B-Spline 2", "--seeds", "2"]
-    assert call(capsys, *argv, "--out", tmp_path / "a")[0] == 0
-    assert call(capsys, *argv, "--out", tmp_path / "b")[0] == 0
+    assert call(capsys, *argv, "--out", tmp_path / "a", "--jobs", "1")[0] == 0
+    assert call(capsys, *argv, "--out", tmp_path / "b", "--jobs", "2")[0] == 0
     header, rows = read_metrics_csv(tmp_path / "a" / "metrics.csv")
-    n_metrics = len(zfl.run("fl1", "bspline2").metrics)
+    n_metrics = len({r["metric"] for r in rows})
+    assert n_metrics >= len(zfl.run("fl1", "bspline2").metrics)
     assert len(rows) == (1 + 2 * 2) * n_metrics          # none + 2 x 2 seeds
     assert {r["scenario"] for r in rows} == {"bspline2"}
     assert {(r["noise"], r["seed"]) for r in rows} == {
         ("none", "0"), ("low", "0"), ("low", "1"), ("high", "0"),
         ("high", "1")}
-    assert ((tmp_path / "a" / "metrics.csv").read_bytes()
-            == (tmp_path / "b" / "metrics.csv").read_bytes())
+    for name in ("metrics.csv", "metrics_real_robot.csv", "summary.md"):
+        assert ((tmp_path / "a" / name).read_bytes()
+                == (tmp_path / "b" / name).read_bytes()), name
 
 
 # --------------------------------------------------------------- bench
@@ -209,6 +212,7 @@ def bad_rules(tmp_path):
     (["reproduce", "--controllers", "zfl,bogus"], "bogus"),
     (["reproduce", "--scenarios", "line,oval"], "oval"),
     (["reproduce", "--seeds", "0"], "0"),
+    (["reproduce", "--jobs", "0"], "0"),
     (["frobnicate"], "frobnicate"),
     ([], "COMMAND"),
 ])

@@ -5,7 +5,9 @@
     zfl-analysis run --controller zfl --scenario circle --noise high --seed 3
     zfl-analysis run ... --json            # one JSON object
     zfl-analysis run ... --plot run.png    # paper-style tracking figure
-    zfl-analysis reproduce [--out paper_figures] [--seeds 3] [--quick]
+    zfl-analysis reproduce [--out paper_figures] [--seeds 10] [--jobs N]
+                           [--controllers A,B] [--scenarios A,B] [--quick]
+                           [--scheduler tcp://host:8786]
     zfl-analysis bench [--json] [--quick]  # benchmarks/run.py (source checkout)
     zfl-analysis surface --controller zfl [--vs fl1] [--output omega] [--out surface.png]
     zfl-analysis describe --controller zfl --h 1.0 [--out df.png]   # limit cycles
@@ -16,30 +18,27 @@ status 2. :func:`main` returns the exit status instead of raising, so it
 can be called in-process.
 """
 import argparse
-import csv
 import importlib.util
 import json
 import math
 import os
 import sys
-import time
 from pathlib import Path
 
 from .experiment import run as run_experiment
 from .fuzzy import RuleBaseError
 from .metrics import METRIC_UNITS, PAPER_METRICS
 from .noise import NOISE_LEVELS
+from .reproduce import CSV_HEADER, QUICK as REPRODUCE_QUICK, reproduce
 from .scenarios import SCENARIOS, scenario as make_scenario
 from .systems.controllers import available_controllers
 
 __all__ = ["main", "reproduce", "CSV_HEADER"]
 
 PROG = "zfl-analysis"
-#: Header of the long-form ``metrics.csv`` written by ``reproduce``.
-CSV_HEADER = ("scenario", "controller", "noise", "seed", "metric", "value")
 #: Scenarios and seeds of ``reproduce --quick``.
-QUICK_SCENARIOS = ("line", "circle")
-QUICK_SEEDS = 1
+QUICK_SCENARIOS = REPRODUCE_QUICK["scenarios"]
+QUICK_SEEDS = REPRODUCE_QUICK["seeds"]
 BENCH_SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "run.py"
 
 
@@ -112,19 +111,28 @@ def build_parser():
     r.add_argument("--json", action="store_true",
                    help="print one JSON object instead of a table")
 
-    p = sub.add_parser("reproduce", help="run the paper's experiment grid, "
-                       "write metrics.csv and figures")
+    p = sub.add_parser("reproduce", help="run the paper's experiment grids; "
+                       "write metrics, summary, paired statistics, claim "
+                       "verdicts and Figs. 5, 7-15")
     p.add_argument("--out", default="paper_figures", metavar="DIR",
                    help="output directory (default paper_figures)")
     p.add_argument("--seeds", type=_positive_int, metavar="N",
-                   help="noisy runs use seeds 0..N-1 (default 3; --quick: 1)")
+                   help="noisy runs use seeds 0..N-1 (default 10; --quick: "
+                   f"{QUICK_SEEDS})")
     p.add_argument("--controllers", type=_name_list, metavar="A,B",
-                   help="comma-separated controllers (default all registered)")
+                   help="comma-separated controllers (default all registered,"
+                   " the paper's four first)")
     p.add_argument("--scenarios", type=_name_list, metavar="A,B",
                    help="comma-separated scenarios (default all five; "
                    "--quick: " + ",".join(QUICK_SCENARIOS) + ")")
+    p.add_argument("--jobs", type=_positive_int, metavar="N",
+                   help="local worker processes (default: the CPUs "
+                   "available; 1 runs in this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the grid on a Dask distributed cluster, e.g. "
+                   "tcp://host:8786 (needs zfl_analysis[dask])")
     p.add_argument("--quick", action="store_true",
-                   help="a small grid, for smoke tests")
+                   help="a small grid, for smoke tests and CI")
     p.add_argument("--plant", default="unicycle", choices=("unicycle", "p3dx"),
                    help="p3dx: the paper's Sec. V on the MuJoCo Pioneer 3DX "
                    "and a kinematic-vs-physics table, files p3dx_* "
@@ -260,99 +268,45 @@ def cmd_run(args):
 
 
 # ---------------------------------------------------------- reproduce
-def grid(controllers, scenarios, seeds):
-    """The (controller, scenario, noise, seed) runs of ``reproduce``, in order.
-
-    Noise-free once with seed 0; every other noise level with seeds
-    ``0 .. seeds - 1``.
-    """
-    return [(c, s, noise, seed)
-            for s in scenarios for c in controllers
-            for noise in NOISE_LEVELS
-            for seed in ([0] if NOISE_LEVELS[noise] == 0 else range(seeds))]
-
-
-def reproduce(out, controllers, scenarios, seeds, log=None):
-    """Run the grid, write ``metrics.csv`` and the figures into `out`.
-
-    Parameters
-    ----------
-    out : str or Path
-        Output directory (created if needed).
-    controllers, scenarios : sequence of str
-        Names (validated by the caller).
-    seeds : int
-        Number of seeds of each noisy level.
-    log : callable, optional
-        Called with one progress line per run.
-
-    Returns
-    -------
-    dict
-        ``runs``, ``rows``, ``files`` (paths written) and ``seconds``
-        (simulation time and total time).
-    """
-    from .figures import metrics_bar_figure, tracking_figure
-
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    plan = grid(controllers, scenarios, seeds)
-    rows, clean = [], {s: [] for s in scenarios}
-    start = time.perf_counter()
-    for k, (c, s, noise, seed) in enumerate(plan, 1):
-        if log:
-            log(f"[{k}/{len(plan)}] {c} {s} {noise} seed {seed}")
-        res = run_experiment(c, s, noise=noise, seed=seed)
-        rows += [{"scenario": s, "controller": c, "noise": noise,
-                  "seed": seed, "metric": m, "value": v}
-                 for m, v in res.metrics.items()]
-        if NOISE_LEVELS[noise] == 0:
-            clean[s].append(res)
-    sim_seconds = time.perf_counter() - start
-    files = [out / "metrics.csv"]
-    with open(files[0], "w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=CSV_HEADER, lineterminator="\n")
-        writer.writeheader()
-        writer.writerows({**r, "value": repr(float(r["value"]))} for r in rows)
-    for s, results in clean.items():
-        if log:
-            log(f"figure: tracking {s}")
-        files.append(_save(tracking_figure(results),
-                           out / f"fig_tracking_{s}.png"))
-    for noise in NOISE_LEVELS:
-        if log:
-            log(f"figure: summary {noise}")
-        files.append(_save(metrics_bar_figure(rows, noise=noise),
-                           out / f"fig_summary_{noise}.png"))
-    return {"runs": len(plan), "rows": len(rows), "files": files,
-            "seconds": {"simulation": sim_seconds,
-                        "total": time.perf_counter() - start}}
-
-
 def cmd_reproduce(args):
     if getattr(args, "plant", "unicycle") == "p3dx":
         from .p3dx_experiments import cmd_reproduce_p3dx
         return cmd_reproduce_p3dx(args)
-    controllers = args.controllers or list(available_controllers())
-    for c in controllers:
+    controllers = args.controllers or None
+    for c in controllers or ():
         _check_controller(c)
-    scenarios = args.scenarios or (
-        list(QUICK_SCENARIOS) if args.quick else list(SCENARIOS))
-    scenarios = list(dict.fromkeys(_check_scenario(s).name for s in scenarios))
-    seeds = args.seeds or (QUICK_SEEDS if args.quick else 3)
-
-    def log(msg):
-        print(msg, file=sys.stderr, flush=True)
-
+    scenarios = None
+    if args.scenarios:
+        scenarios = list(dict.fromkeys(_check_scenario(s).name
+                                       for s in args.scenarios))
+    seeds = args.seeds or (QUICK_SEEDS if args.quick else 10)
     try:
-        summary = reproduce(args.out, controllers, scenarios, seeds, log=log)
+        summary = reproduce(args.out, controllers, scenarios, seeds,
+                            jobs=args.jobs, scheduler=args.scheduler,
+                            quick=args.quick)
+    except ImportError as exc:
+        raise UserError(str(exc)) from None
     except OSError as exc:
-        raise UserError(f"cannot write to {args.out!r}: {exc}") from None
+        where = (f"the scheduler {args.scheduler!r}" if args.scheduler
+                 else repr(args.out))
+        raise UserError(f"cannot use {where}: {exc}") from None
     t = summary["seconds"]
-    print(f"{summary['runs']} runs ({len(controllers)} controllers x "
-          f"{len(scenarios)} scenarios x noise none/low/high, {seeds} "
-          f"seed(s)), {summary['rows']} metric rows; "
-          f"simulation {t['simulation']:.1f} s, total {t['total']:.1f} s")
+    runs = summary["runs"]
+    grids = ", ".join(f"{k} {v}" for k, v in runs.items())
+    print(f"{sum(runs.values())} runs ({grids}) on {summary['executor']}: "
+          f"grid {t['grid']:.1f} s ({summary['runs_per_s']:.1f} runs/s), "
+          f"statistics {t['statistics']:.1f} s, figures {t['figures']:.1f} s, "
+          f"total {t['total']:.1f} s")
+    by = sorted(summary["run_seconds_by_controller"].items(),
+                key=lambda kv: -kv[1])
+    print("run time by controller (summed over workers): " + ", ".join(
+        f"{c} {sec:.1f} s" for c, sec in by))
+    verdicts = {}
+    for v in summary["claims"].values():
+        verdicts[v] = verdicts.get(v, 0) + 1
+    if verdicts:
+        print("claims: " + ", ".join(f"{n} {v}" for v, n in
+                                     sorted(verdicts.items())))
     for path in summary["files"]:
         print(path)
     return 0

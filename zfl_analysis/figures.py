@@ -13,7 +13,9 @@ object API, so they work headless and can be saved with
 >>> fig.savefig("circle.png")                         # doctest: +SKIP
 
 Every axes-level helper takes ``ax=`` (a new figure is made when it is
-omitted) and returns the axes, so panels can be combined freely.
+omitted) and returns the axes, so panels can be combined freely. The
+paper's own figures (Figs. 5, 7-15, with its controller names and the
+extras marked) are in :mod:`zfl_analysis.figures_paper`.
 """
 from collections import defaultdict
 
@@ -75,15 +77,18 @@ def _common_scenario(results):
     return results[0].scenario
 
 
-def _styles(results):
+def _styles(results, extras=(), names=None):
     """(label, colour, linestyle) of every run.
 
     One colour per controller; several runs of one controller differ in
     line style, and their labels add what differs (noise, seed).
+    Controllers in `extras` are drawn dash-dotted and labelled
+    "(extra)"; `names` maps controller names to the labels shown.
     """
     extra = list(dict.fromkeys(r.controller for r in results))
     vary_noise = len({str(r.noise) for r in results}) > 1
     vary_seed = len({r.seed for r in results}) > 1
+    names = names or {}
     count = defaultdict(int)
     styles = []
     for r in results:
@@ -91,9 +96,13 @@ def _styles(results):
         count[r.controller] += 1
         details = ([f"noise {r.noise}"] if vary_noise else []) + (
             [f"seed {r.seed}"] if vary_seed else [])
-        label = r.controller + (f" ({', '.join(details)})" if details else "")
-        styles.append((label, controller_color(r.controller, extra),
-                       _LINESTYLES[k % len(_LINESTYLES)]))
+        marked = r.controller in extras
+        if marked:
+            details.append("extra")
+        label = names.get(r.controller, r.controller) + (
+            f" ({', '.join(details)})" if details else "")
+        style = "-." if marked else _LINESTYLES[k % len(_LINESTYLES)]
+        styles.append((label, controller_color(r.controller, extra), style))
     return styles
 
 
@@ -116,7 +125,8 @@ def _errors(result):
 
 
 # ------------------------------------------------------------ tracking
-def plot_trajectories(results, ax=None, legend=True):
+def plot_trajectories(results, ax=None, legend=True, *, extras=(),
+                      names=None):
     """Reference and achieved paths in the x-y plane, start pose marked.
 
     Parameters
@@ -127,6 +137,10 @@ def plot_trajectories(results, ax=None, legend=True):
         Where to draw; a new figure is made if omitted.
     legend : bool, default True
         Draw a legend in `ax`.
+    extras : sequence of str, optional
+        Controllers drawn as marked extras (dash-dotted, "(extra)").
+    names : mapping, optional
+        Label of each controller (default its name).
 
     Returns
     -------
@@ -139,7 +153,8 @@ def plot_trajectories(results, ax=None, legend=True):
     # real robot would draw it as a polygon).
     ax.plot(*sc.reference(_fine_time(sc)), label="reference", zorder=3,
             **_REFERENCE_STYLE)
-    for r, (label, color, ls) in zip(results, _styles(results)):
+    for r, (label, color, ls) in zip(results,
+                                     _styles(results, extras, names)):
         ax.plot(r.signal("x"), r.signal("y"), color=color, linestyle=ls,
                 linewidth=1.4, label=label, zorder=2)
         # End point, so a robot that barely moves still shows up.
@@ -176,7 +191,8 @@ def plot_trajectories(results, ax=None, legend=True):
     return ax
 
 
-def plot_tracking_errors(results, ax_x=None, ax_y=None):
+def plot_tracking_errors(results, ax_x=None, ax_y=None, *, extras=(),
+                         names=None):
     """Position errors ``X_e = xr - x`` and ``Y_e = yr - y`` over time.
 
     Parameters
@@ -186,6 +202,8 @@ def plot_tracking_errors(results, ax_x=None, ax_y=None):
         Axes for ``X_e`` and ``Y_e``. If only `ax_x` is given, both errors
         go there (``X_e`` solid, ``Y_e`` dotted); if neither, a new figure
         with two axes is made.
+    extras, names : optional
+        As in :func:`plot_trajectories`.
 
     Returns
     -------
@@ -198,7 +216,8 @@ def plot_tracking_errors(results, ax_x=None, ax_y=None):
         ax_x, ax_y = fig.subplots(1, 2, sharey=True)
     shared = ax_y is None
     ax_y = ax_x if shared else ax_y
-    for r, (label, color, ls) in zip(results, _styles(results)):
+    for r, (label, color, ls) in zip(results,
+                                     _styles(results, extras, names)):
         t, xe, ye = _errors(r)
         ax_x.plot(t, xe, color=color, linestyle=ls, linewidth=1.2,
                   label=f"{label}: X_e" if shared else label)
@@ -217,8 +236,9 @@ def plot_tracking_errors(results, ax_x=None, ax_y=None):
     return ax_x, ax_y
 
 
-def plot_velocity(results, ax=None, reference=True):
-    """Linear velocity command ``v`` over time.
+def plot_velocity(results, ax=None, reference=True, *, extras=(),
+                  names=None, speed="command"):
+    """Linear velocity over time: the command ``v``, or the speed achieved.
 
     Parameters
     ----------
@@ -226,6 +246,12 @@ def plot_velocity(results, ax=None, reference=True):
     ax : matplotlib.axes.Axes, optional
     reference : bool, default True
         Also draw the reference speed ``|d(xr, yr)/dt|`` (dashed black).
+    extras, names : optional
+        As in :func:`plot_trajectories`.
+    speed : {"command", "ground"}, default "command"
+        ``"command"``: the controller's output ``v``. ``"ground"``: the
+        speed over ground ``|p_{k+1} - p_k| / h`` the robot achieved
+        (differs from the command where the wheels clip or noise acts).
 
     Returns
     -------
@@ -239,17 +265,29 @@ def plot_velocity(results, ax=None, reference=True):
         t = _fine_time(sc)
         ax.plot(t, sc.reference_speed(t), label="reference speed",
                 color="0.55", linestyle="--", linewidth=2.4, zorder=1)
-    for r, (label, color, ls) in zip(results, _styles(results)):
-        ax.step(r.response.time, r.signal("v"), where="post", color=color,
+    if speed not in ("command", "ground"):
+        raise ValueError(f"speed must be 'command' or 'ground', got "
+                         f"{speed!r}")
+    for r, (label, color, ls) in zip(results,
+                                     _styles(results, extras, names)):
+        t = r.response.time
+        if speed == "ground":
+            v = np.hypot(np.diff(r.signal("x")), np.diff(r.signal("y")))
+            v = np.append(v / np.diff(t), np.nan)   # held over each step
+        else:
+            v = r.signal("v")
+        ax.step(t, v, where="post", color=color,
                 linestyle=ls, linewidth=1.2, label=label, zorder=2)
     ax.set_xlim(0, results[0].scenario.T)
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("v (m/s)")
+    ax.set_ylabel("v (m/s)" if speed == "command"
+                  else "speed over ground (m/s)")
     ax.grid(True, alpha=0.3)
     return ax
 
 
-def tracking_figure(results, title=None, fig=None):
+def tracking_figure(results, title=None, fig=None, *, extras=(),
+                    names=None, speed="command"):
     """Trajectories, X/Y errors and linear velocity (paper Figs. 8-12).
 
     Parameters
@@ -261,6 +299,13 @@ def tracking_figure(results, title=None, fig=None):
         Figure title; default names the scenario and the noise level(s).
     fig : matplotlib.figure.Figure, optional
         Figure to draw into (it should be empty); a new one otherwise.
+    extras : sequence of str, optional
+        Controllers drawn as marked extras (dash-dotted, "(extra)").
+    names : mapping, optional
+        Label of each controller (default its name).
+    speed : {"command", "ground"}, default "command"
+        Bottom panel: the commanded ``v`` or the speed over ground (see
+        :func:`plot_velocity`).
 
     Returns
     -------
@@ -283,10 +328,11 @@ def tracking_figure(results, title=None, fig=None):
     ax_x = fig.add_subplot(grid[1, 0])
     ax_y = fig.add_subplot(grid[1, 1], sharex=ax_x, sharey=ax_x)
     ax_v = fig.add_subplot(grid[2, :])
-    plot_trajectories(results, ax=ax_traj, legend=False)
+    style = dict(extras=extras, names=names)
+    plot_trajectories(results, ax=ax_traj, legend=False, **style)
     ax_traj.set_title("Trajectories", fontsize="medium")
-    plot_tracking_errors(results, ax_x=ax_x, ax_y=ax_y)
-    plot_velocity(results, ax=ax_v)
+    plot_tracking_errors(results, ax_x=ax_x, ax_y=ax_y, **style)
+    plot_velocity(results, ax=ax_v, speed=speed, **style)
     ax_v.set_title("Linear velocity", fontsize="medium")
     # One legend for all panels, below them, so it never hides data.
     # Runs first, then the reference items; one row when it fits.

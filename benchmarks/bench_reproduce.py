@@ -1,0 +1,198 @@
+"""Benchmark of ``zfl-analysis reproduce``: the paper grid's wall time.
+
+    python benchmarks/bench_reproduce.py [--quick] [--json]
+
+:func:`measure` runs the full paper grid — 5 scenarios x the paper's four
+controllers (zfl, fl1, fl2, flpid; those registered) x noise none (seed 0)
+/ low / high (seeds 0..9) = 420 runs — through
+:func:`zfl_analysis.reproduce.run_grid`
+
+* on the default local process pool (one worker per available CPU,
+  including the pool's start-up), against the target of 60 s;
+* in one process (the sequential baseline, and the per-controller cost);
+
+then profiles one run of each controller (cProfile, by function) to say
+where the time goes, and (unless ``quick``) times the whole ``reproduce``
+of that grid into a temporary folder (grid, statistics, figures).
+``quick=True`` shrinks the grid to one scenario and two seeds.
+"""
+from __future__ import annotations
+
+import argparse
+import cProfile
+import json
+import os
+import platform
+import pstats
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+TARGET_SECONDS = 60.0
+
+
+def _cpus():
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+_CATEGORIES = (
+    ("controller inference", ("/fuzzy/", "maps.py", "fuzzy_pid.py",
+                              "fuzzy_map.py", "classic.py", "nmpc")),
+    ("DH block", ("tracking_error.py",)),
+    ("plant step", ("unicycle.py", "plants.py", "p3dx.py")),
+    ("fused loop", ("simulation.py",)),
+    ("python-control", ("/control/",)),
+    ("numpy", ("/numpy/",)),
+    ("C calls (numpy ufuncs, builtins)", ("~",)),
+)
+
+
+def _category(path):
+    for name, keys in _CATEGORIES:
+        if any(k in path for k in keys):
+            return name
+    return "other (set-up, noise, metrics)"
+
+
+def _profile(controller, scenario, noise="high", seed=1, top=6):
+    """Where one run's time goes: own time by category and top functions."""
+    import zfl_analysis as zfl
+
+    zfl.run(controller, scenario, noise=noise, seed=seed)     # warm
+    prof = cProfile.Profile()
+    prof.enable()
+    zfl.run(controller, scenario, noise=noise, seed=seed)
+    prof.disable()
+    st = pstats.Stats(prof)
+    total = sum(v[2] for v in st.stats.values()) or 1.0
+    shares = {}
+    for (path, _, _), v in st.stats.items():
+        key = _category(path)
+        shares[key] = shares.get(key, 0.0) + v[2] / total
+    rows = sorted(st.stats.items(), key=lambda kv: -kv[1][2])[:top]
+    functions = [{"function": f"{Path(path).name if path != '~' else ''}:"
+                              f"{line}({func})",
+                  "share": round(v[2] / total, 3)}
+                 for (path, line, func), v in rows]
+    return {"by_category": {k: round(v, 3) for k, v in
+                            sorted(shares.items(), key=lambda kv: -kv[1])},
+            "top_functions": functions}
+
+
+def measure(quick=False):
+    """Time the paper grid; a dict of the numbers (see the module docstring).
+
+    Returns
+    -------
+    dict
+        ``runs``, ``jobs``, ``wall_s`` (parallel, with pool start-up),
+        ``runs_per_s``, ``sequential_s``, ``speedup``,
+        ``seconds_by_controller`` (sequential, summed over runs),
+        ``ms_per_run_by_controller``, ``us_per_step_by_controller``,
+        ``profile`` (top functions of one run per controller),
+        ``target_s`` and ``met``; unless `quick`, ``reproduce_s`` (grid,
+        statistics, figures, total of a full ``reproduce`` of that grid).
+    """
+    import zfl_analysis as zfl
+    from zfl_analysis import reproduce as rp
+
+    available = zfl.available_controllers()
+    controllers = [c for c in rp.PAPER_CONTROLLERS if c in available]
+    scenarios = ("circle",) if quick else zfl.SCENARIOS
+    seeds = 2 if quick else 10
+    tasks = rp.build_tasks(controllers, scenarios, seeds, "sim",
+                           keep=lambda task: False)
+    jobs = _cpus()
+    load = os.getloadavg() if hasattr(os, "getloadavg") else None
+
+    t0 = time.perf_counter()
+    parallel = rp.run_grid(tasks, jobs=jobs)
+    wall = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    sequential = rp.run_grid(tasks, jobs=1)
+    seq = time.perf_counter() - t0
+    same = all(a.metrics == b.metrics for a, b in zip(parallel, sequential))
+
+    by_controller, steps = {}, {}
+    for r in sequential:
+        c = r.task.controller
+        by_controller[c] = by_controller.get(c, 0.0) + r.seconds
+        steps[c] = steps.get(c, 0) + zfl.scenario(r.task.scenario).H
+    runs_per = {c: sum(1 for t in tasks if t.controller == c)
+                for c in controllers}
+    profile = {c: _profile(c, "circle") for c in controllers}
+    result = {
+        "name": "reproduce_grid",
+        "quick": quick,
+        "grid": f"{len(scenarios)} scenarios x {len(controllers)} "
+                f"controllers ({', '.join(controllers)}) x none/low/high, "
+                f"{seeds} seeds",
+        "runs": len(tasks),
+        "jobs": jobs,
+        "wall_s": round(wall, 3),
+        "runs_per_s": round(len(tasks) / wall, 2),
+        "sequential_s": round(seq, 3),
+        "speedup": round(seq / wall, 2),
+        "parallel_equals_sequential": same,
+        "seconds_by_controller": {c: round(v, 3)
+                                  for c, v in by_controller.items()},
+        "ms_per_run_by_controller": {
+            c: round(1e3 * by_controller[c] / runs_per[c], 2)
+            for c in by_controller},
+        "us_per_step_by_controller": {
+            c: round(1e6 * by_controller[c] / steps[c], 1)
+            for c in by_controller},
+        "profile": profile,
+        "target_s": TARGET_SECONDS,
+        "met": wall <= TARGET_SECONDS,
+        "machine": {"cpus": jobs, "loadavg_before": load,
+                    "python": platform.python_version(),
+                    "platform": platform.platform()},
+    }
+    if not quick:
+        with tempfile.TemporaryDirectory() as tmp:
+            summary = rp.reproduce(tmp, controllers=controllers,
+                                   scenarios=scenarios, seeds=seeds,
+                                   configs=("sim",), progress=False)
+        result["reproduce_s"] = {k: round(v, 3)
+                                 for k, v in summary["seconds"].items()}
+    return result
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    res = measure(quick=args.quick)
+    if args.json:
+        print(json.dumps(res, indent=2))
+        return 0
+    print(f"{res['grid']}: {res['runs']} runs")
+    print(f"  {res['jobs']} processes: {res['wall_s']:.1f} s "
+          f"({res['runs_per_s']:.1f} runs/s; target <= {res['target_s']:.0f}"
+          f" s: {'met' if res['met'] else 'MISSED'})")
+    print(f"  1 process:   {res['sequential_s']:.1f} s (speed-up "
+          f"{res['speedup']:.2f}x; identical results: "
+          f"{res['parallel_equals_sequential']})")
+    for c, ms in res["ms_per_run_by_controller"].items():
+        print(f"  {c:<8} {ms:7.1f} ms/run  "
+              f"{res['us_per_step_by_controller'][c]:6.1f} us/step  "
+              f"{res['seconds_by_controller'][c]:6.2f} s total")
+    if "reproduce_s" in res:
+        print("  reproduce (this grid): " + ", ".join(
+            f"{k} {v:.1f} s" for k, v in res["reproduce_s"].items()))
+    for c, prof in res["profile"].items():
+        print(f"  where {c}'s time goes: " + ", ".join(
+            f"{k} {100 * v:.0f} %" for k, v in prof["by_category"].items()
+            if v >= 0.02))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
