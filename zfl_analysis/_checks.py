@@ -3,6 +3,9 @@
 Errors name the offending value and where it came from, so a user never
 meets a silent NaN or a traceback from deep inside NumPy.
 """
+import math
+import numbers
+
 import numpy as np
 
 
@@ -56,4 +59,39 @@ def check_choice(value, name, choices):
         raise ValueError(
             f"unknown {name} {value!r}; choose one of "
             + ", ".join(repr(c) for c in choices))
+    return value
+
+
+def check_positive(value, name, *, allow_zero=False, allow_none=False):
+    """Return `value` as a positive (or non-negative) finite float.
+
+    Parameters
+    ----------
+    value : float
+        The value to check.
+    name : str
+        What it is, for the message (e.g. ``"dt"``, ``"K_x"``).
+    allow_zero : bool, default False
+        Accept 0.
+    allow_none : bool, default False
+        Pass None through (an "off" setting).
+
+    Raises
+    ------
+    TypeError
+        If `value` is not a real number (booleans included).
+    ValueError
+        If it is NaN, infinite, negative, or zero when not allowed.
+    """
+    if value is None and allow_none:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        if not (isinstance(value, np.ndarray) and value.ndim == 0
+                and np.issubdtype(value.dtype, np.number)):
+            raise TypeError(f"{name} must be a number, got {value!r}")
+    value = float(value)
+    ok = value >= 0.0 if allow_zero else value > 0.0
+    if not (math.isfinite(value) and ok):
+        what = "non-negative" if allow_zero else "positive"
+        raise ValueError(f"{name} must be {what} and finite, got {value!r}")
     return value

@@ -18,7 +18,7 @@ import numpy as np
 from ._checks import as_finite_array, check_choice
 from .signals import (COMMAND, CONTROLLER_INPUTS, POSE, REFERENCE,
                       TRACKING_ERROR, WHEEL_DISTURBANCE)
-from .systems.tracking_error import _raise_nonfinite, tracking_error_scalar
+from .systems.tracking_error import tracking_error_in_block
 
 #: External inputs of every closed loop, in order.
 LOOP_INPUTS = REFERENCE + WHEEL_DISTURBANCE
@@ -124,14 +124,8 @@ def tracking_monitor(name="monitor"):
     cannot print an interconnect whose outputs are subsystem inputs).
     """
     def outfcn(t, state, u, params):
-        xr, yr, x, y, theta = u.tolist()
-        try:
-            D, phi_e = tracking_error_scalar(xr, yr, x, y, theta)
-        except ValueError:
-            _raise_nonfinite((xr, yr, x, y, theta),
-                             context=f"{name}: at t = {t} s, ")
-            raise
-        return D, phi_e, xr, yr
+        D, phi_e = tracking_error_in_block(u, name, t)
+        return D, phi_e, u[0], u[1]
 
     return ct.nlsys(None, outfcn, inputs=CONTROLLER_INPUTS,
                     outputs=TRACKING_ERROR + tuple(f"{s}_out" for s in REFERENCE),

@@ -2,7 +2,7 @@
 import control as ct
 
 from ..signals import COMMAND, CONTROLLER_INPUTS, TRACKING_ERROR
-from .tracking_error import _raise_nonfinite, tracking_error_scalar
+from .tracking_error import tracking_error_in_block
 
 __all__ = ["FuzzyController", "fuzzy_map_system", "fuzzy_controller"]
 
@@ -24,17 +24,10 @@ class FuzzyController(ct.NonlinearIOSystem):
 
     def __init__(self, fmap, name=None, dt=None):
         evaluate = fmap.evaluate
-        prefix = f"{name or fmap.name}: "
+        block = name or fmap.name
 
         def outfcn(t, state, u, params):
-            xr, yr, x, y, theta = u.tolist()
-            try:
-                D, phi_e = tracking_error_scalar(xr, yr, x, y, theta)
-            except ValueError:
-                _raise_nonfinite((xr, yr, x, y, theta),
-                                 context=f"{prefix}at t = {t} s, ")
-                raise
-            return evaluate(D, phi_e)
+            return evaluate(*tracking_error_in_block(u, block, t))
 
         super().__init__(None, outfcn, inputs=CONTROLLER_INPUTS,
                          outputs=COMMAND, name=name or fmap.name, dt=dt)

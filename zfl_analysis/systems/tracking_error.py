@@ -41,7 +41,8 @@ from .._checks import as_finite_array
 from ..signals import CONTROLLER_INPUTS, TRACKING_ERROR
 
 __all__ = ["D_MIN", "tracking_error", "tracking_error_scalar",
-           "tracking_error_paper", "tracking_error_system"]
+           "tracking_error_in_block", "tracking_error_paper",
+           "tracking_error_system"]
 
 #: Distance (m) below which the heading error is undefined and set to 0.
 D_MIN = 1e-9
@@ -181,6 +182,38 @@ def tracking_error_scalar(xr, yr, x, y, theta):
     return dist, phi
 
 
+def tracking_error_in_block(u, block, t):
+    """`tracking_error_scalar` of a controller-input vector, inside a block.
+
+    Parameters
+    ----------
+    u : ndarray, shape (5,)
+        ``xr, yr, x, y, theta`` (m, m, m, m, rad), as a python-control
+        output function receives them.
+    block : str
+        Name of the calling system, for the error message.
+    t : float
+        Simulation time, s, for the error message.
+
+    Returns
+    -------
+    D, phi_e : float
+
+    Raises
+    ------
+    ValueError
+        Naming the block, the time and the non-finite signal, e.g.
+        ``"zfl: at t = 0.1 s, pose theta must be finite, got nan"``.
+    """
+    xr, yr, x, y, theta = u.tolist()
+    try:
+        return tracking_error_scalar(xr, yr, x, y, theta)
+    except ValueError:
+        _raise_nonfinite((xr, yr, x, y, theta),
+                         context=f"{block}: at t = {t} s, ")
+        raise
+
+
 def tracking_error_paper(xr, yr, x, y, theta):
     """The literal eq. 10 of the paper, in radians.
 
@@ -256,17 +289,8 @@ def tracking_error_system(name="tracking_error", dt=None):
     >>> dh([0.0, 1.0, 0.0, 0.0, 0.0])
     array([1.        , 1.57079633])
     """
-    prefix = f"{name}: "
-
     def outfcn(t, state, u, params):
-        # Python floats: cheaper arithmetic than NumPy scalars, same bits.
-        xr, yr, x, y, theta = u.tolist()
-        try:
-            return tracking_error_scalar(xr, yr, x, y, theta)
-        except ValueError:
-            _raise_nonfinite((xr, yr, x, y, theta),
-                             context=f"{prefix}at t = {t} s, ")
-            raise
+        return tracking_error_in_block(u, name, t)
 
     return ct.nlsys(None, outfcn, inputs=CONTROLLER_INPUTS,
                     outputs=TRACKING_ERROR, name=name, dt=dt)

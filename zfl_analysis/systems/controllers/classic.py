@@ -40,6 +40,7 @@ from math import atan2, copysign, cos, hypot, isfinite, sin
 
 import control as ct
 
+from ..._checks import check_positive
 from ...maps import resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import D_MIN, _raise_nonfinite
@@ -76,16 +77,6 @@ def _capped(dx, dy):
         scale = _ERROR_CAP / big
         dx, dy = dx * scale, dy * scale
     return dx, dy
-
-
-def _positive(value, name):
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a number, got {value!r}") from None
-    if not (isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} must be finite and positive, got {value!r}")
-    return value
 
 
 def _resolve_scenario(scenario, who):
@@ -350,9 +341,9 @@ def kanayama(*, scenario=None, dt=None, K_x=KANAYAMA_GAINS["K_x"],
     KanayamaController
     """
     sc = _resolve_scenario(scenario, "kanayama")
-    K_x, K_y, K_theta = (_positive(K_x, "K_x"), _positive(K_y, "K_y"),
-                         _positive(K_theta, "K_theta"))
-    v_max = _positive(v_max, "v_max")
+    K_x, K_y, K_theta = (check_positive(K_x, "K_x"), check_positive(K_y, "K_y"),
+                         check_positive(K_theta, "K_theta"))
+    v_max = check_positive(v_max, "v_max")
     try:
         v_min = float(v_min)
     except (TypeError, ValueError):
@@ -397,6 +388,6 @@ def purepursuit(*, scenario=None, dt=None, lookahead_time=LOOKAHEAD_TIME,
     """
     sc = _resolve_scenario(scenario, "purepursuit")
     return PurePursuitController(
-        sc, lookahead_time=_positive(lookahead_time, "lookahead_time"),
-        v_max=_positive(v_max, "v_max"),
+        sc, lookahead_time=check_positive(lookahead_time, "lookahead_time"),
+        v_max=check_positive(v_max, "v_max"),
         omega_max=resolve_omega_max(omega_max), name=name, dt=dt)

@@ -53,9 +53,10 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
+from ..._checks import check_positive
 from ...fuzzy.mamdani import DEFUZZIFICATIONS, MamdaniInference, load_mamdani
 from ...signals import COMMAND, CONTROLLER_INPUTS
-from ..tracking_error import _raise_nonfinite, tracking_error_scalar
+from ..tracking_error import tracking_error_in_block
 from ..unicycle import wrap_angle_scalar
 
 __all__ = ["FuzzyPIDController", "fuzzy_pid_controller",
@@ -74,16 +75,6 @@ def default_fuzzy_pid_tables_path():
     """Path of the shipped Zhao rule tables (``data/zhao_fgs_pid.toml``)."""
     return Path(str(resources.files("zfl_analysis") / "data"
                     / "zhao_fgs_pid.toml"))
-
-
-def _positive(value, name):
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a number, got {value!r}") from None
-    if not (isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} must be positive and finite, got {value!r}")
-    return value
 
 
 def _gain_range(value, name, *, positive_min):
@@ -117,8 +108,8 @@ class _Loop:
                                                positive_min=False)
         self.kd_min, self.kd_max = _gain_range(kd, f"kd_{name}",
                                                positive_min=True)
-        self.e_scale = _positive(e_scale, f"e_scale_{name}")
-        self.de_scale = _positive(de_scale, f"de_scale_{name}")
+        self.e_scale = check_positive(e_scale, f"e_scale_{name}")
+        self.de_scale = check_positive(de_scale, f"de_scale_{name}")
         self.de_full = self.de_scale * h    # de at which de_hat saturates
         self.wrap = wrap
 
@@ -160,13 +151,7 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
         prefix = f"{name}: "
 
         def errors(t, u):
-            xr, yr, x, y, theta = u.tolist()
-            try:
-                D, phi_e = tracking_error_scalar(xr, yr, x, y, theta)
-            except ValueError:
-                _raise_nonfinite((xr, yr, x, y, theta),
-                                 context=f"{prefix}at t = {t} s, ")
-                raise
+            D, phi_e = tracking_error_in_block(u, name, t)
             return D * cos(phi_e), phi_e
 
         def state_of(t, state):
@@ -335,7 +320,7 @@ def fuzzy_pid_controller(*, dt=0.05,
         message names the parameter), or malformed tables.
     """
     del scenario
-    h = _positive(dt, "dt")
+    h = check_positive(dt, "dt")
     if defuzzification not in DEFUZZIFICATIONS:
         raise ValueError(
             f"unknown defuzzification {defuzzification!r}; choose one of "
