@@ -25,11 +25,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
+from pathlib import Path
 import sys
-import time
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import finish, result, time_per_call, unavailable  # noqa: E402
 
 SCHEMA = "zfl-bench-p3dx/1"
 #: Target: simulated seconds per wall second.
@@ -38,50 +40,21 @@ TARGET_RTF = {"min_throughput": 100.0}
 
 def _time(fn, repeat):
     """Wall seconds of `fn()` over `repeat` repeats after one warm-up."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), min(times), times
+    return time_per_call(fn, repeat=repeat, min_time=0.0, warmup=0.0)
 
 
 def _record(name, med, mn, times, *, sim_seconds, baseline=None, target=None,
             info=None):
-    r = {"name": name, "group": "physics", "available": True,
-         "median_us": med * 1e6, "min_us": mn * 1e6,
-         "times_us": [t * 1e6 for t in times],
-         "throughput_per_s": sim_seconds / med, "throughput_unit": "sim-s/s",
-         "baseline": baseline, "ratio": None, "target": target,
-         "target_text": None, "met": None,
-         "real_time_factor": sim_seconds / med,
-         "real_time_factor_best": sim_seconds / mn}
-    if info:
-        r["info"] = info
+    r = result(name, "physics", median=med, minimum=mn, times=times,
+               per_call_items=sim_seconds, unit="sim-s", baseline=baseline,
+               target=target, info=info)
+    r["real_time_factor"] = sim_seconds / med
+    r["real_time_factor_best"] = sim_seconds / mn
     return r
 
 
 def _unavailable(name, reason, target=None):
-    return {"name": name, "group": "physics", "available": False,
-            "reason": reason, "median_us": None, "min_us": None,
-            "times_us": None, "throughput_per_s": None,
-            "throughput_unit": "sim-s/s", "baseline": None, "ratio": None,
-            "target": target, "target_text": None, "met": None}
-
-
-def _finish(results):
-    by_name = {r["name"]: r for r in results}
-    for r in results:
-        b = by_name.get(r["baseline"])
-        if r["available"] and b is not None and b["available"]:
-            r["ratio"] = b["median_us"] / r["median_us"]
-        t = r["target"]
-        if t:
-            r["target_text"] = f">= {t['min_throughput']:g}x real time"
-            if r["available"]:
-                r["met"] = r["throughput_per_s"] >= t["min_throughput"]
-    return results
+    return unavailable(name, "physics", reason, target=target, unit="sim-s")
 
 
 def measure(quick=False):
@@ -139,7 +112,7 @@ def measure(quick=False):
     results.append(_record(f"mj_step x {n} (physics floor)", med, mn, ts,
                            sim_seconds=sc.T,
                            info={"steps_per_s": n / med}))
-    results = _finish(results)
+    results = finish(results)
     main = results[1]
     return {"schema": SCHEMA, "quick": quick, "results": results,
             "real_time_factor": main["real_time_factor"],

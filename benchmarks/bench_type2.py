@@ -26,10 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import statistics
 import sys
-import time
-import timeit
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +34,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import _table1  # noqa: E402
+from _common import finish, result, time_per_call, unavailable  # noqa: E402
 
 SCHEMA = "zfl-bench-type2/1"
 RHO, H_LOW = 0.25, 0.5
@@ -44,54 +42,12 @@ TARGET_SINGLE = {"min_ratio": 20.0}
 TARGET_BATCH = {"min_ratio": 100.0}
 
 
-# ------------------------------------------------------------------ timing
-def _time(fn, *, repeat, min_time, warmup, divisor=1):
-    """timeit-style per-call seconds of fn: (median, min, all repeats)."""
-    t_end = time.perf_counter() + warmup
-    fn()
-    while time.perf_counter() < t_end:
-        fn()
-    timer = timeit.Timer(fn)
-    number = 1
-    while min_time > 0:
-        t = timer.timeit(number)
-        if t >= min_time or number >= 1 << 20:
-            break
-        number *= 2 if t <= 0 else max(2, min(10, int(math.ceil(min_time / t))))
-    times = [t / number / divisor for t in timer.repeat(repeat=repeat, number=number)]
-    return statistics.median(times), min(times), times
-
-
+# ------------------------------------------------------------------ records
 def _record(name, group, med, mn, times, *, items=1, unit="calls", baseline=None,
             target=None, info=None):
-    r = {"name": name, "group": group, "available": True,
-         "median_us": med * 1e6, "min_us": mn * 1e6, "times_us": [t * 1e6 for t in times],
-         "throughput_per_s": items / med, "throughput_unit": f"{unit}/s",
-         "baseline": baseline, "ratio": None, "target": target, "target_text": None,
-         "met": None}
-    if info:
-        r["info"] = info
-    return r
-
-
-def _unavailable(name, group, reason, **kw):
-    return {"name": name, "group": group, "available": False, "reason": reason,
-            "median_us": None, "min_us": None, "times_us": None, "throughput_per_s": None,
-            "throughput_unit": kw.get("unit", "calls") + "/s", "baseline": kw.get("baseline"),
-            "ratio": None, "target": kw.get("target"), "target_text": None, "met": None}
-
-
-def _finish(results):
-    by_name = {r["name"]: r for r in results}
-    for r in results:
-        b = by_name.get(r["baseline"])
-        if r["available"] and b is not None and b["available"]:
-            r["ratio"] = b["median_us"] / r["median_us"]
-        t = r["target"]
-        if t:
-            r["target_text"] = f">= {t['min_ratio']:g}x"
-            r["met"] = None if r["ratio"] is None else r["ratio"] >= t["min_ratio"]
-    return results
+    return result(name, group, median=med, minimum=mn, times=times,
+                  per_call_items=items, unit=unit, baseline=baseline,
+                  target=target, info=info)
 
 
 # ---------------------------------------------------------------- anchors
@@ -174,7 +130,7 @@ def measure(quick=False):
             for dd in dicts:
                 ev(dd)
 
-        med, mn, ts = _time(loop_b, repeat=max(3, repeat - 2), min_time=0.0, warmup=0.0,
+        med, mn, ts = time_per_call(loop_b, repeat=max(3, repeat - 2), min_time=0.0, warmup=0.0,
                             divisor=len(dicts))
         results.append(_record(base, "single", med, mn, ts,
                                info={"points_per_repeat": len(dicts)}))
@@ -188,8 +144,8 @@ def measure(quick=False):
             np.abs(ours - ref).max(), np.abs(ours_s - ref).max()))
     except Exception as exc:  # noqa: BLE001 -- report, never crash
         reason = f"{type(exc).__name__}: {exc}"
-        results.append(_unavailable(base, "single", reason))
-        results.append(_unavailable(base_batch, "batch", reason, unit="obs"))
+        results.append(unavailable(base, "single", reason))
+        results.append(unavailable(base_batch, "batch", reason, unit="obs"))
 
     # -- fl2, single evaluation
     pts = [(float(d), float(p)) for d, p in random_observations(n_points, seed=1)]
@@ -200,7 +156,7 @@ def measure(quick=False):
             for d, p in pts:
                 ev(d, p)
 
-        med, mn, ts = _time(loop, repeat=repeat, min_time=min_time, warmup=warmup,
+        med, mn, ts = time_per_call(loop, repeat=repeat, min_time=min_time, warmup=warmup,
                             divisor=len(pts))
         results.append(_record(f"fl2[{m}].evaluate(D, phi_e)", "single", med, mn, ts,
                                baseline=base, target=TARGET_SINGLE if m == "km" else None))
@@ -211,14 +167,14 @@ def measure(quick=False):
         for x in Xs:
             fmap(x)
 
-    med, mn, ts = _time(loop1, repeat=repeat, min_time=min_time, warmup=warmup,
+    med, mn, ts = time_per_call(loop1, repeat=repeat, min_time=min_time, warmup=warmup,
                         divisor=len(Xs))
     results.append(_record("fl2[km](X), N=1", "single", med, mn, ts, baseline=base))
 
     # -- fl2, batch
     X = random_observations(n_batch, seed=2)
     for m, fmap in maps.items():
-        med, mn, ts = _time(lambda fmap=fmap: fmap(X), repeat=repeat, min_time=0.0,
+        med, mn, ts = time_per_call(lambda fmap=fmap: fmap(X), repeat=repeat, min_time=0.0,
                             warmup=0.0)
         results.append(_record(f"fl2[{m}](X), N={n_batch:.0e}", "batch", med, mn, ts,
                                items=n_batch, unit="obs", baseline=base_batch,
@@ -226,7 +182,7 @@ def measure(quick=False):
     Y = {m: np.asarray(f(X)) for m, f in maps.items()}
     checks["fl2_km_vs_ekm_vs_exhaustive_max_abs_diff"] = float(max(
         np.abs(Y["km"] - Y["ekm"]).max(), np.abs(Y["km"] - Y["exhaustive"]).max()))
-    return {"schema": SCHEMA, "quick": quick, "results": _finish(results), "checks": checks,
+    return {"schema": SCHEMA, "quick": quick, "results": finish(results), "checks": checks,
             "info": info}
 
 

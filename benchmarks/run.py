@@ -35,8 +35,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
-import timeit
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +46,7 @@ ANCHOR_SCRIPT = HERE / "fuzzylite_anchor.py"
 
 sys.path.insert(0, str(HERE))
 import _table1  # noqa: E402
+from _common import finish, result, time_per_call, unavailable  # noqa: E402
 
 SCHEMA = "zfl-bench/1"
 N_STEPS = 501
@@ -70,100 +69,13 @@ class Config:
 
 def time_call(fn, cfg: Config, per_call_divisor: int = 1, min_time=None, repeat=None,
               warm=True):
-    """Per-call seconds of ``fn`` over ``repeat`` repeats: (median, min, list).
-
-    Warm-up first (unless ``warm`` is false: the caller already ran it), then
-    the inner-loop count is raised until one repeat lasts ``min_time`` (one
-    call per repeat when ``min_time`` is 0); ``per_call_divisor`` divides out
-    a loop inside ``fn``.  Like timeit, the garbage collector is off while timing.
-    """
-    min_time = cfg.min_time if min_time is None else min_time
-    repeat = cfg.repeat if repeat is None else repeat
-    if warm:
-        t_end = time.perf_counter() + cfg.warmup
-        fn()
-        while time.perf_counter() < t_end:
-            fn()
-    timer = timeit.Timer(fn)
-    number = 1
-    while min_time > 0:
-        t = timer.timeit(number)
-        if t >= min_time or number >= 1 << 20:
-            break
-        number *= 2 if t <= 0 else max(2, min(10, int(math.ceil(min_time / t))))
-    times = [t / number / per_call_divisor for t in timer.repeat(repeat=repeat, number=number)]
-    return statistics.median(times), min(times), times
+    """Per-call seconds of ``fn`` with this run's settings (see ``time_per_call``)."""
+    return time_per_call(fn, repeat=cfg.repeat if repeat is None else repeat,
+                         min_time=cfg.min_time if min_time is None else min_time,
+                         warmup=cfg.warmup, divisor=per_call_divisor, warm=warm)
 
 
 # ----------------------------------------------------------------- results
-def result(name, group, *, median=None, minimum=None, times=None, per_call_items=1,
-           unit="calls", baseline=None, target=None, available=True, reason=None, info=None):
-    r = {
-        "name": name,
-        "group": group,
-        "available": available,
-        "median_us": None if median is None else median * 1e6,
-        "min_us": None if minimum is None else minimum * 1e6,
-        "times_us": None if times is None else [t * 1e6 for t in times],
-        "throughput_per_s": None if not median else per_call_items / median,
-        "throughput_unit": f"{unit}/s",
-        "baseline": baseline,
-        "ratio": None,           # baseline median / our median
-        "target": target,        # dict: max_us, min_ratio, min_throughput (any subset)
-        "target_text": None,
-        "met": None,
-    }
-    if reason:
-        r["reason"] = reason
-    if info:
-        r["info"] = info
-    return r
-
-
-def unavailable(name, group, reason, **kw):
-    return result(name, group, available=False, reason=reason, **kw)
-
-
-def _target_text(t):
-    if not t:
-        return ""
-    parts = []
-    if "max_us" in t:
-        parts.append(f"<= {t['max_us']:g} us")
-    if "min_throughput" in t:
-        parts.append(f">= {t['min_throughput']:.0e}/s")
-    if "min_ratio" in t:
-        parts.append(f">= {t['min_ratio']:g}x")
-    return ", ".join(parts)
-
-
-def finish(results):
-    """Fill ratios against the named baselines and judge the targets."""
-    by_name = {r["name"]: r for r in results}
-    for r in results:
-        b = by_name.get(r["baseline"]) if r["baseline"] else None
-        if r["available"] and b is not None and b["available"] and b["median_us"]:
-            r["ratio"] = b["median_us"] / r["median_us"]
-        t = r["target"]
-        r["target_text"] = _target_text(t)
-        if not t or not r["available"]:
-            continue
-        checks = []
-        if "max_us" in t:
-            checks.append(r["median_us"] <= t["max_us"])
-        if "min_throughput" in t:
-            checks.append(r["throughput_per_s"] >= t["min_throughput"])
-        if "min_ratio" in t:
-            checks.append(None if r["ratio"] is None else r["ratio"] >= t["min_ratio"])
-        if False in checks:
-            r["met"] = False
-        elif None in checks:
-            r["met"] = None          # a baseline it needs is unavailable
-        else:
-            r["met"] = True
-    return results
-
-
 # ------------------------------------------------------------ test inputs
 def random_observations(n, seed):
     """(n, 2) observations (D [m], phi_e [rad]) spread over the universes."""
