@@ -1,7 +1,8 @@
 """The shipped rule file against the method spec, and the loader's refusals.
 
-The expected Table 1 and membership functions are written here from the
-method spec (sections 1.2, 2.1-2.3, 2.5), not read from the file. Malformed
+The expected Table 1 and membership functions are written here and in
+``tests/_rulefiles.py`` from the method spec (sections 1.2, 2.1-2.3, 2.5),
+not read from the file. Malformed
 files are modified copies of the shipped one written into ``tmp_path``;
 each must raise :class:`RuleBaseError` whose message names the file, the
 line (where a line exists) and the rule / field / term at fault. The line
@@ -17,47 +18,12 @@ from zfl_analysis.fuzzy import (RuleBaseError, default_rule_base_path,
                                 load_rule_base)
 from zfl_analysis.maps import fuzzy_map
 
+from _rulefiles import (D_CORES, D_TERMS, PHI_CORES, PHI_TERMS, ruspini,
+                        shipped_text, spec_cell, write)
+
 W6 = {"omega_max": 6.0}
 
-# ------------------------------------------------------- the spec's Table 1
-D_TERMS = ["OFF", "TVVN", "VVN", "VN", "N", "F", "VF", "VVF", "TVF"]
-D_CORES = [0.0, 0.05, 0.10, 0.20, 0.40, 0.80, 1.20, 1.80, 2.50]
-PHI_TERMS = ["TVLN", "VVLN", "VLN", "LN", "SN", "VSN", "VVSN", "TVSN", "OFF",
-             "TVSP", "VVSP", "VSP", "SP", "LP", "VLP", "VVLP", "TVLP"]
-PHI_CORES = [-180, -135, -90, -60, -35, -20, -10, -5, 0,
-             5, 10, 20, 35, 60, 90, 135, 180]
-
-
-def spec_cell(phi_term, d_term):
-    """(v term, omega term) of Table 1 from the compact statement of §1.2."""
-    if phi_term == "OFF":
-        v = {"OFF": "O", "TVVN": "SL"}.get(d_term, "F")
-    else:
-        v = "O"
-    if phi_term in ("TVLN", "VVLN", "VLN", "LN", "SN", "VSN"):
-        w = "N"
-    elif phi_term in ("VVSN", "TVSN"):
-        w = "SN"
-    elif phi_term == "OFF":
-        w = "O"
-    elif phi_term in ("TVSP", "VVSP"):
-        w = "SP"
-    else:
-        w = "P"
-    return v, w
-
-
-def ruspini(cores):
-    n = len(cores)
-    return [[cores[max(k - 1, 0)], cores[k], cores[min(k + 1, n - 1)]]
-            for k in range(n)]
-
-
 # ------------------------------------------------------------ file editing
-def shipped_text():
-    return default_rule_base_path().read_text(encoding="utf-8")
-
-
 def line_no(text, pattern, occurrence=0):
     """1-based number of the `occurrence`-th line matching regex `pattern`."""
     hits = [i + 1 for i, ln in enumerate(text.splitlines())
@@ -78,12 +44,6 @@ def edit_line(text, pattern, func, occurrence=0):
     new = func(lines[n].rstrip("\n"))
     lines[n] = new + "\n" if new is not None else ""
     return "".join(lines)
-
-
-def write(tmp_path, text, name="edited.toml"):
-    path = tmp_path / name
-    path.write_text(text, encoding="utf-8")
-    return path
 
 
 def expect_error(path, *substrings, scales=W6):
@@ -186,25 +146,18 @@ def test_missing_file_raises_file_not_found(tmp_path):
 
 
 # ============================================================== malformed
-def test_unknown_term_in_a_cell(tmp_path):
-    text = edit_line(shipped_text(), ROW, lambda ln: set_cell(ln, 1, "O,X"))
+@pytest.mark.parametrize("col, cell, substrings", [
+    (1, "O,X", ("phi_e=LN", "D=TVVN", "'omega'", "'X'")),      # unknown term
+    (4, "Q,N", ("phi_e=LN", "D=N", "'v'", "'Q'")),             # unknown v term
+    (2, "O", ("phi_e=LN", "D=VVN", "2 consequents")),          # one consequent
+    (3, "O:X,N", ("phi_e=LN", "D=VN", "field 'v'",
+                  "unknown reliability 'X'")),                 # unknown reliability
+], ids=["unknown_term", "unknown_v_term", "one_consequent",
+        "unknown_reliability"])
+def test_bad_cell(tmp_path, col, cell, substrings):
+    text = edit_line(shipped_text(), ROW, lambda ln: set_cell(ln, col, cell))
     path = write(tmp_path, text)
-    expect_error(path, at(text, ROW), "phi_e=LN", "D=TVVN",
-                 "'omega'", "'X'")
-
-
-def test_unknown_v_term_in_a_cell(tmp_path):
-    text = edit_line(shipped_text(), ROW, lambda ln: set_cell(ln, 4, "Q,N"))
-    path = write(tmp_path, text)
-    expect_error(path, at(text, ROW), "phi_e=LN", "D=N",
-                 "'v'", "'Q'")
-
-
-def test_cell_with_one_consequent(tmp_path):
-    text = edit_line(shipped_text(), ROW, lambda ln: set_cell(ln, 2, "O"))
-    path = write(tmp_path, text)
-    expect_error(path, at(text, ROW), "phi_e=LN", "D=VVN",
-                 "2 consequents")
+    expect_error(path, at(text, ROW), *substrings)
 
 
 def test_missing_cell(tmp_path):
@@ -294,13 +247,6 @@ def test_reliability_outside_unit_interval(tmp_path):
                  "[0, 1]")
 
 
-def test_unknown_reliability_in_a_cell(tmp_path):
-    text = edit_line(shipped_text(), ROW, lambda ln: set_cell(ln, 3, "O:X,N"))
-    path = write(tmp_path, text)
-    expect_error(path, at(text, ROW), "phi_e=LN", "D=VN",
-                 "field 'v'", "unknown reliability 'X'")
-
-
 def test_unknown_reliability_of_an_input(tmp_path):
     pat = r'^reliability\s*=\s*"U"\s*# antecedent reliability of every D'
     text = edit_line(shipped_text(), pat,
@@ -385,29 +331,17 @@ def test_invalid_toml(tmp_path):
     assert at(text, r'^\[meta$') in msg
 
 
-def test_missing_rules_table(tmp_path):
+@pytest.mark.parametrize("table, start, stop", [
+    ("rules", "[rules]", None),                 # cut to the end of the file
+    ("inputs", "[inputs.D]", "[outputs.v]"),
+    ("reliability", "[reliability]", "[inputs.D]"),
+])
+def test_missing_table(tmp_path, table, start, stop):
     text = shipped_text()
-    text = text[:text.index("[rules]")]
+    tail = "" if stop is None else text[text.index(stop):]
+    text = text[:text.index(start)] + tail
     path = write(tmp_path, text)
-    expect_error(path, "missing table [rules]")
-
-
-def test_missing_inputs_table(tmp_path):
-    text = shipped_text()
-    start = text.index("[inputs.D]")
-    stop = text.index("[outputs.v]")
-    text = text[:start] + text[stop:]
-    path = write(tmp_path, text)
-    expect_error(path, "missing table [inputs]")
-
-
-def test_missing_reliability_table(tmp_path):
-    text = shipped_text()
-    start = text.index("[reliability]")
-    stop = text.index("[inputs.D]")
-    text = text[:start] + text[stop:]
-    path = write(tmp_path, text)
-    expect_error(path, "missing table [reliability]")
+    expect_error(path, f"missing table [{table}]")
 
 
 def test_output_with_scale_but_no_value(tmp_path):

@@ -15,47 +15,13 @@ import math
 import numpy as np
 import pytest
 
-from zfl_analysis.fuzzy import (SugenoInference, default_rule_base_path,
-                                load_rule_base)
+from zfl_analysis.fuzzy import SugenoInference, load_rule_base
 from zfl_analysis.maps import fuzzy_map
+
+from _rulefiles import D_CORES, PHI_CORES, edited, ruspini, table_values
 
 W6 = 6.0
 W_RPM = 6 * 2 * math.pi / 60
-D_TERMS = ["OFF", "TVVN", "VVN", "VN", "N", "F", "VF", "VVF", "TVF"]
-D_CORES = [0.0, 0.05, 0.10, 0.20, 0.40, 0.80, 1.20, 1.80, 2.50]
-PHI_TERMS = ["TVLN", "VVLN", "VLN", "LN", "SN", "VSN", "VVSN", "TVSN", "OFF",
-             "TVSP", "VVSP", "VSP", "SP", "LP", "VLP", "VVLP", "TVLP"]
-PHI_CORES = [-180, -135, -90, -60, -35, -20, -10, -5, 0,
-             5, 10, 20, 35, 60, 90, 135, 180]
-V_VALUE = {"O": 0.0, "SL": 0.25, "F": 0.5}
-W_VALUE = {"N": -1.0, "SN": -0.5, "O": 0.0, "SP": 0.5, "P": 1.0}
-
-
-def spec_cell(phi_term, d_term):
-    if phi_term == "OFF":
-        v = {"OFF": "O", "TVVN": "SL"}.get(d_term, "F")
-    else:
-        v = "O"
-    if phi_term in ("TVLN", "VVLN", "VLN", "LN", "SN", "VSN"):
-        w = "N"
-    elif phi_term in ("VVSN", "TVSN"):
-        w = "SN"
-    elif phi_term == "OFF":
-        w = "O"
-    elif phi_term in ("TVSP", "VVSP"):
-        w = "SP"
-    else:
-        w = "P"
-    return v, w
-
-
-def table_values(w_max=W6):
-    G = np.empty((17, 9, 2))
-    for a, pt in enumerate(PHI_TERMS):
-        for b, dt in enumerate(D_TERMS):
-            v, w = spec_cell(pt, dt)
-            G[a, b] = V_VALUE[v], W_VALUE[w] * w_max
-    return G
 
 
 def index_coordinate(x, cores):
@@ -95,26 +61,10 @@ def hand_product_sum(D, phi_deg, d_tris, phi_tris, w_max=W6):
     return num / den
 
 
-def ruspini(cores):
-    n = len(cores)
-    return [[cores[max(k - 1, 0)], cores[k], cores[min(k + 1, n - 1)]]
-            for k in range(n)]
-
-
 def random_points(rng, n):
     D = rng.uniform(-0.2, 2.8, n)
     phi = rng.uniform(-math.pi - 0.3, math.pi + 0.3, n)
     return np.column_stack([D, phi])
-
-
-def edited(tmp_path, replacements, name="edited.toml"):
-    text = default_rule_base_path().read_text(encoding="utf-8")
-    for old, new in replacements:
-        assert text.count(old) == 1, old
-        text = text.replace(old, new)
-    path = tmp_path / name
-    path.write_text(text, encoding="utf-8")
-    return path
 
 
 # ==================================================================== tests

@@ -9,17 +9,19 @@
   combination, f = delta**-p with the exact-match rule, normalisation,
   P(B*) P(R*)) written below from the spec with loops and NumPy; it uses
   nothing from the package. Table 1 and the membership functions are
-  written here from spec sections 1.2 and 2.
+  written here and in ``tests/_rulefiles.py`` from spec sections 1.2 and 2.
 """
 import math
 
 import numpy as np
 import pytest
 
-from zfl_analysis.fuzzy import (ALPHA_LEVELS, ZFLInference,
-                                default_rule_base_path, load_rule_base)
+from zfl_analysis.fuzzy import ALPHA_LEVELS, ZFLInference, load_rule_base
 from zfl_analysis.fuzzy.zfl import EXACT_MATCH_TOL, alpha_cut_distance
 from zfl_analysis.maps import fuzzy_map
+
+from _rulefiles import (D_CORES, D_TERMS, PHI_CORES, PHI_TERMS, edited,
+                        shipped_text, spec_cell, table_values, write)
 
 W6 = 6.0
 ALPHAS = [i / 10 for i in range(11)]
@@ -29,46 +31,10 @@ TRI_A = (0.9, 1.0, 1.0)
 TRI_ONE = (1.0, 1.0, 1.0)
 
 # ------------------------------------------------- spec Table 1 (§1.2, §2)
-D_TERMS = ["OFF", "TVVN", "VVN", "VN", "N", "F", "VF", "VVF", "TVF"]
-D_CORES = [0.0, 0.05, 0.10, 0.20, 0.40, 0.80, 1.20, 1.80, 2.50]
-PHI_TERMS = ["TVLN", "VVLN", "VLN", "LN", "SN", "VSN", "VVSN", "TVSN", "OFF",
-             "TVSP", "VVSP", "VSP", "SP", "LP", "VLP", "VVLP", "TVLP"]
-PHI_CORES = [-180, -135, -90, -60, -35, -20, -10, -5, 0,
-             5, 10, 20, 35, 60, 90, 135, 180]
-V_VALUE = {"O": 0.0, "SL": 0.25, "F": 0.5}                    # GMIR, m/s
-W_VALUE = {"N": -1.0, "SN": -0.5, "O": 0.0, "SP": 0.5, "P": 1.0}  # x omega_max
 V_TRI = {"O": (-0.125, 0, 0.125), "SL": (0.125, 0.25, 0.375),
          "F": (0.375, 0.5, 0.625)}
 W_TRI = {"N": (-1.25, -1, -0.75), "SN": (-0.75, -0.5, -0.25),
          "O": (-0.25, 0, 0.25), "SP": (0.25, 0.5, 0.75), "P": (0.75, 1, 1.25)}
-
-
-def spec_cell(phi_term, d_term):
-    if phi_term == "OFF":
-        v = {"OFF": "O", "TVVN": "SL"}.get(d_term, "F")
-    else:
-        v = "O"
-    if phi_term in ("TVLN", "VVLN", "VLN", "LN", "SN", "VSN"):
-        w = "N"
-    elif phi_term in ("VVSN", "TVSN"):
-        w = "SN"
-    elif phi_term == "OFF":
-        w = "O"
-    elif phi_term in ("TVSP", "VVSP"):
-        w = "SP"
-    else:
-        w = "P"
-    return v, w
-
-
-def table_values(w_max=W6):
-    """(17, 9, 2) grid of GMIR consequent values (v, omega), rows phi_e."""
-    G = np.empty((17, 9, 2))
-    for a, pt in enumerate(PHI_TERMS):
-        for b, dt in enumerate(D_TERMS):
-            v, w = spec_cell(pt, dt)
-            G[a, b] = V_VALUE[v], W_VALUE[w] * w_max
-    return G
 
 
 # -------------------------------------------------------- hand reference
@@ -182,14 +148,6 @@ def rule_index(rb):
 @pytest.fixture(scope="module")
 def rb():
     return load_rule_base(scales={"omega_max": W6})
-
-
-def edited(tmp_path, old, new, name="edited.toml"):
-    text = default_rule_base_path().read_text(encoding="utf-8")
-    assert text.count(old) == 1, old
-    path = tmp_path / name
-    path.write_text(text.replace(old, new), encoding="utf-8")
-    return path
 
 
 # ========================================================= oracle 1: cores
@@ -341,7 +299,7 @@ def test_vertex_averaging_equals_alpha_cut_averaging(rb):
 
 # ======================================== oracle 4: nearest-rule limit
 def test_pu_one_large_p_gives_nearest_rule(tmp_path):
-    path = edited(tmp_path, "U = [0.7, 0.85, 1.0]", "U = [1.0, 1.0, 1.0]")
+    path = edited(tmp_path, [("U = [0.7, 0.85, 1.0]", "U = [1.0, 1.0, 1.0]")])
     rb1 = load_rule_base(path, scales={"omega_max": W6})
     p = 60
     engine = ZFLInference(rb1, p=p)
@@ -370,7 +328,7 @@ def test_pu_one_large_p_gives_nearest_rule(tmp_path):
 
 
 def test_pu_one_exact_at_cores(tmp_path):
-    path = edited(tmp_path, "U = [0.7, 0.85, 1.0]", "U = [1.0, 1.0, 1.0]")
+    path = edited(tmp_path, [("U = [0.7, 0.85, 1.0]", "U = [1.0, 1.0, 1.0]")])
     fmap = fuzzy_map("zfl", p=4, rule_base=path)
     G = table_values()
     for a in range(17):
@@ -446,7 +404,7 @@ def test_hand_implementation_with_reliability_distances(tmp_path):
     """Antecedent reliability A for D and observation reliability A: the
     reliability distance enters every rule (no exact match any more)."""
     old = 'reliability = "U"       # antecedent reliability of every D term'
-    path = edited(tmp_path, old, old.replace('"U"', '"A"'))
+    path = edited(tmp_path, [(old, old.replace('"U"', '"A"'))])
     rng = np.random.default_rng(17)
     X = random_points(rng, 80)
     X = np.vstack([X, [[0.4, 0.0], [0.05, math.radians(5)]]])   # cores too
@@ -509,7 +467,7 @@ def test_rule_order_does_not_matter(rb, obs):
 def test_hand_implementation_with_edited_consequent_reliability(tmp_path):
     old = "OFF   |  O,O   SL,O  F,O   F,O   F,O"
     new = "OFF   |  O,O   SL,O  F:S,O F,O   F:A,O:S"
-    path = edited(tmp_path, old, new)
+    path = edited(tmp_path, [(old, new)])
     rel = np.full((17, 9, 2), P_U)
     rel[8, 2, 0] = 0.5                       # VVN: v reliability S
     rel[8, 4] = (5.9 / 6, 0.5)               # N: v A, omega S
@@ -525,7 +483,7 @@ def test_hand_implementation_with_edited_consequent_reliability(tmp_path):
 def test_hand_implementation_non_ruspini(tmp_path):
     """Widened / narrowed antecedent triangles: A*'s spreads are no longer
     all 1 and the per-input distance has kinks inside the cells."""
-    text = default_rule_base_path().read_text(encoding="utf-8")
+    text = shipped_text()
     d_tris = [[D_CORES[max(k - 1, 0)], D_CORES[k], D_CORES[min(k + 1, 8)]]
               for k in range(9)]
     phi_tris = [[PHI_CORES[max(k - 1, 0)], PHI_CORES[k],
@@ -547,8 +505,7 @@ def test_hand_implementation_non_ruspini(tmp_path):
         assert text.count(old) == 1
         text = text.replace(old, new)
         tris[k] = tri
-    path = tmp_path / "wide.toml"
-    path.write_text(text, encoding="utf-8")
+    path = write(tmp_path, text, "wide.toml")
     rb_w = load_rule_base(path, scales={"omega_max": W6})
     assert not rb_w.inputs[0].is_ruspini()
     engine = ZFLInference(rb_w, p=4)

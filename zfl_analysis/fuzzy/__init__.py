@@ -5,13 +5,17 @@ Nothing in this subpackage knows about robots or python-control.
 from .sets import membership, alpha_cuts, gmir, check_triangles, ALPHA_LEVELS
 from .znumber import ZNumber
 from .variables import LinguisticVariable, OutputVariable
-from .rules import RuleBase, RuleBaseError, load_rule_base, default_rule_base_path
+from .rules import RuleBase, RuleBaseError
+from .rulefile import load_rule_base, default_rule_base_path
 from .zfl import ZFLInference
 from .sugeno import SugenoInference
+from .type2 import IntervalType2Inference
+from .mamdani import MamdaniInference, load_mamdani
 
 __all__ = [
     "membership", "alpha_cuts", "gmir", "check_triangles", "ALPHA_LEVELS",
     "ZNumber", "LinguisticVariable", "OutputVariable",
     "RuleBase", "RuleBaseError", "load_rule_base", "default_rule_base_path",
-    "ZFLInference", "SugenoInference",
+    "ZFLInference", "SugenoInference", "IntervalType2Inference",
+    "MamdaniInference", "load_mamdani",
 ]
