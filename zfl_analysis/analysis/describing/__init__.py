@@ -1,0 +1,62 @@
+"""Describing-function analysis of the heading loop of a fuzzy controller.
+
+The heading loop: a target at a fixed distance ``D``, the robot turning on
+the spot. The controller samples the heading error ``phi_e`` every ``h``
+seconds, commands ``omega = F(phi_e)`` (a slice of its fuzzy map at that
+``D``), holds it for one sample (after ``delay`` samples of computation),
+an optional first-order actuator lag turns it into the actual turn rate,
+and the heading integrates it: ``d theta / dt = omega_a``,
+``phi_e = bearing - theta``.
+
+* :class:`FuzzySlice` -- ``omega(phi_e)`` at fixed ``D`` as a static
+  :class:`control.DescribingFunctionNonlinearity` (``_isstatic()`` is
+  True; python-control computes ``N(A)`` numerically);
+  :class:`StaticNonlinearity` wraps any scalar function the same way.
+* :func:`heading_loop` -- the linear part as a **continuous** LTI system:
+  integrator, the sample-and-hold as its average delay ``h/2``, the
+  computation delay ``delay * h`` (both as one Padé approximant), and the
+  optional lag. (python-control's ``describing_function_response``
+  reports ``sin(omega h)`` instead of ``omega`` for discrete-time systems.)
+* :func:`predict_limit_cycles` -- intersections of ``H(j omega)`` with
+  ``-1/N(A)`` from :func:`control.describing_function_response`, checked,
+  with Loeb's stability test.
+* :func:`simulate_heading_loop` -- the *sampled-data* loop simulated
+  exactly (held commands, exact integration, exact lag between samples),
+  and :meth:`HeadingLoopResponse.cycle` measures what it settles into.
+* :func:`period_two_orbits` -- exact period-2 orbits of the sampled loop
+  without delay or lag: ``F(a) = 2 a / h`` (a chord of slope ``2/h``).
+* :func:`analyse_heading_loop` -- all of the above for one controller,
+  ``h`` and ``D``, with the comparison.
+
+Modules: :mod:`.nonlinearity` (the slices and ``N(A)``), :mod:`.loop` (the
+linear part), :mod:`.prediction` (describing-function limit cycles),
+:mod:`.sampled` (the exact sampled loop: simulation and period-2 orbits),
+:mod:`.heading_analysis` (the orchestration and the comparison); this
+package re-exports their public names.
+
+Amplitudes: the describing function's ``A`` is the amplitude of the
+sinusoid at the nonlinearity's input; a simulated cycle is measured by the
+first-harmonic amplitude of the continuous ``phi_e(t)`` over one period
+(the signal the DF approximates by a sinusoid). Its peak is reported too.
+
+Why the sample-and-hold is a pure delay of ``h/2`` (unit gain, not the
+``sinc`` magnitude of the zero-order hold): at the period-2 frequency
+``pi/h`` the held sequence's fundamental is the sinc response *plus* its
+alias, which doubles it; for a relay the first harmonics then balance
+exactly (``docs/method.md``, "Analysis").
+"""
+from .heading_analysis import (AGREEMENT, DEFAULT_INITIAL_DEG,  # noqa: F401
+                               HeadingLoopAnalysis, analyse_heading_loop)
+from .loop import HeadingLoop, heading_loop
+from .nonlinearity import (FuzzySlice, StaticNonlinearity,
+                           describing_function, fuzzy_slice, wrap)
+from .prediction import DFPrediction, LimitCycle, predict_limit_cycles
+from .sampled import (HeadingLoopResponse, SimulatedCycle, period_two_orbits,
+                      simulate_heading_loop)
+
+__all__ = ["StaticNonlinearity", "FuzzySlice", "fuzzy_slice",
+           "describing_function", "HeadingLoop", "heading_loop",
+           "LimitCycle", "DFPrediction", "predict_limit_cycles",
+           "HeadingLoopResponse", "SimulatedCycle", "simulate_heading_loop",
+           "period_two_orbits", "HeadingLoopAnalysis", "analyse_heading_loop",
+           "wrap"]

@@ -1,0 +1,237 @@
+"""One heading loop analysed: prediction, exact orbits, simulations, verdict.
+
+:func:`analyse_heading_loop` runs :func:`predict_limit_cycles`,
+:func:`period_two_orbits` and :func:`simulate_heading_loop` for one
+controller, ``h`` and ``D``; :class:`HeadingLoopAnalysis` compares them.
+"""
+import math
+from dataclasses import dataclass
+
+from .loop import HeadingLoop, heading_loop
+from .nonlinearity import FuzzySlice
+from .prediction import DFPrediction, predict_limit_cycles
+from .sampled import period_two_orbits, simulate_heading_loop
+
+__all__ = ["HeadingLoopAnalysis", "analyse_heading_loop"]
+
+#: Relative agreement asked of predicted and simulated cycles (issue 5).
+AGREEMENT = 0.15
+
+#: Initial heading errors (deg) of the simulations of an analysis.
+DEFAULT_INITIAL_DEG = (1.0, 3.3, 10.0, 45.0, 90.0, 170.0)
+
+
+@dataclass(frozen=True, eq=False)
+class HeadingLoopAnalysis:
+    """Prediction, exact orbits and simulations of one heading loop.
+
+    Attributes
+    ----------
+    nonlinearity : FuzzySlice
+    loop : HeadingLoop
+    prediction : DFPrediction
+    exact : list of LimitCycle or None
+        :func:`period_two_orbits` (no delay, no lag only).
+    simulations : list of (float, HeadingLoopResponse, SimulatedCycle)
+        Initial heading error (rad), response, what it settled into.
+    """
+
+    nonlinearity: object
+    loop: HeadingLoop
+    prediction: DFPrediction
+    exact: list
+    simulations: list
+
+    @property
+    def attractors(self):
+        """Distinct simulated outcomes (by kind, period, amplitude)."""
+        seen = []
+        for _, _, c in self.simulations:
+            if not any(c.same_outcome(o) for o in seen):
+                seen.append(c)
+        return seen
+
+    def comparison(self):
+        """Predicted against simulated behaviour, row by row.
+
+        Returns
+        -------
+        list of dict
+            ``kind`` is one of
+
+            * ``"cycle"``: a predicted stable cycle and the nearest sustained
+              simulated one (``amplitude_error``, ``period_error``:
+              relative; agrees within 15 % each);
+            * ``"growth"``: the DF says oscillations grow past pi; agrees if
+              a simulation spins (peak heading error beyond 180 deg);
+            * ``"settles"``: nothing predicted; agrees if every simulation
+              settles;
+            * ``"unpredicted"``: a sustained simulated cycle that no
+              predicted cycle (within 15 %) nor the growth explains.
+        """
+        sustained = [c for c in self.attractors if c.sustained]
+        pred = self.prediction
+        rows, explained = [], set()
+        for p in pred.stable_cycles:
+            best = min(sustained, default=None, key=lambda c: abs(
+                math.log(max(c.amplitude, 1e-12) / p.amplitude)))
+            row = {"kind": "cycle", "predicted": p, "simulated": best,
+                   "amplitude_error": None, "period_error": None,
+                   "agrees": False}
+            if best is not None:
+                row["amplitude_error"] = best.amplitude / p.amplitude - 1
+                row["period_error"] = best.period / p.period - 1
+                row["agrees"] = bool(abs(row["amplitude_error"]) <= AGREEMENT
+                                     and abs(row["period_error"]) <= AGREEMENT)
+            for c in sustained:
+                if (abs(c.amplitude / p.amplitude - 1) <= AGREEMENT and
+                        abs(c.period / p.period - 1) <= AGREEMENT):
+                    explained.add(id(c))
+            rows.append(row)
+        if pred.grows:
+            spinning = [c for c in sustained if c.peak > math.pi]
+            explained.update(id(c) for c in spinning)
+            rows.append({"kind": "growth", "predicted": None,
+                         "simulated": spinning[0] if spinning else None,
+                         "amplitude_error": None, "period_error": None,
+                         "agrees": bool(spinning)})
+        if not pred.stable_cycles and not pred.grows:
+            rows.append({"kind": "settles", "predicted": None,
+                         "simulated": sustained[0] if sustained else None,
+                         "amplitude_error": None, "period_error": None,
+                         "agrees": not sustained})
+            explained.update(id(c) for c in sustained)
+        for c in sustained:
+            if id(c) not in explained:
+                rows.append({"kind": "unpredicted", "predicted": None,
+                             "simulated": c, "amplitude_error": None,
+                             "period_error": None, "agrees": False})
+        return rows
+
+    @property
+    def agrees(self):
+        """True if every row of :meth:`comparison` agrees."""
+        return all(r["agrees"] for r in self.comparison())
+
+    def summary(self):
+        """Text report: model, predicted, exact and simulated cycles."""
+        nl, loop, pr = self.nonlinearity, self.loop, self.prediction
+        deg = math.degrees
+        lines = [f"{nl.name}; {loop.describe()}",
+                 f"  phase crossover {pr.omega_180:.4g} rad/s (period "
+                 f"{2 * math.pi / pr.omega_180:.4g} s = "
+                 f"{2 * math.pi / pr.omega_180 / loop.h:.3g} h), |H| = "
+                 f"{pr.gain:.4g} s: a cycle needs N(A) = {1 / pr.gain:.4g} 1/s;"
+                 f" max N(A) = {pr.N.max():.4g} 1/s"]
+        if not pr.cycles:
+            lines.append("  describing function: no limit cycle predicted")
+        if pr.grows:
+            lines.append("  describing function: N(A) |H| > 1 up to A = pi: "
+                         "large oscillations grow past +-180 deg (the robot "
+                         "spins)")
+        for c in pr.cycles:
+            lines.append(
+                f"  describing function: {c.stability}"
+                f" cycle, A = {c.amplitude:.4g} rad ({deg(c.amplitude):.3g} "
+                f"deg), omega = {c.frequency:.4g} rad/s, period "
+                f"{c.period:.4g} s ({c.period / loop.h:.3g} samples)")
+        for c in self.exact or []:
+            lines.append(
+                f"  exact period-2 orbit: {c.stability} (multiplier "
+                f"{c.multiplier:.4g}), peak +-{c.peak:.4g} rad "
+                f"({deg(c.peak):.3g} deg), first harmonic {c.amplitude:.4g} "
+                f"rad ({deg(c.amplitude):.3g} deg)"
+                + ("; near-neutral: the slice is almost flat there, so "
+                   "the orbit drifts slowly instead of diverging"
+                   if c.stability == "unstable" and c.multiplier < 1.01
+                   else ""))
+        if self.exact is not None and not self.exact:
+            lines.append("  exact period-2 orbit: none")
+        for c in self.attractors:
+            starts = ", ".join(f"{deg(p0):g}" for p0, _, s in self.simulations
+                               if s is c or s.same_outcome(c))
+            if c.kind == "equilibrium":
+                lines.append(f"  simulated: settles at phi_e = "
+                             f"{deg(c.mean):.3g} deg (from {starts} deg)")
+            else:
+                lines.append(
+                    f"  simulated: {c.kind} cycle, A = {c.amplitude:.4g} rad "
+                    f"({deg(c.amplitude):.3g} deg, peak {deg(c.peak):.3g} deg)"
+                    f", period {c.period:.4g} s ({c.period / loop.h:.3g} "
+                    f"samples) (from {starts} deg)")
+        for r in self.comparison():
+            if r["kind"] == "settles":
+                lines.append("  check: no cycle predicted; "
+                             + ("every simulation settles: agrees"
+                                if r["agrees"] else
+                                "a simulation sustains a cycle: DISAGREES"))
+            elif r["kind"] == "growth":
+                lines.append("  check: growth past 180 deg predicted; "
+                             + ("a simulation spins: agrees" if r["agrees"]
+                                else "no simulation spins: DISAGREES"))
+            elif r["kind"] == "unpredicted":
+                c = r["simulated"]
+                lines.append(f"  check: simulated cycle A = {c.amplitude:.4g}"
+                             f" rad, period {c.period:.4g} s matches no "
+                             "prediction: DISAGREES")
+            elif r["simulated"] is None:
+                lines.append("  check: predicted cycle not found in any "
+                             "simulation: DISAGREES")
+            else:
+                lines.append(
+                    f"  check: amplitude {100 * r['amplitude_error']:+.1f} %, "
+                    f"period {100 * r['period_error']:+.1f} % -> "
+                    + ("agrees (within 15 %)" if r["agrees"]
+                       else "DISAGREES (beyond 15 %)"))
+        return "\n".join(lines)
+
+
+def analyse_heading_loop(map_or_name="zfl", h=0.05, D=0.6, delay=0, lag=0.0,
+                         initial=None, n_samples=None, A=None, pade_order=6,
+                         phi0=0.0, **map_options):
+    """Describing-function prediction and simulation of one heading loop.
+
+    Parameters
+    ----------
+    map_or_name : FuzzyMap, fuzzy controller or str, default "zfl"
+    h : float, default 0.05
+        Sample time, s.
+    D : float, default 0.6
+        Distance of the slice, m.
+    delay, lag, pade_order
+        See :func:`heading_loop`.
+    initial : sequence of float, optional
+        Initial heading errors, rad; default 1, 3.3, 10, 45, 90, 170 deg
+        plus the peak of every predicted stable cycle.
+    n_samples : int, optional
+        Length of each simulation (see :func:`simulate_heading_loop`).
+    A : array_like, optional
+        Amplitudes of the analysis, rad.
+    phi0 : float, default 0
+        Operating heading error, rad: the target's bearing then turns at
+        ``omega(phi0)`` so that ``phi0`` is the equilibrium (a reference
+        that needs a steady turn rate). The slice is then not odd and
+        python-control's describing function drops its bias term, so the
+        prediction is rougher; the simulation is exact.
+    **map_options
+        For a map name (``omega_max``, ``p``, ...).
+
+    Returns
+    -------
+    HeadingLoopAnalysis
+    """
+    nl = FuzzySlice(map_or_name, D, phi0=phi0, **map_options)
+    loop = heading_loop(h, delay, lag, pade_order)
+    pred = predict_limit_cycles(nl, loop, A=A)
+    exact = (period_two_orbits(nl, h) if loop.delay == 0 and loop.lag == 0
+             and phi0 == 0 else None)
+    if initial is None:
+        initial = [math.radians(a) for a in DEFAULT_INITIAL_DEG]
+        initial += [min(c.amplitude * math.pi ** 2 / 8, math.pi - 1e-3)
+                    for c in pred.stable_cycles]
+        initial = [nl.phi0 + a for a in initial]
+    sims = []
+    for p0 in initial:
+        r = simulate_heading_loop(nl, loop, float(p0), n_samples=n_samples)
+        sims.append((float(p0), r, r.cycle()))
+    return HeadingLoopAnalysis(nl, loop, pred, exact, sims)

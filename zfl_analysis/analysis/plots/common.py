@@ -1,0 +1,25 @@
+"""Labels and axes shared by the analysis figures."""
+from matplotlib.figure import Figure
+
+from ..surfaces import OUTPUT_UNITS
+
+__all__ = ["output_label"]
+
+_SYMBOLS = {"omega": "\u03c9", "v": "v"}
+_PHI_LABEL = "heading error \u03c6_e (deg)"
+_D_LABEL = "distance D (m)"
+
+
+def output_label(output, difference=False):
+    """Axis label of a map output with its unit, e.g. ``"ω (rad/s)"``."""
+    sym = _SYMBOLS.get(output, output)
+    unit = OUTPUT_UNITS.get(output, "")
+    return (f"\u0394{sym}" if difference else sym) + (f" ({unit})" if unit
+                                                      else "")
+
+
+def _new_axes(ax, projection=None, size=(6.4, 4.4)):
+    if ax is not None:
+        return ax
+    fig = Figure(figsize=size, layout="constrained")
+    return fig.add_subplot(projection=projection)
