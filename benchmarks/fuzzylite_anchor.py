@@ -75,6 +75,10 @@ def main(argv=None):
     ap.add_argument("--out", help=".npy to write the (N, 2) outputs to")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--single-points", type=int, default=50)
+    ap.add_argument("--serve", action="store_true",
+                    help="after the warm-up, time one batch per 'batch' line read "
+                         "from stdin (answering {\"t\": seconds}), until 'done'; "
+                         "lets the caller interleave its own timings with ours")
     args = ap.parse_args(argv)
 
     import fuzzylite as fl
@@ -92,7 +96,17 @@ def main(argv=None):
         return engine.output_values
 
     Y = batch()                                   # warm-up
-    times = timeit.Timer(batch).repeat(repeat=args.repeat, number=1)
+    if args.serve:
+        times = []
+        print(json.dumps({"ready": True}), flush=True)
+        for line in sys.stdin:
+            if line.strip() != "batch":
+                break
+            t = timeit.Timer(batch).timeit(number=1)
+            times.append(t)
+            print(json.dumps({"t": t}), flush=True)
+    else:
+        times = timeit.Timer(batch).repeat(repeat=args.repeat, number=1)
     Y = batch()
     if args.out:
         np.save(args.out, np.asarray(Y, dtype=float))

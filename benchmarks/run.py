@@ -35,6 +35,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import timeit
 from pathlib import Path
 
 import numpy as np
@@ -201,16 +202,47 @@ def ensure_anchor_venv(venv: Path = ANCHOR_VENV, log=print):
     return py, None
 
 
-def run_anchor(py, X, cfg, workdir):
-    """Run fuzzylite_anchor.py in its venv; return (parsed JSON, outputs) or raise."""
-    xin, yout = Path(workdir) / "batch.npy", Path(workdir) / "fuzzylite_out.npy"
-    np.save(xin, X)
-    cmd = [str(py), str(ANCHOR_SCRIPT), "--batch", str(xin), "--out", str(yout),
-           "--repeat", str(cfg.anchor_repeat), "--single-points", "10" if cfg.quick else "50"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=1800)
-    if proc.returncode != 0:
-        raise RuntimeError("anchor failed: " + " | ".join(proc.stderr.strip().splitlines()[-3:]))
-    return json.loads(proc.stdout.strip().splitlines()[-1]), np.load(yout)
+class AnchorServer:
+    """fuzzylite_anchor.py running in its venv, timing one batch on request.
+
+    Our batch timings are interleaved with the anchor's, one repeat each in
+    turn, so both see the same state of this noisy shared machine (its speed
+    drifts by 2x over minutes) and the ratio stays meaningful.
+    """
+
+    def __init__(self, py, X, cfg, workdir):
+        self.xin = Path(workdir) / "batch.npy"
+        self.yout = Path(workdir) / "fuzzylite_out.npy"
+        np.save(self.xin, X)
+        cmd = [str(py), str(ANCHOR_SCRIPT), "--batch", str(self.xin), "--out",
+               str(self.yout), "--serve",
+               "--single-points", "10" if cfg.quick else "50"]
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE, text=True)
+        self._expect("ready")
+
+    def _expect(self, key):
+        line = self.proc.stdout.readline()
+        if not line:
+            err = self.proc.stderr.read().strip().splitlines()[-3:]
+            raise RuntimeError("anchor failed: " + " | ".join(err))
+        msg = json.loads(line)
+        if key not in msg:
+            raise RuntimeError(f"anchor sent {msg!r}, expected {key!r}")
+        return msg
+
+    def time_batch(self):
+        """Seconds of one anchor batch, timed inside its process."""
+        self.proc.stdin.write("batch\n")
+        self.proc.stdin.flush()
+        return self._expect("t")["t"]
+
+    def finish(self):
+        """Stop timing; return (the anchor's JSON report, its outputs)."""
+        out, err = self.proc.communicate("done\n", timeout=1800)
+        if self.proc.returncode != 0:
+            raise RuntimeError("anchor failed: " + " | ".join(err.strip().splitlines()[-3:]))
+        return json.loads(out.strip().splitlines()[-1]), np.load(self.yout)
 
 
 def bench_batch(cfg, maps, maps_reason, anchors, checks, use_anchor_venv, log):
@@ -218,48 +250,64 @@ def bench_batch(cfg, maps, maps_reason, anchors, checks, use_anchor_venv, log):
     X = random_observations(cfg.n_batch, seed=2)
     n = X.shape[0]
     base = f"pyfuzzylite TSK, N={n:.0e}"
-    if not use_anchor_venv:
-        reason = "disabled (--no-anchor-venv)"
+    py, reason = None, "disabled (--no-anchor-venv)"
+    if use_anchor_venv:
+        py, reason = ensure_anchor_venv(log=log)
+    tgt = {"min_throughput": 1e6, "min_ratio": 12.0}
+    ours = {key: [] for key in ("zfl", "fl1")} if maps is not None else {}
+    for key in ours:                                   # warm-up
+        maps[key](X)
+    anchor_times, info, Yf = [], None, None
+    server = None
+    if use_anchor_venv and py is not None:
+        tmp = tempfile.TemporaryDirectory()
+        try:
+            server = AnchorServer(py, X, cfg, tmp.name)
+        except Exception as exc:  # noqa: BLE001
+            reason = f"{type(exc).__name__}: {exc}"
+    try:
+        for _ in range(cfg.batch_repeat):
+            if server is not None:
+                anchor_times.append(server.time_batch())
+            for key, times in ours.items():
+                fmap = maps[key]
+                times.append(timeit.Timer(lambda fmap=fmap: fmap(X)).timeit(number=1))
+        if server is not None:
+            info, Yf = server.finish()
+    except Exception as exc:  # noqa: BLE001
+        reason, info = f"{type(exc).__name__}: {exc}", None
+    finally:
+        if server is not None:
+            tmp.cleanup()
+    if info is None:
         anchors["pyfuzzylite"] = {"available": False, "reason": reason}
         out.append(unavailable(base, "batch", reason, per_call_items=n, unit="obs"))
     else:
-        py, reason = ensure_anchor_venv(log=log)
-        if py is None:
-            anchors["pyfuzzylite"] = {"available": False, "reason": reason}
-            out.append(unavailable(base, "batch", reason, per_call_items=n, unit="obs"))
-        else:
-            try:
-                with tempfile.TemporaryDirectory() as tmp:
-                    info, Yf = run_anchor(py, X, cfg, tmp)
-                ts = info["batch"]["times_s"]
-                out.append(result(base, "batch", median=statistics.median(ts), minimum=min(ts),
-                                  times=ts, per_call_items=n, unit="obs"))
-                st = info["single"]["times_s"]
-                out.append(result("pyfuzzylite TSK, 1 point (info)", "single",
-                                  median=statistics.median(st), minimum=min(st), times=st))
-                anchors["pyfuzzylite"] = {"available": True, "venv": str(ANCHOR_VENV),
-                                          **{k: info[k] for k in ("fuzzylite_version",
-                                                                  "numpy_version", "python",
-                                                                  "n_rules", "build_s")}}
-                if maps is not None:
-                    d = np.abs(np.asarray(maps["fl1"](X), dtype=float) - Yf)
-                    k = np.unravel_index(np.nanargmax(d), d.shape)
-                    checks["fl1_vs_pyfuzzylite_max_abs_diff"] = float(np.nanmax(d))
-                    checks["fl1_vs_pyfuzzylite_worst_point"] = [float(X[k[0], 0]), float(X[k[0], 1])]
-            except Exception as exc:  # noqa: BLE001
-                reason = f"{type(exc).__name__}: {exc}"
-                anchors["pyfuzzylite"] = {"available": False, "reason": reason}
-                out.append(unavailable(base, "batch", reason, per_call_items=n, unit="obs"))
-    tgt = {"min_throughput": 1e6, "min_ratio": 12.0}
+        out.append(result(base, "batch", median=statistics.median(anchor_times),
+                          minimum=min(anchor_times), times=anchor_times,
+                          per_call_items=n, unit="obs",
+                          info={"timing": "interleaved with ours, one repeat each in turn"}))
+        st = info["single"]["times_s"]
+        out.append(result("pyfuzzylite TSK, 1 point (info)", "single",
+                          median=statistics.median(st), minimum=min(st), times=st))
+        anchors["pyfuzzylite"] = {"available": True, "venv": str(ANCHOR_VENV),
+                                  **{k: info[k] for k in ("fuzzylite_version",
+                                                          "numpy_version", "python",
+                                                          "n_rules", "build_s")}}
+        if maps is not None:
+            d = np.abs(np.asarray(maps["fl1"](X), dtype=float) - Yf)
+            k = np.unravel_index(np.nanargmax(d), d.shape)
+            checks["fl1_vs_pyfuzzylite_max_abs_diff"] = float(np.nanmax(d))
+            checks["fl1_vs_pyfuzzylite_worst_point"] = [float(X[k[0], 0]), float(X[k[0], 1])]
     for key in ("zfl", "fl1"):
         name = f"{key}(X), N={n:.0e}"
         if maps is None:
             out.append(unavailable(name, "batch", maps_reason, baseline=base, target=tgt))
             continue
-        fmap = maps[key]
-        med, mn, ts = time_call(lambda fmap=fmap: fmap(X), cfg, min_time=0.0, repeat=cfg.batch_repeat)
-        out.append(result(name, "batch", median=med, minimum=mn, times=ts, per_call_items=n,
-                          unit="obs", baseline=base, target=tgt))
+        ts = ours[key]
+        out.append(result(name, "batch", median=statistics.median(ts), minimum=min(ts),
+                          times=ts, per_call_items=n, unit="obs", baseline=base,
+                          target=tgt))
     return out
 
 

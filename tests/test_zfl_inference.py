@@ -249,6 +249,20 @@ def test_tabulated_distances_equal_definition(rb):
         np.testing.assert_allclose(tab.distances(u), want, rtol=0, atol=1e-12)
         one = np.array([tab.distances_one(float(x)) for x in u[:300]])
         np.testing.assert_allclose(one, want[:300], rtol=0, atol=1e-12)
+        # the same tables over the input's own axis (what inference uses):
+        # u back to x with the spec's cores, by hand
+        c = np.asarray(cores, dtype=float)
+        x = c[k] + s * (c[k + 1] - c[k])
+        np.testing.assert_allclose(tab.distances_of_inputs(x).T, want,
+                                   rtol=0, atol=1e-12)
+        one_x = np.array([tab.distances_of_input(float(v)) for v in x[:300]])
+        np.testing.assert_allclose(one_x, want[:300], rtol=0, atol=1e-12)
+        # inputs beyond the universe saturate at the end terms
+        np.testing.assert_allclose(
+            tab.distances_of_inputs(np.array([c[0] - 5.0, c[-1] + 5.0])).T,
+            alpha_cut_distance(np.array([[0, 0, 1], [n - 2, n - 1, n - 1]],
+                                        dtype=float)[:, None, :],
+                               terms[None], ALPHAS), rtol=0, atol=1e-12)
 
 
 def test_alpha_cut_distance_matches_hand_formula():

@@ -60,10 +60,23 @@ class _InputDistances:
         self.grid, self.grid_list = grid, grid.tolist()
         self.values = self.direct(grid)                 # (K, n)
         self.slopes = np.diff(self.values, axis=0) / np.diff(grid)[:, None]
+        # the same table over the input's own axis: u is affine in x within
+        # a cell and every core is a breakpoint, so d is affine in x on each
+        # segment too; the per-step and batch paths then skip the index map
+        k = np.clip(np.floor(grid).astype(int), 0, self.last_cell)
+        grid_x = c[k] + (grid - k) * (c[k + 1] - c[k])
+        on_core = grid == np.round(grid)
+        grid_x[on_core] = c[grid[on_core].astype(int)]
+        # kinks found within an ulp of a core collapse onto it in x
+        keep = np.concatenate([[True], np.diff(grid_x) > 0])
+        grid_x, values_x = grid_x[keep], self.values[keep]
+        slopes_x = np.diff(values_x, axis=0) / np.diff(grid_x)[:, None]
+        self.grid_x, self.grid_x_list = grid_x, grid_x.tolist()
+        self.values_x, self.slopes_x = values_x, slopes_x
         # observation-last copies: batch arithmetic then runs along long,
         # contiguous rows instead of the 9- or 17-term axis
-        self.values_t = np.ascontiguousarray(self.values.T)
-        self.slopes_t = np.ascontiguousarray(self.slopes.T)
+        self.values_x_t = np.ascontiguousarray(values_x.T)
+        self.slopes_x_t = np.ascontiguousarray(slopes_x.T)
 
     def index(self, x):
         """Index coordinate u of clipped inputs `x` (array)."""
@@ -71,13 +84,6 @@ class _InputDistances:
         k = np.clip(np.searchsorted(self.cores, x, side="right") - 1,
                     0, self.last_cell)
         return (x - self.cores[k]) / (self.cores[k + 1] - self.cores[k]) + k
-
-    def index_one(self, x):
-        """Index coordinate u of one clipped input (float)."""
-        x = min(max(x, self.lo), self.hi)
-        c = self.cores_list
-        k = min(max(bisect_right(c, x) - 1, 0), self.last_cell)
-        return (x - c[k]) / (c[k + 1] - c[k]) + k
 
     def observation(self, u):
         """Observation triangles A*(u), shape (N, 3), in index coordinates."""
@@ -119,11 +125,21 @@ class _InputDistances:
                     0, len(self.grid) - 2)
         return self.values[i] + (u - self.grid[i])[:, None] * self.slopes[i]
 
-    def distances_t(self, u):
-        """Tabulated distances, observation-last: (N,) -> (n, N)."""
-        i = np.clip(np.searchsorted(self.grid, u, side="right") - 1,
-                    0, len(self.grid) - 2)
-        return self.values_t[:, i] + (u - self.grid[i]) * self.slopes_t[:, i]
+    def distances_of_inputs(self, x):
+        """Tabulated distances for raw inputs `x` (N,), observation-last:
+        (n, N). Inputs are clipped to the universe first."""
+        x = np.clip(x, self.lo, self.hi)
+        i = np.clip(np.searchsorted(self.grid_x, x, side="right") - 1,
+                    0, len(self.grid_x) - 2)
+        return (np.take(self.values_x_t, i, axis=1)
+                + (x - self.grid_x[i]) * np.take(self.slopes_x_t, i, axis=1))
+
+    def distances_of_input(self, x):
+        """Tabulated distances for one raw input (float) -> (n,)."""
+        x = min(max(x, self.lo), self.hi)
+        g = self.grid_x_list
+        i = min(max(bisect_right(g, x) - 1, 0), len(g) - 2)
+        return self.values_x[i] + (x - g[i]) * self.slopes_x[i]
 
     def distances_one(self, u):
         """Tabulated distances for one index coordinate (float) -> (n,)."""
@@ -185,9 +201,6 @@ class ZFLInference:
         self._antecedents = [np.array(rule_base.antecedents[:, j])
                              for j in range(len(rule_base.inputs))]
         self._eps_sq = EXACT_MATCH_TOL ** 2
-        # twice the proven bound, for rounding in u and the tables
-        self._core_bound = (2.0 * len(self.alphas) * EXACT_MATCH_TOL
-                            if np.any(self.alphas == 1.0) else None)
 
     # ------------------------------------------------------------ pieces
     def index_coordinates(self, X):
@@ -225,16 +238,13 @@ class ZFLInference:
         return f
 
     # ------------------------------------------------------------ inference
-    def _weights_t(self, d, candidates=None, out=None):
+    def _weights_t(self, d, out=None):
         """Un-normalised rule weights, observation-last.
 
         Parameters
         ----------
         d : list of ndarray, shape (n_j, N)
             Per-input distances to every term.
-        candidates : ndarray of int, optional
-            Observations that may match a rule exactly (see
-            :meth:`_match_candidates`); default all.
         out : ndarray, shape (n, N), optional
             Buffer for the result (grid rule bases only).
 
@@ -253,11 +263,7 @@ class ZFLInference:
             np.add(A[:, None, :], B[None, :, :],
                    out=f.reshape(A.shape[0], B.shape[0], n_obs))
             # min over the grid of A_a + B_b is min A + min B
-            if candidates is None:
-                hit = np.flatnonzero(A.min(axis=0) + B.min(axis=0) <= eps_sq)
-            else:
-                hit = candidates[A[:, candidates].min(axis=0)
-                                 + B[:, candidates].min(axis=0) <= eps_sq]
+            hit = np.flatnonzero(A.min(axis=0) + B.min(axis=0) <= eps_sq)
             self._inverse_power(f)
             if hit.size:
                 q_hit = (A[:, None, hit] + B[None, :, hit]).reshape(-1, hit.size)
@@ -273,19 +279,6 @@ class ZFLInference:
         delta = np.sqrt(q) + self.reliability_distance[:, None]
         return self._weights_from_delta(delta.T).T
 
-    def _match_candidates(self, U):
-        """Observations (indices) that may coincide with a rule's antecedents.
-
-        The alpha = 1 level alone contributes ``|u - k|`` to the mean
-        distance to term k (whose core sits at index k), so a distance of at
-        most ``EXACT_MATCH_TOL`` needs every input within
-        ``len(alphas) * EXACT_MATCH_TOL`` of a core. Only those observations
-        need the exact test; None means test all (alphas without 1).
-        """
-        if self._core_bound is None:
-            return None
-        near = np.abs(U - np.rint(U)) <= self._core_bound
-        return np.flatnonzero(near.all(axis=1))
 
     def _inverse_power(self, q):
         """``q ** (-p/2)`` in place; q = 0 gives inf (exact matches are
@@ -317,11 +310,9 @@ class ZFLInference:
         buffer = np.empty((self.rule_base.n_rules, min(_CHUNK, len(X))))
         for start in range(0, X.shape[0], _CHUNK):
             Xc = X[start:start + _CHUNK]
-            U = np.stack([t.index(Xc[:, j]) for j, t in enumerate(self._inputs)],
-                         axis=1)
-            d = [t.distances_t(U[:, j]) for j, t in enumerate(self._inputs)]
-            f = self._weights_t(d, self._match_candidates(U),
-                                out=buffer[:, :len(Xc)])
+            d = [t.distances_of_inputs(Xc[:, j])
+                 for j, t in enumerate(self._inputs)]
+            f = self._weights_t(d, out=buffer[:, :len(Xc)])
             # (N, n) @ (n, 2p+1) with the weights' transposed view: this
             # BLAS shape stays single-threaded, so it does not stall when
             # the other core is busy (the (2p+1, n) @ (n, N) form did)
@@ -330,7 +321,7 @@ class ZFLInference:
 
     def evaluate_one(self, x):
         """Crisp outputs for one observation (sequence of m floats) -> (p,)."""
-        d = [t.distances_one(t.index_one(xj))[:, None]
+        d = [t.distances_of_input(xj)[:, None]
              for t, xj in zip(self._inputs, x)]
         return self._defuzzify(self._weights_t(d)[:, 0] @ self._moments)
 
