@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ._checks import as_finite_array, check_choice
+from ._checks import as_finite_array, check_choice, check_positive
 from .fuzzy import SugenoInference, ZFLInference, load_rule_base
 from .fuzzy.type2 import IntervalType2Inference
 
@@ -28,10 +28,7 @@ def resolve_omega_max(omega_max):
     if isinstance(omega_max, str):
         check_choice(omega_max, "omega_max preset", tuple(OMEGA_MAX_PRESETS))
         return OMEGA_MAX_PRESETS[omega_max]
-    value = float(as_finite_array(omega_max, "omega_max", ndim=0))
-    if value <= 0:
-        raise ValueError(f"omega_max must be positive, got {omega_max!r}")
-    return value
+    return check_positive(omega_max, "omega_max")
 
 
 def resolve_p(p):
@@ -39,10 +36,7 @@ def resolve_p(p):
     if isinstance(p, str):
         check_choice(p, "weight exponent preset", tuple(P_PRESETS))
         return P_PRESETS[p]
-    value = float(as_finite_array(p, "weight exponent p", ndim=0))
-    if value <= 0:
-        raise ValueError(f"weight exponent p must be positive, got {p!r}")
-    return value
+    return check_positive(p, "weight exponent p")
 
 
 class FuzzyMap:

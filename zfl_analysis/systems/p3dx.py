@@ -52,7 +52,7 @@ import control as ct
 import numpy as np
 
 from ..signals import PLANT_INPUTS, POSE
-from .unicycle import WheelGeometry
+from .unicycle import WheelGeometry, wheel_speed_fn
 
 __all__ = ["P3DX", "p3dx_mjcf", "p3dx_plant", "P3DXPhysics"]
 
@@ -367,26 +367,6 @@ def _yaw(qw, qx, qy, qz):
     return _PI if yaw == -_PI else yaw
 
 
-def _wheel_command_fn(geometry):
-    """Scalar wheel-speed commands: eq. 2 inverted, clip, then disturb.
-
-    The same operations, in the same order, as the unicycle's
-    ``_body_velocity_fn`` up to the wheel speeds.
-    """
-    half_track = 0.5 * geometry.track
-    radius = geometry.wheel_radius
-    limit = geometry.wheel_speed_limit
-    limit = math.inf if limit is None else limit
-    low = -limit
-
-    def wheels(v, omega, dwr, dwl):
-        wr = (v + omega * half_track) / radius
-        wl = (v - omega * half_track) / radius
-        return (min(max(wr, low), limit) + dwr,
-                min(max(wl, low), limit) + dwl)
-    return wheels
-
-
 def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
                wheel_mass=0.5, friction=1.0, torque_limit=2.0,
                velocity_gain=2.5, armature=0.005, wheel_speed_limit=12.0,
@@ -473,7 +453,7 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
     physics = P3DXPhysics(model, geometry, substeps)
     data, spec, nstate = physics.data, physics.spec, physics.nstate
     ctrl = data.ctrl
-    wheels = _wheel_command_fn(geometry)
+    wheels = wheel_speed_fn(geometry)
     set_state, get_state, step = mj.mj_setState, mj.mj_getState, mj.mj_step
     q = physics.i_qpos
     labels = physics.state_labels

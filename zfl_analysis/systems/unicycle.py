@@ -35,6 +35,7 @@ from ..signals import PLANT_INPUTS, POSE
 
 __all__ = ["WheelGeometry", "wrap_angle", "wrap_angle_scalar",
            "unicycle_step", "unicycle_step_scalar", "apply_wheel_limits",
+           "wheel_speed_fn",
            "unicycle", "unicycle_continuous"]
 
 _PI = math.pi
@@ -112,27 +113,42 @@ class WheelGeometry:
         return v[()], omega[()]
 
 
+def wheel_speed_fn(geometry):
+    """Scalar wheel speeds reaching the ground: eq. 2 inverted, clip, disturb.
+
+    Returns ``wheels(v, omega, dwr, dwl) -> (wr, wl)`` in rad/s: the
+    commanded wheel speeds clipped to the geometry's limit, plus the
+    disturbances (not re-clipped). The geometry is folded into constants
+    once, so the per-step call does no set-up. Every plant uses it, so all
+    see the same actuator.
+    """
+    half_track = 0.5 * geometry.track
+    radius = geometry.wheel_radius
+    # No limit = an infinite one: min/max then return finite values as is.
+    limit = geometry.wheel_speed_limit
+    limit = math.inf if limit is None else limit
+    low = -limit
+
+    def wheels(v, omega, dwr, dwl):
+        wr = (v + omega * half_track) / radius
+        wl = (v - omega * half_track) / radius
+        return (min(max(wr, low), limit) + dwr,
+                min(max(wl, low), limit) + dwl)
+    return wheels
+
+
 def _body_velocity_fn(geometry):
     """Scalar `apply_wheel_limits` with the geometry folded into constants.
 
     Same operations in the same order as the array version, so the same
     bits; built once per system so the per-step call does no set-up.
     """
-    half_track = 0.5 * geometry.track
-    radius = geometry.wheel_radius
-    half_radius = 0.5 * radius
-    track = geometry.track
-    # No limit = an infinite one: min/max then return finite values as is.
-    limit = geometry.wheel_speed_limit
-    limit = math.inf if limit is None else limit
-    low = -limit
+    wheels = wheel_speed_fn(geometry)
+    half_radius = 0.5 * geometry.wheel_radius
+    radius, track = geometry.wheel_radius, geometry.track
 
     def actual(v, omega, dwr, dwl):
-        wr = (v + omega * half_track) / radius
-        wl = (v - omega * half_track) / radius
-        # Clip the command, then add the disturbance (not re-clipped).
-        wr = min(max(wr, low), limit) + dwr
-        wl = min(max(wl, low), limit) + dwl
+        wr, wl = wheels(v, omega, dwr, dwl)
         return (wr + wl) * half_radius, (wr - wl) * radius / track
     return actual
 
