@@ -85,6 +85,11 @@ def finish(results):
         b = by_name.get(r["baseline"]) if r["baseline"] else None
         if r["available"] and b is not None and b["available"] and b["median_us"]:
             r["ratio"] = b["median_us"] / r["median_us"]
+            if r.get("paired") and len(b["times_us"]) == len(r["times_us"]):
+                # repeats taken in turn with the baseline's: the median of
+                # the per-pair ratios cancels the machine's drift
+                r["ratio"] = statistics.median(
+                    bt / t for bt, t in zip(b["times_us"], r["times_us"]))
         t = r["target"]
         r["target_text"] = _target_text(t)
         if not t or not r["available"]:

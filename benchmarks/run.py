@@ -308,6 +308,7 @@ def bench_batch(cfg, maps, maps_reason, anchors, checks, use_anchor_venv, log):
         out.append(result(name, "batch", median=statistics.median(ts), minimum=min(ts),
                           times=ts, per_call_items=n, unit="obs", baseline=base,
                           target=tgt))
+        out[-1]["paired"] = bool(anchor_times)     # see finish(): per-pair ratios
     return out
 
 

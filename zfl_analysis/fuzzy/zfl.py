@@ -287,9 +287,9 @@ class ZFLInference:
         with np.errstate(divide="ignore", over="ignore"):
             if half == 2.0:
                 np.multiply(q, q, out=q)
-                return np.reciprocal(q, out=q)
+                return np.divide(1.0, q, out=q)
             if half == 1.0:
-                return np.reciprocal(q, out=q)
+                return np.divide(1.0, q, out=q)
             return np.power(q, -half, out=q)
 
     def _defuzzify(self, moments):
