@@ -50,7 +50,9 @@ def membership(triangles, x):
     tri = np.asarray(triangles, dtype=float)
     a1, a2, a3 = tri[..., 0], tri[..., 1], tri[..., 2]
     x = np.asarray(x, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # a near-degenerate side (a2 - a1 ~ 1e-300) overflows to +-inf, which
+    # the clip below maps to the right grade
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         rising = np.where(a2 > a1, (x - a1) / (a2 - a1), (x >= a1) * 1.0)
         falling = np.where(a3 > a2, (a3 - x) / (a3 - a2), (x <= a3) * 1.0)
     return np.clip(np.where(x <= a2, rising, falling), 0.0, 1.0)
