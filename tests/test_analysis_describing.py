@@ -80,7 +80,8 @@ def test_limit_cycle_prediction_of_an_analytic_saturation():
     # the unit saturation reaches at one amplitude above 1 (stable)
     sat = ct.saturation_nonlinearity(1.0)
     loop = an.heading_loop(2.0, delay=1)
-    pred = an.predict_limit_cycles(sat, loop, A=np.geomspace(0.1, 10, 80))
+    pred = an.predict_limit_cycles(sat, loop, A=np.geomspace(0.1, 10, 80),
+                                   method="continuous")
     (cyc,) = pred.cycles
     w180, g = loop.phase_crossover()
     from scipy.optimize import brentq
@@ -91,18 +92,14 @@ def test_limit_cycle_prediction_of_an_analytic_saturation():
 
 
 # ------------------------------------------ prediction vs simulation
-AGREE = [
-    # (map, h, D, delay): the DF agrees with the simulated sampled loop
-    ("zfl", 1.0, 0.1, 0), ("zfl", 1.0, 0.6, 0),
-    ("fl1", 1.0, 0.1, 0), ("fl1", 1.0, 0.6, 0),
-    ("fl2", 1.0, 0.6, 0),
-    ("zfl", 0.05, 0.6, 0), ("fl1", 0.05, 0.1, 0), ("fl1", 0.05, 0.6, 0),
-    ("zfl", 0.05, 0.1, 1), ("zfl", 0.05, 0.6, 1),
-    ("zfl", 1.0, 0.6, 1), ("fl1", 1.0, 0.6, 1),
-]
+# issue 5: every fuzzy controller at the paper's h = 0.05 s and the robot's
+# h = 1 s, at a distance core (0.1 m) and mid-cell (0.6 m), with the
+# package's loop (no computation delay) and with a one-sample delay
+GRID = [(name, h, D, delay) for name in ("zfl", "fl1", "fl2")
+        for h in (0.05, 1.0) for D in (0.1, 0.6) for delay in (0, 1)]
 
 
-@pytest.mark.parametrize("name,h,D,delay", AGREE)
+@pytest.mark.parametrize("name,h,D,delay", GRID)
 def test_prediction_agrees_with_simulation(name, h, D, delay):
     if name not in FUZZY_MAPS:
         pytest.skip(f"fuzzy map {name!r} not available")
@@ -115,23 +112,21 @@ def test_prediction_agrees_with_simulation(name, h, D, delay):
             assert abs(r["period_error"]) <= 0.15
         if r["kind"] == "settles":     # nothing predicted, nothing sustained
             assert all(not c.sustained for c in res.attractors)
+        if r["kind"] == "growth":      # the heading spins past 180 deg
+            assert any(c.peak > math.pi for c in res.attractors)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "first-harmonic DF at the Nyquist frequency: Z-FL's period-2 orbit at "
-    "a D core (3.47 deg, coexisting with the dead band) needs "
-    "N_s = 62.8 1/s of the sampled balance, which the sinusoidal N(A) "
-    "(max 35 1/s) never reaches; period_two_orbits finds it exactly"))
-def test_df_misses_zfl_period_two_at_a_distance_core():
-    assert an.analyse_heading_loop("zfl", h=0.05, D=0.1).agrees
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    "type-1 with a one-sample delay has two coexisting period-6 cycles in "
-    "the sampled loop (first harmonics 9.1 and 13.1 deg); the DF predicts "
-    "one (10.0 deg)"))
-def test_df_predicts_one_of_two_coexisting_fl1_cycles():
-    assert an.analyse_heading_loop("fl1", h=0.05, D=0.6, delay=1).agrees
+def test_two_coexisting_type1_cycles_are_both_predicted():
+    # one-sample delay: the crest and the straddling sampling patterns
+    # each balance; the classical describing function sees one cycle
+    res = an.analyse_heading_loop("fl1", h=0.05, D=0.6, delay=1)
+    stable = res.prediction.stable_cycles
+    assert sorted(c.pattern for c in stable) == ["crest", "straddle"]
+    sustained = [c for c in res.attractors if c.sustained]
+    assert len(sustained) == 2 and res.agrees
+    assert len(res.classical.stable_cycles) == 1
+    assert not an.analyse_heading_loop("fl1", h=0.05, D=0.6, delay=1,
+                                       method="continuous").agrees
 
 
 @pytest.mark.parametrize("name,D", [("zfl", 0.1), ("zfl", 2.5), ("fl2", 0.1),
@@ -201,6 +196,6 @@ def test_summary_and_figure():
     fig = an.describing_function_figure([res])
     assert len([a for a in fig.axes]) == 3
     labels = [a.get_xlabel() for a in fig.axes]
-    assert "Re H(j\u03c9) (s)" in labels
+    assert "Re H(j\u03c9) / g" in labels
     assert any("(deg)" in lab for lab in labels)
     assert any("(s)" in lab for lab in labels)

@@ -50,13 +50,18 @@ from .heading_analysis import (AGREEMENT, DEFAULT_INITIAL_DEG,  # noqa: F401
 from .loop import HeadingLoop, heading_loop
 from .nonlinearity import (FuzzySlice, StaticNonlinearity,
                            describing_function, fuzzy_slice, wrap)
-from .prediction import DFPrediction, LimitCycle, predict_limit_cycles
+from .orbits import PeriodicOrbit, periodic_orbit, sampled_harmonic
+from .prediction import (DFBranch, DFPrediction, LimitCycle,
+                         predict_limit_cycles)
 from .sampled import (HeadingLoopResponse, SimulatedCycle, period_two_orbits,
                       simulate_heading_loop)
+from .sampled_df import SampledNonlinearity, sampling_patterns
 
 __all__ = ["StaticNonlinearity", "FuzzySlice", "fuzzy_slice",
            "describing_function", "HeadingLoop", "heading_loop",
-           "LimitCycle", "DFPrediction", "predict_limit_cycles",
+           "SampledNonlinearity", "sampling_patterns",
+           "LimitCycle", "DFBranch", "DFPrediction", "predict_limit_cycles",
+           "PeriodicOrbit", "periodic_orbit", "sampled_harmonic",
            "HeadingLoopResponse", "SimulatedCycle", "simulate_heading_loop",
            "period_two_orbits", "HeadingLoopAnalysis", "analyse_heading_loop",
            "wrap"]

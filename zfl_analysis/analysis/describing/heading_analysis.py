@@ -7,6 +7,8 @@ controller, ``h`` and ``D``; :class:`HeadingLoopAnalysis` compares them.
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from .loop import HeadingLoop, heading_loop
 from .nonlinearity import FuzzySlice
 from .prediction import DFPrediction, predict_limit_cycles
@@ -30,6 +32,11 @@ class HeadingLoopAnalysis:
     nonlinearity : FuzzySlice
     loop : HeadingLoop
     prediction : DFPrediction
+        The prediction the check is made on (``method``, default the
+        sampled describing function).
+    classical : DFPrediction or None
+        The classical describing function on the same loop, for
+        reference (None when it is the prediction).
     exact : list of LimitCycle or None
         :func:`period_two_orbits` (no delay, no lag only).
     simulations : list of (float, HeadingLoopResponse, SimulatedCycle)
@@ -41,6 +48,7 @@ class HeadingLoopAnalysis:
     prediction: DFPrediction
     exact: list
     simulations: list
+    classical: DFPrediction = None
 
     @property
     def attractors(self):
@@ -73,19 +81,28 @@ class HeadingLoopAnalysis:
         pred = self.prediction
         rows, explained = [], set()
         for p in pred.stable_cycles:
-            best = min(sustained, default=None, key=lambda c: abs(
-                math.log(max(c.amplitude, 1e-12) / p.amplitude)))
+            m = p.measure
+
+            def amp_error(c, p=p, m=m):
+                return c.amplitude_of(m) / p.amplitude - 1
+
+            def period_error(c, p=p):
+                return c.period / p.period - 1
+
+            best = min(sustained, default=None, key=lambda c: (
+                abs(period_error(c)) > AGREEMENT, abs(math.log(
+                    max(c.amplitude_of(m), 1e-12) / p.amplitude))))
             row = {"kind": "cycle", "predicted": p, "simulated": best,
                    "amplitude_error": None, "period_error": None,
                    "agrees": False}
             if best is not None:
-                row["amplitude_error"] = best.amplitude / p.amplitude - 1
-                row["period_error"] = best.period / p.period - 1
+                row["amplitude_error"] = amp_error(best)
+                row["period_error"] = period_error(best)
                 row["agrees"] = bool(abs(row["amplitude_error"]) <= AGREEMENT
                                      and abs(row["period_error"]) <= AGREEMENT)
             for c in sustained:
-                if (abs(c.amplitude / p.amplitude - 1) <= AGREEMENT and
-                        abs(c.period / p.period - 1) <= AGREEMENT):
+                if (abs(amp_error(c)) <= AGREEMENT and
+                        abs(period_error(c)) <= AGREEMENT):
                     explained.add(id(c))
             rows.append(row)
         if pred.grows:
@@ -117,34 +134,24 @@ class HeadingLoopAnalysis:
         """Text report: model, predicted, exact and simulated cycles."""
         nl, loop, pr = self.nonlinearity, self.loop, self.prediction
         deg = math.degrees
+        what = ("sampled loop G" if pr.method == "sampled"
+                else "continuous model H")
         lines = [f"{nl.name}; {loop.describe()}",
-                 f"  phase crossover {pr.omega_180:.4g} rad/s (period "
-                 f"{2 * math.pi / pr.omega_180:.4g} s = "
-                 f"{2 * math.pi / pr.omega_180 / loop.h:.3g} h), |H| = "
-                 f"{pr.gain:.4g} s: a cycle needs N(A) = {1 / pr.gain:.4g} 1/s;"
-                 f" max N(A) = {pr.N.max():.4g} 1/s"]
-        if not pr.cycles:
-            lines.append("  describing function: no limit cycle predicted")
-        if pr.grows:
-            lines.append("  describing function: N(A) |H| > 1 up to A = pi: "
-                         "large oscillations grow past +-180 deg (the robot "
-                         "spins)")
-        for c in pr.cycles:
-            lines.append(
-                f"  describing function: {c.stability}"
-                f" cycle, A = {c.amplitude:.4g} rad ({deg(c.amplitude):.3g} "
-                f"deg), omega = {c.frequency:.4g} rad/s, period "
-                f"{c.period:.4g} s ({c.period / loop.h:.3g} samples)")
+                 f"  {what}: phase crossover {pr.omega_180:.4g} rad/s "
+                 f"(period {2 * math.pi / pr.omega_180:.4g} s = "
+                 f"{2 * math.pi / pr.omega_180 / loop.h:.3g} samples), gain "
+                 f"{pr.gain:.4g} s: a cycle needs N(A) = {1 / pr.gain:.4g} "
+                 f"1/s; max N(A) = {pr.N.max():.4g} 1/s"]
+        lines += _prediction_lines(pr, loop)
+        if self.classical is not None:
+            lines += [line.replace("  ", "  (for reference) ", 1)
+                      for line in _prediction_lines(self.classical, loop)]
         for c in self.exact or []:
             lines.append(
                 f"  exact period-2 orbit: {c.stability} (multiplier "
                 f"{c.multiplier:.4g}), peak +-{c.peak:.4g} rad "
-                f"({deg(c.peak):.3g} deg), first harmonic {c.amplitude:.4g} "
-                f"rad ({deg(c.amplitude):.3g} deg)"
-                + ("; near-neutral: the slice is almost flat there, so "
-                   "the orbit drifts slowly instead of diverging"
-                   if c.stability == "unstable" and c.multiplier < 1.01
-                   else ""))
+                f"({deg(c.peak):.3g} deg), continuous first harmonic "
+                f"{c.amplitude:.4g} rad ({deg(c.amplitude):.3g} deg)")
         if self.exact is not None and not self.exact:
             lines.append("  exact period-2 orbit: none")
         for c in self.attractors:
@@ -155,8 +162,9 @@ class HeadingLoopAnalysis:
                              f"{deg(c.mean):.3g} deg (from {starts} deg)")
             else:
                 lines.append(
-                    f"  simulated: {c.kind} cycle, A = {c.amplitude:.4g} rad "
-                    f"({deg(c.amplitude):.3g} deg, peak {deg(c.peak):.3g} deg)"
+                    f"  simulated: {c.kind} cycle, samples' first harmonic "
+                    f"{deg(c.sampled_amplitude):.4g} deg, continuous "
+                    f"{deg(c.amplitude):.4g} deg, peak {deg(c.peak):.4g} deg"
                     f", period {c.period:.4g} s ({c.period / loop.h:.3g} "
                     f"samples) (from {starts} deg)")
         for r in self.comparison():
@@ -188,7 +196,7 @@ class HeadingLoopAnalysis:
 
 def analyse_heading_loop(map_or_name="zfl", h=0.05, D=0.6, delay=0, lag=0.0,
                          initial=None, n_samples=None, A=None, pade_order=6,
-                         phi0=0.0, **map_options):
+                         phi0=0.0, method="sampled", **map_options):
     """Describing-function prediction and simulation of one heading loop.
 
     Parameters
@@ -201,8 +209,10 @@ def analyse_heading_loop(map_or_name="zfl", h=0.05, D=0.6, delay=0, lag=0.0,
     delay, lag, pade_order
         See :func:`heading_loop`.
     initial : sequence of float, optional
-        Initial heading errors, rad; default 1, 3.3, 10, 45, 90, 170 deg
-        plus the peak of every predicted stable cycle.
+        Initial heading errors, rad; default 1, 3.3, 10, 45, 90, 170 deg.
+        Every predicted stable or neutral cycle adds one simulation
+        started next to it (on its exact orbit, perturbed by 0.1 %, where
+        one was found).
     n_samples : int, optional
         Length of each simulation (see :func:`simulate_heading_loop`).
     A : array_like, optional
@@ -211,8 +221,11 @@ def analyse_heading_loop(map_or_name="zfl", h=0.05, D=0.6, delay=0, lag=0.0,
         Operating heading error, rad: the target's bearing then turns at
         ``omega(phi0)`` so that ``phi0`` is the equilibrium (a reference
         that needs a steady turn rate). The slice is then not odd and
-        python-control's describing function drops its bias term, so the
-        prediction is rougher; the simulation is exact.
+        the describing function drops its bias term, so the prediction
+        is rougher; the simulation is exact.
+    method : {"sampled", "continuous"}, default "sampled"
+        The prediction checked (:func:`predict_limit_cycles`); with
+        ``"sampled"`` the classical one is computed too, for reference.
     **map_options
         For a map name (``omega_max``, ``p``, ...).
 
@@ -222,16 +235,57 @@ def analyse_heading_loop(map_or_name="zfl", h=0.05, D=0.6, delay=0, lag=0.0,
     """
     nl = FuzzySlice(map_or_name, D, phi0=phi0, **map_options)
     loop = heading_loop(h, delay, lag, pade_order)
-    pred = predict_limit_cycles(nl, loop, A=A)
+    pred = predict_limit_cycles(nl, loop, A=A, method=method)
+    classical = (predict_limit_cycles(nl, loop, A=A, method="continuous")
+                 if method == "sampled" else None)
     exact = (period_two_orbits(nl, h) if loop.delay == 0 and loop.lag == 0
              and phi0 == 0 else None)
     if initial is None:
-        initial = [math.radians(a) for a in DEFAULT_INITIAL_DEG]
-        initial += [min(c.amplitude * math.pi ** 2 / 8, math.pi - 1e-3)
-                    for c in pred.stable_cycles]
-        initial = [nl.phi0 + a for a in initial]
+        initial = [nl.phi0 + math.radians(a) for a in DEFAULT_INITIAL_DEG]
+    starts = [(float(p0), None, 0.0) for p0 in initial]
+    for c in pred.stable_cycles:
+        starts.append(_start_near(c, nl, loop))
     sims = []
-    for p0 in initial:
-        r = simulate_heading_loop(nl, loop, float(p0), n_samples=n_samples)
-        sims.append((float(p0), r, r.cycle()))
-    return HeadingLoopAnalysis(nl, loop, pred, exact, sims)
+    for p0, queue, rate in starts:
+        r = simulate_heading_loop(nl, loop, p0, n_samples=n_samples,
+                                  initial_commands=queue, initial_rate=rate)
+        sims.append((p0, r, r.cycle()))
+    return HeadingLoopAnalysis(nl, loop, pred, exact, sims, classical)
+
+
+def _start_near(cycle, nl, loop):
+    """Initial state next to a predicted cycle: ``(phi, commands, rate)``."""
+    o = cycle.orbit
+    if o is None:
+        peak = (cycle.peak if cycle.peak is not None else
+                cycle.amplitude * (math.pi ** 2 / 8
+                                   if cycle.measure == "continuous" else 1))
+        return (nl.phi0 + min(peak, math.pi - 1e-3), None, 0.0)
+    k = int(np.argmax(np.abs(o.samples)))
+    d = loop.delay
+    queue = ([float(o.commands[(k - d + i) % o.n_samples]) for i in range(d)]
+             if d else None)
+    rate = float(o.rates[k]) if o.rates is not None else 0.0
+    return (nl.phi0 + float(o.samples[k]) * (1 + 1e-3), queue, rate)
+
+def _prediction_lines(pr, loop):
+    deg = math.degrees
+    name = pr.source
+    lines = []
+    if not pr.cycles:
+        lines.append(f"  {name}: no limit cycle predicted")
+    if pr.grows:
+        lines.append(f"  {name}: N(A) gain > 1 up to A = pi: large "
+                     "oscillations grow past +-180 deg (the robot spins)")
+    for c in pr.cycles:
+        line = (f"  {name}" + (f" [{c.pattern}]" if c.pattern else "")
+                + f": {c.stability} cycle, A = {c.amplitude:.4g} rad "
+                f"({deg(c.amplitude):.4g} deg, {c.measure} first harmonic), "
+                f"period {c.period:.4g} s ({c.period / loop.h:.3g} samples)")
+        if c.orbit is not None:
+            o = c.orbit
+            line += (f"; exact orbit: first harmonic {deg(o.amplitude):.4g}"
+                     f" deg, peak {deg(o.peak):.4g} deg, Floquet |mu| = "
+                     f"{o.spectral_radius:.4g}")
+        lines.append(line)
+    return lines

@@ -91,6 +91,72 @@ class HeadingLoop:
         w = brentq(phase_excess, 1e-12, 10 * math.pi / self.dead_time)
         return w, float(abs(self.frequency_response(w)))
 
+    def sample_response(self, omega):
+        """Exact sample-to-sample response ``G(e^{j omega h})``, complex array.
+
+        The zero-order-hold discretisation of integrator and lag with the
+        computation delay: from the command sequence to the sampled
+        heading, ``G(z) = z^{-d} (h / (z - 1) - lag (1 - e) / (z - e))``,
+        ``e = exp(-h / lag)``. It includes every alias of the held
+        command, so it is what a sampled controller actually sees.
+        """
+        w = np.asarray(omega, dtype=float)
+        return self._hold_shape(w) * np.exp(
+            -1j * (w * self.h * (self.delay + 0.5) + math.pi / 2)) \
+            * self.h / (2 * np.sin(w * self.h / 2))
+
+    def _hold_shape(self, w):
+        """``G(e^{jwh})`` over the pure integrator's, ``1`` without lag."""
+        if self.lag <= 0:
+            return np.ones_like(w, dtype=complex)
+        z = np.exp(1j * w * self.h)
+        e = math.exp(-self.h / self.lag)
+        return 1.0 - self.lag * (1 - e) * (z - 1) / (self.h * (z - e))
+
+    def alias_factor(self, omega):
+        """``G(e^{j omega h}) / H(j omega)``: what sampling adds to the model.
+
+        ``H`` here is the exact continuous model (true delay); without lag
+        the factor is real, ``(omega h / 2) / sin(omega h / 2)`` (the hold's
+        sinc magnitude undone, and more, by the aliases): pi/2 at the
+        Nyquist frequency.
+        """
+        w = np.asarray(omega, dtype=float)
+        return self.sample_response(w) / self.frequency_response(w)
+
+    def sampled_phase_crossover(self):
+        """Lowest frequency where the exact sampled ``G`` has phase -180 deg.
+
+        Returns
+        -------
+        omega_180 : float
+            rad/s, at most the Nyquist frequency ``pi / h`` (where it lies
+            for ``delay = 0`` without lag: the period-2 cycle).
+        gain : float
+            ``|G(e^{j omega_180 h})|``, s: a sampled cycle needs
+            ``N_d(A) = 1 / gain`` (:class:`SampledNonlinearity`).
+        """
+        h, w_nyq = self.h, math.pi / self.h
+        grid = np.linspace(1e-6, 1.0, 4001) * w_nyq
+        shape_phase = np.unwrap(np.angle(self._hold_shape(grid)))
+        excess = math.pi / 2 - grid * h * (self.delay + 0.5) + shape_phase
+        below = np.flatnonzero(excess <= 1e-12)
+        if below.size == 0:
+            raise ValueError(f"the sampled heading loop ({self.describe()}) "
+                             "has no phase crossover below the Nyquist "
+                             "frequency")
+        k = int(below[0])
+        if k == 0 or excess[k] >= -1e-12:
+            w = float(grid[k])
+        else:
+            def phase_excess(x):
+                ph = float(np.angle(self._hold_shape(np.array([x]))[0]))
+                ph += 2 * math.pi * round((shape_phase[k] - ph)
+                                          / (2 * math.pi))
+                return math.pi / 2 - x * h * (self.delay + 0.5) + ph
+            w = brentq(phase_excess, grid[k - 1], grid[k], xtol=1e-14)
+        return w, float(abs(self.sample_response(w)))
+
     def describe(self):
         parts = [f"h = {self.h:g} s", "integrator",
                  f"sample-and-hold (h/2 = {self.h / 2:g} s)"]

@@ -13,6 +13,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .nonlinearity import _wrap_scalar, wrap
+from .orbits import sampled_harmonic
 from .prediction import LimitCycle
 
 __all__ = ["SimulatedCycle", "HeadingLoopResponse", "simulate_heading_loop",
@@ -74,12 +75,18 @@ class SimulatedCycle:
     peak : float
         Largest ``|phi_e - mean|`` over the period, rad.
     period : float or None
-        s.
+        Period of the dominant oscillation, s.
     samples : int or None
-        Samples per period.
+        Samples after which the sampled sequence repeats (the period, or
+        a whole number of periods for a loop locked to a rational
+        number of samples per cycle).
     mean : float
         Mean heading error, rad (an equilibrium's offset, e.g. Z-FL's dead
         band).
+    sampled_amplitude : float
+        First-harmonic amplitude of the *samples* over one period
+        (:func:`sampled_harmonic`), rad: what the sampled describing
+        function predicts.
     """
 
     kind: str
@@ -88,6 +95,12 @@ class SimulatedCycle:
     period: float
     samples: int
     mean: float
+    sampled_amplitude: float = 0.0
+
+    def amplitude_of(self, measure):
+        """`amplitude` (``"continuous"``) or `sampled_amplitude`."""
+        return (self.sampled_amplitude if measure == "sampled"
+                else self.amplitude)
 
     @property
     def frequency(self):
@@ -183,16 +196,22 @@ class HeadingLoopResponse:
             drift = (self.phi_e[-1] - self.phi_e[-1 - P * M]) / (P * self.h)
             x = x - drift * tt                      # a net spin per period
             T = P * self.h
-            # DFT of the fine samples, corrected to the first harmonic of
-            # their piecewise-linear interpolant (exact between samples
-            # without lag): factor sinc^2(pi / N)
+            # DFT of the fine samples, corrected to the harmonics of their
+            # piecewise-linear interpolant (exact between samples without
+            # lag): factor sinc^2(pi m / n). A repeat of P samples can hold
+            # several oscillations (a loop locked to m cycles in P
+            # samples): the cycle is the dominant harmonic m.
             n_pts = x.size
-            c = 2.0 / n_pts * np.sum((x - x.mean())
-                                     * np.exp(-2j * math.pi * tt / T))
-            c *= (math.sin(math.pi / n_pts) / (math.pi / n_pts)) ** 2
-            return SimulatedCycle("periodic", float(abs(c)),
+            m = np.arange(1, max(P // 2, 1) + 1)
+            kern = np.exp(-2j * math.pi * np.outer(m, tt) / T)
+            c = 2.0 / n_pts * (kern @ (x - x.mean()))
+            c *= (np.sin(math.pi * m / n_pts) / (math.pi * m / n_pts)) ** 2
+            best = int(np.argmax(np.abs(c)))
+            xs = x[::M]                              # the sample instants
+            return SimulatedCycle("periodic", float(abs(c[best])),
                                   float(np.max(np.abs(x - x.mean()))),
-                                  T, P, float(np.mean(x)))
+                                  T / m[best], P, float(np.mean(x)),
+                                  float(sampled_harmonic(xs, m[best])))
         # irregular: dominant frequency of the fine signal
         x = self.phi_e[start * M:]
         x = x - np.polyval(np.polyfit(np.arange(x.size), x, 1),
@@ -203,11 +222,13 @@ class HeadingLoopResponse:
         T = 1.0 / freqs[k]
         return SimulatedCycle("irregular", float(np.sqrt(2) * np.std(x)),
                               float(np.max(np.abs(x))), float(T),
-                              None, mean)
+                              None, mean,
+                              float(np.sqrt(2) * np.std(x[::M])))
 
 
 def simulate_heading_loop(nonlinearity, loop, phi_init, n_samples=None,
-                          substeps=16):
+                          substeps=16, initial_commands=None,
+                          initial_rate=0.0):
     """Simulate the sampled heading loop exactly.
 
     The target's bearing moves at ``nonlinearity.offset`` rad/s (0 for the
@@ -228,6 +249,12 @@ def simulate_heading_loop(nonlinearity, loop, phi_init, n_samples=None,
         Default: enough for 60 periods of the DF frequency, at least 400.
     substeps : int, default 16
         Points per sample on the fine grid.
+    initial_commands : sequence of float, optional
+        The `loop.delay` commands already computed before t = 0, oldest
+        first, rad/s (default zeros): with `initial_rate` they start the
+        loop on a state of a periodic orbit.
+    initial_rate : float, default 0
+        Actual turn rate at t = 0 (with a lag), rad/s.
 
     Returns
     -------
@@ -243,8 +270,13 @@ def simulate_heading_loop(nonlinearity, loop, phi_init, n_samples=None,
     s = np.arange(M) / M * h                       # offsets within a sample
     decay = np.exp(-s / tau) if tau > 0 else None
     e_h = math.exp(-h / tau) if tau > 0 else 0.0
-    theta, w_a = 0.0, 0.0
+    theta, w_a = 0.0, float(initial_rate)
     queue = [0.0] * d
+    if initial_commands is not None:
+        queue = [float(c) for c in np.atleast_1d(initial_commands)]
+        if len(queue) != d:
+            raise ValueError(f"initial_commands needs the loop's {d} "
+                             f"delayed command(s), got {len(queue)}")
     phi_fine = np.empty(n_samples * M + 1)
     phi_k = np.empty(n_samples)
     cmds = np.empty(n_samples)

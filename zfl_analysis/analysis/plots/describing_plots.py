@@ -16,18 +16,31 @@ def _prediction(obj):
     return obj.prediction if isinstance(obj, HeadingLoopAnalysis) else obj
 
 
-def plot_nyquist_df(analysis, ax=None, zoom=4.0):
-    """Nyquist curve of the heading loop and the ``-1/N(A)`` locus.
+_BRANCH_STYLE = {"crest": ("C1", "-"), "straddle": ("C4", "-"),
+                 "averaged": ("C1", "-"), "continuous": ("0.45", "--")}
 
-    Drawn by :func:`control.describing_function_plot`, zoomed on the
-    phase crossover (the integrator's Nyquist curve is unbounded).
+
+def _branch_label(pred, branch):
+    if pred.method == "continuous":
+        return "N(A), describing function"
+    return f"N_d(A), sampled DF, {branch.pattern} samples"
+
+
+def plot_nyquist_df(analysis, ax=None, zoom=3.0):
+    """Nyquist curve of the heading loop and the ``-1/N(A)`` loci.
+
+    Drawn by :func:`control.describing_function_plot` on the loop
+    normalised to unit gain at the phase crossover (as the prediction
+    searched it): ``H(j omega) / g`` against ``-1 / (g N(A))``, one locus
+    per sampling pattern, zoomed on the crossover (the integrator's
+    Nyquist curve is unbounded).
 
     Parameters
     ----------
     analysis : HeadingLoopAnalysis or DFPrediction
     ax : matplotlib.axes.Axes, optional
-    zoom : float, default 4
-        Half-width of the view in units of ``|H(j w_180)|``.
+    zoom : float, default 3
+        Half-width of the view, in units of the normalised gain.
 
     Returns
     -------
@@ -35,84 +48,106 @@ def plot_nyquist_df(analysis, ax=None, zoom=4.0):
     """
     pred = _prediction(analysis)
     ax = _new_axes(ax)
-    ct.describing_function_plot(pred.response, ax=ax, point_label=None,
+    first = pred.branches[0]
+    ct.describing_function_plot(first.response, ax=ax, point_label=None,
                                 title="", label=None)
-    g = pred.gain
-    # every intersection lies on the negative real axis at -|H(j w_180)|
-    if pred.cycles:
-        stable = any(c.stable for c in pred.cycles)
-        ax.plot([-g], [0.0], marker="o", markersize=7, color="#2ca02c",
-                markerfacecolor="#2ca02c" if stable else "white",
-                linestyle="none", zorder=5)
-        text = "\n".join(f"{c.stability}: A = {math.degrees(c.amplitude):.3g}"
-                         f"\u00b0, T = {c.period:.3g} s" for c in pred.cycles)
-    else:
-        text = "no intersection:\nno limit cycle predicted"
-    ax.annotate(text, (-g, 0.0), xytext=(8, 10), textcoords="offset points",
-                fontsize="x-small", bbox=dict(boxstyle="round", fc="white",
-                                              alpha=0.85, lw=0.5))
-    ax.set_xlim(-zoom * g, 0.5 * zoom * g)
-    ax.set_ylim(-zoom * g * 0.75, zoom * g * 0.75)
-    ax.set_xlabel("Re H(j\u03c9) (s)")
-    ax.set_ylabel("Im H(j\u03c9) (s)")
-    ax.set_title("Nyquist of H and \u22121/N(A)", fontsize="medium")
-    handles = [ax.lines[0], ax.lines[-1]] if ax.lines else []
     legend = ax.get_legend()
     if legend is not None:
         legend.remove()
-    ax.plot([], [], color="C0", label="H(j\u03c9), heading loop "
-            "(dashed: \u03c9 < 0)")
-    ax.plot([], [], color="C1", label="\u22121/N(A), fuzzy slice")
-    ax.legend(handles=ax.lines[-2:], fontsize="x-small", loc="lower left")
-    del handles
+    handles = [ax.plot([], [], color="C0", label="H(jω) / g, heading "
+                       "loop (dashed: ω < 0)")[0]]
+    for b in pred.branches:
+        color, style = _BRANCH_STYLE.get(b.pattern, ("C1", "-"))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            locus = np.asarray(b.response.N_vals)
+        ok = np.isfinite(locus)
+        handles.append(ax.plot(locus.real[ok], locus.imag[ok], color=color,
+                               linestyle=style, linewidth=1.6,
+                               label="−1/(g N), " + _branch_label(pred, b)
+                               .split(", ", 1)[-1])[0])
+    lines = []
+    for c in pred.cycles:
+        x = -1.0 / abs(complex(pred.gain * _n_at(pred, c)))
+        ax.plot([x], [0.0], marker="o", markersize=7, linestyle="none",
+                color="#2ca02c" if c.stable else "#d62728",
+                markerfacecolor="#2ca02c" if c.stable else "white",
+                zorder=5)
+        lines.append(f"{c.stability}"
+                     + (f" [{c.pattern}]" if c.pattern else "")
+                     + f": A = {math.degrees(c.amplitude):.3g}°, "
+                     f"T = {c.period:.3g} s")
+    text = "\n".join(lines) or "no intersection:\nno limit cycle predicted"
+    ax.annotate(text, (0.03, 0.97), xycoords="axes fraction", va="top",
+                fontsize="x-small", bbox=dict(boxstyle="round", fc="white",
+                                              alpha=0.85, lw=0.5))
+    ax.set_xlim(-zoom, 0.5 * zoom)
+    ax.set_ylim(-0.75 * zoom, 0.75 * zoom)
+    ax.set_xlabel("Re H(jω) / g")
+    ax.set_ylabel("Im H(jω) / g")
+    ax.set_title(f"Nyquist of H and −1/N(A), g = {pred.gain:.3g} s",
+                 fontsize="medium")
+    ax.legend(handles=handles, fontsize="x-small", loc="lower left")
     return ax.figure
 
 
-def plot_describing_gain(analysis, ax=None):
-    """``N(A)`` against the critical gain ``1/|H(j w_180)|``.
+def _n_at(pred, cycle):
+    """The describing function python-control balanced for `cycle`."""
+    for b in pred.branches:
+        if pred.method == "continuous" or b.pattern == cycle.pattern:
+            return complex(np.ravel(ct.describing_function(
+                b.nonlinearity, [cycle.amplitude]))[0])
+    raise ValueError(f"no branch for pattern {cycle.pattern!r}")
 
-    For a loop without delay or lag also the *exact* period-2 balance of
-    the sampled loop, ``N_s(A) = 4 F(pi^2 A / 8) / (pi A)`` (the held
-    command's first harmonic over the heading error's first harmonic),
-    which meets the same critical gain exactly where a period-2 orbit
-    exists.
+
+def plot_describing_gain(analysis, ax=None):
+    """Loop gain ``g N(A)`` of every branch against the critical value 1.
+
+    A cycle exists where a branch crosses 1 (stable, by the exact orbit's
+    multipliers, or by Loeb's criterion where it falls through 1). With a
+    sampled prediction the classical describing function of the same
+    loop (``|H(j w_180)| N(A)``) is drawn dashed for reference: it is
+    what misses the sampled cycles near the Nyquist frequency.
 
     Parameters
     ----------
-    analysis : HeadingLoopAnalysis
+    analysis : HeadingLoopAnalysis or DFPrediction
     ax : matplotlib.axes.Axes, optional
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    pred = analysis.prediction
+    pred = _prediction(analysis)
     ax = _new_axes(ax)
-    A = pred.amplitudes
-    ax.plot(np.degrees(A), pred.N, color="C1", linewidth=1.5,
-            label="N(A), describing function")
-    if analysis.exact is not None:
-        a = np.minimum(math.pi ** 2 * A / 8, math.pi)
-        Ns = 4 * analysis.nonlinearity(a) / (math.pi * A)
-        ax.plot(np.degrees(A), Ns, color="C2", linewidth=1.2,
-                linestyle="--", label="N_s(A), exact period-2 balance")
-    crit = 1.0 / pred.gain
-    ax.axhline(crit, color="k", linewidth=1.0, linestyle=":",
-               label=f"1/|H(j\u03c9\u2081\u2088\u2080)| = {crit:.3g} 1/s")
+    A = np.degrees(pred.amplitudes)
+    preds = [pred]
+    classical = getattr(analysis, "classical", None)
+    if classical is not None:
+        preds.append(classical)
+    top = 1.0
+    for p in preds:
+        for b in p.branches:
+            color, style = _BRANCH_STYLE.get(
+                b.pattern if p.method == "sampled" else "continuous",
+                ("C1", "-"))
+            if p is pred and p.method == "continuous":
+                color, style = "C1", "-"
+            y = b.N * p.gain
+            top = max(top, float(np.nanmax(y)))
+            ax.plot(A, y, color=color, linestyle=style, linewidth=1.4,
+                    label=_branch_label(p, b) + (" (reference)" if p is not
+                                                 pred else ""))
+    ax.axhline(1.0, color="k", linewidth=1.0, linestyle=":",
+               label="critical: N(A) g = 1")
     for c in pred.cycles:
-        ax.plot([math.degrees(c.amplitude)], [crit], marker="o",
+        ax.plot([math.degrees(c.amplitude)], [1.0], marker="o",
                 color="#2ca02c" if c.stable else "#d62728",
                 markerfacecolor="#2ca02c" if c.stable else "white",
                 linestyle="none", markersize=7, zorder=5)
-    for c in analysis.exact or []:
-        ax.plot([math.degrees(c.amplitude)], [crit], marker="s",
-                color="C2", markerfacecolor="C2" if c.stable else "white",
-                linestyle="none", markersize=6, zorder=6)
     ax.set_xscale("log")
-    ax.set_xlabel("amplitude A of \u03c6_e, first harmonic (deg)")
-    ax.set_ylabel("gain (1/s)")
-    top = max(float(np.nanmax(pred.N)), crit) * 1.25
-    ax.set_ylim(0, top)
+    ax.set_xlabel("amplitude A of φ_e (deg)")
+    ax.set_ylabel("loop gain N(A) g at the phase crossover")
+    ax.set_ylim(0, min(top, 8.0) * 1.15)
     ax.grid(True, alpha=0.3, which="both")
     ax.legend(fontsize="x-small")
     ax.set_title("Describing function vs critical gain", fontsize="medium")
@@ -180,7 +215,8 @@ def plot_heading_simulation(analysis, ax=None, periods=6):
                        color="#2ca02c", linestyle="--", linewidth=0.9)
     if analysis.prediction.stable_cycles:
         ax.plot([], [], color="#2ca02c", linestyle="--",
-                label="mean \u00b1 A predicted (describing function)")
+                label="mean \u00b1 A predicted ("
+                + analysis.prediction.source + ")")
     ax.set_xlabel(f"t (s), last {n_show} samples (h = {h:g} s)")
     ax.set_ylabel("\u03c6_e (deg)")
     ax.grid(True, alpha=0.3)
@@ -243,7 +279,8 @@ def describing_function_figure(analyses, fig=None, title=None):
         plot_describing_gain(an, ax=row[1])
         plot_heading_simulation(an, ax=row[2])
         row[0].set_title(f"{an.nonlinearity.name}\nNyquist of H and "
-                         "\u22121/N(A)", fontsize="medium")
+                         f"\u22121/N(A), g = {an.prediction.gain:.3g} s",
+                         fontsize="medium")
     if title is None:
         lp = analyses[0].loop
         title = (f"Heading loop, h = {lp.h:g} s, computation delay "

@@ -1,0 +1,228 @@
+"""Exact periodic orbits of the sampled heading loop, and their stability.
+
+The sampled loop is a map: at ``t_k`` the controller computes
+``u_k = F(x_k)`` from the heading error ``x_k`` (deviation from the
+operating point), the command applied over ``[t_k, t_k + h)`` is
+``u_{k-d}``, an optional first-order lag ``tau`` turns it into the actual
+turn rate ``w``, and
+
+``x_{k+1} = x_k - (a h + (w_k - a) tau (1 - e))``,
+``w_{k+1} = a + (w_k - a) e``,  ``a = u_{k-d}``, ``e = exp(-h / tau)``
+
+(without lag simply ``x_{k+1} = x_k - h u_{k-d}``). :func:`periodic_orbit`
+solves ``x_{k+N} = x_k`` from a guess (e.g. a describing-function
+pattern) and takes the stability from the Floquet multipliers of the
+orbit: the eigenvalues of the product of the map's Jacobians over one
+period, in the full state ``(x, w, u_{k-1}, ..., u_{k-d})``.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import root
+
+__all__ = ["PeriodicOrbit", "periodic_orbit", "sampled_harmonic"]
+
+#: Spectral radii within this of 1 count as neutral: the slice is flat
+#: there to within ~1 % (saturated), so the orbit is one of a near-neutral
+#: family along which the loop drifts by under 1 % of a perturbation per
+#: period; the member the loop settles on can be an asymmetric one (same
+#: peak-to-peak swing, offset mean).
+NEUTRAL = 1e-2
+
+
+def sampled_harmonic(x, harmonic=1):
+    """Amplitude of one harmonic of one period of samples ``x``.
+
+    The DFT bin: ``(2/N) |sum x_k e^{-2 pi j m k / N}|`` for harmonic m,
+    or at the Nyquist bin (``2 m = N``, e.g. a period of two samples)
+    ``|sum x_k (-1)^k| / N``. A sinusoid's samples give its amplitude
+    exactly (at the Nyquist bin: when sampled at its crests).
+    """
+    x = np.asarray(x, dtype=float)
+    N, m = x.size, int(harmonic)
+    if not 1 <= m <= N // 2:
+        raise ValueError(f"harmonic must be in 1..{N // 2} for {N} samples, "
+                         f"got {harmonic!r}")
+    k = np.arange(N)
+    if 2 * m == N:
+        return float(abs(np.sum(x * (-1.0) ** k)) / N)
+    return float(2.0 / N * abs(np.sum(x * np.exp(-2j * math.pi * m * k / N))))
+
+
+@dataclass(frozen=True, eq=False)
+class PeriodicOrbit:
+    """An exact periodic orbit of the sampled heading loop.
+
+    Attributes
+    ----------
+    samples : ndarray, shape (N,)
+        Heading error at the sample instants over one period, rad
+        (deviation from the operating point).
+    commands : ndarray, shape (N,)
+        ``F(samples)``, rad/s.
+    rates : ndarray, shape (N,) or None
+        Actual turn rate at the sample instants (with a lag), rad/s.
+    h : float
+        s.
+    multipliers : ndarray
+        Floquet multipliers (complex); ``|mu| < 1`` for all: stable.
+    residual : float
+        ``max |x_{k+1} - map(x_k)|`` of the solution, rad.
+    """
+
+    samples: np.ndarray
+    commands: np.ndarray
+    rates: np.ndarray
+    h: float
+    multipliers: np.ndarray
+    residual: float
+
+    @property
+    def n_samples(self):
+        """Samples per period."""
+        return int(self.samples.size)
+
+    @property
+    def period(self):
+        """s."""
+        return self.n_samples * self.h
+
+    @property
+    def frequency(self):
+        """rad/s."""
+        return 2 * math.pi / self.period
+
+    @property
+    def peak(self):
+        """Largest ``|x_k|``, rad."""
+        return float(np.max(np.abs(self.samples)))
+
+    @property
+    def amplitude(self):
+        """First harmonic of the samples (:func:`sampled_harmonic`), rad."""
+        return float(sampled_harmonic(self.samples))
+
+    @property
+    def spectral_radius(self):
+        return float(np.max(np.abs(self.multipliers)))
+
+    @property
+    def stability(self):
+        """``"stable"``, ``"unstable"`` or ``"neutral"`` (a flat slice)."""
+        r = self.spectral_radius
+        return ("neutral" if abs(r - 1) <= NEUTRAL else
+                "stable" if r < 1 else "unstable")
+
+
+def _step_terms(loop):
+    if loop.lag > 0:
+        e = math.exp(-loop.h / loop.lag)
+        return e, loop.lag * (1 - e)
+    return 0.0, 0.0
+
+
+def _rates(applied, e):
+    """Periodic solution of ``w_{k+1} = e w_k + (1 - e) a_k``."""
+    N = applied.size
+    w0 = sum(e ** (N - 1 - j) * (1 - e) * applied[j] for j in range(N))
+    w0 /= 1 - e ** N
+    w = np.empty(N)
+    w[0] = w0
+    for k in range(N - 1):
+        w[k + 1] = e * w[k] + (1 - e) * applied[k]
+    return w
+
+
+def _residual(x, F, loop):
+    h, d = loop.h, loop.delay
+    u = F(x)
+    applied = np.roll(u, d)
+    step = h * applied
+    if loop.lag > 0:
+        e, c = _step_terms(loop)
+        w = _rates(applied, e)
+        step = step + (w - applied) * c
+    return np.roll(x, -1) - x + step
+
+
+def _slope(F, x):
+    eps = 1e-7 * max(1.0, abs(x))
+    return (float(F(x + eps)) - float(F(x - eps))) / (2 * eps)
+
+
+def _multipliers(x, F, loop):
+    """Eigenvalues of the one-period Jacobian in ``(x, w, u_{k-1..k-d})``."""
+    h, d = loop.h, loop.delay
+    lag = loop.lag > 0
+    e, c = _step_terms(loop)
+    n = 1 + int(lag) + d
+    M = np.eye(n)
+    iw = 1 if lag else None
+    for xk in x:
+        fp = _slope(F, float(xk))
+        J = np.zeros((n, n))
+        # d(applied)/d(state): the newest command if d = 0, else the oldest
+        da = np.zeros(n)
+        if d == 0:
+            da[0] = fp
+        else:
+            da[n - 1] = 1.0
+        # x' = x - a h - (w - a) c
+        J[0] = -(h - c) * da
+        J[0, 0] += 1.0
+        if lag:
+            J[0, iw] -= c
+            J[iw] = (1 - e) * da
+            J[iw, iw] += e
+        if d > 0:
+            q0 = 1 + int(lag)
+            J[q0, 0] = fp                        # u_k = F(x_k) enters
+            for i in range(1, d):
+                J[q0 + i, q0 + i - 1] = 1.0      # the queue shifts
+        M = J @ M
+    return np.linalg.eigvals(M)
+
+
+def periodic_orbit(nonlinearity, loop, guess, tol=1e-10):
+    """The exact periodic orbit of the sampled loop nearest to `guess`.
+
+    Parameters
+    ----------
+    nonlinearity : StaticNonlinearity (e.g. FuzzySlice)
+        ``F``; must accept arrays.
+    loop : HeadingLoop
+    guess : array_like, shape (N,)
+        Heading errors at the sample instants over one period, rad (e.g.
+        the samples of a describing-function sinusoid).
+    tol : float, default 1e-10
+        Largest residual accepted, rad.
+
+    Returns
+    -------
+    PeriodicOrbit or None
+        None if no orbit was found near `guess` (the solver failed, or it
+        converged to the equilibrium x = 0).
+    """
+    x0 = np.asarray(guess, dtype=float)
+    if x0.ndim != 1 or x0.size < 2 or not np.all(np.isfinite(x0)):
+        raise ValueError(f"guess must be a finite 1-D array of at least 2 "
+                         f"samples, got {guess!r}")
+    F = nonlinearity
+    best = x0
+    best_res = float(np.max(np.abs(_residual(x0, F, loop))))
+    if best_res > tol:
+        sol = root(_residual, x0, args=(F, loop), method="hybr",
+                   options={"xtol": 1e-14})
+        res = float(np.max(np.abs(_residual(sol.x, F, loop))))
+        if res < best_res:
+            best, best_res = sol.x, res
+    scale = max(float(np.max(np.abs(x0))), 1e-12)
+    if (best_res > tol or float(np.max(np.abs(best))) < 1e-6 * scale):
+        return None
+    u = F(best)
+    rates = None
+    if loop.lag > 0:
+        rates = _rates(np.roll(u, loop.delay), _step_terms(loop)[0])
+    return PeriodicOrbit(best.copy(), np.asarray(u, dtype=float), rates,
+                         loop.h, _multipliers(best, F, loop), best_res)
