@@ -28,7 +28,9 @@ def test_describe_command(tmp_path, capsys):
                  "0.6", "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert out.stat().st_size > 10_000
-    assert "describing function: stable cycle" in text
+    # the saturated spin: a neutral period-2 orbit (flat slice)
+    assert "sampled describing function [crest]: neutral cycle" in text
+    assert "(for reference) describing function: stable cycle" in text
     assert "simulated: periodic cycle" in text and "agrees" in text
 
 
@@ -38,6 +40,23 @@ def test_describe_json(capsys):
     data = json.loads(capsys.readouterr().out)
     (case,) = data["cases"]
     assert case["predicted"] == [] and case["agrees"] is True
+    assert data["method"] == "sampled"
+
+
+def test_describe_json_one_sample_delay_and_classical_method(capsys):
+    args = ["describe", "--controller", "fl1", "--h", "0.05", "--D", "0.6",
+            "--delay", "1", "--json"]
+    assert main(args) == 0
+    (case,) = json.loads(capsys.readouterr().out)["cases"]
+    assert sorted(c["pattern"] for c in case["predicted"]) == ["crest",
+                                                              "straddle"]
+    for c in case["predicted"]:
+        orbit = c["exact_orbit"]
+        assert len(orbit["samples"]) == 6 and orbit["stability"] == "stable"
+    assert case["agrees"] is True and len(case["classical"]) == 1
+    assert main(args + ["--method", "continuous"]) == 0
+    (case,) = json.loads(capsys.readouterr().out)["cases"]
+    assert case["agrees"] is False and case["classical"] is None
 
 
 def test_analysis_commands_refuse_bad_input(capsys):

@@ -225,3 +225,25 @@ def test_orbit_and_simulation_refuse_bad_input():
         an.predict_limit_cycles(sl, loop, A=[0.0, 0.1])
     # no orbit near a guess at the equilibrium
     assert periodic_orbit(sl, loop, np.zeros(6)) is None
+
+
+def test_actuator_lag_locks_a_second_cycle_to_eight_samples():
+    # tau = 0.02 s: the crossover is 7.51 samples per period, the phase
+    # drifts (averaged branch: quasi-periodic ~14 deg), and type-1 also
+    # has a cycle locked to 8 samples (~23 deg) from large starts
+    res = an.analyse_heading_loop("fl1", h=0.05, D=0.6, delay=1, lag=0.02)
+    pats = {c.pattern for c in res.prediction.stable_cycles}
+    assert pats == {"averaged", "locked"}
+    (locked,) = [c for c in res.prediction.stable_cycles
+                 if c.pattern == "locked"]
+    assert locked.orbit.n_samples == 8
+    assert locked.period == pytest.approx(8 * 0.05)
+    assert res.agrees, res.summary()
+    kinds = sorted(c.kind for c in res.attractors if c.sustained)
+    assert kinds == ["irregular", "periodic"]
+    # the locked balance holds with the complex G of the lagged loop
+    nl = [b.nonlinearity for b in res.prediction.branches
+          if b.pattern == "locked"]
+    G = res.loop.sample_response(2 * math.pi / (8 * 0.05))
+    assert min(abs(1 + G * n.sampled_gain([locked.amplitude])[0])
+               for n in nl) < 1e-8

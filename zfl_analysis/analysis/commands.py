@@ -81,6 +81,10 @@ def add_parsers(sub):
                    help="first-order actuator time constant (default 0: none)")
     d.add_argument("--phi0", type=float, default=0.0, metavar="DEG",
                    help="operating heading error (default 0: a fixed target)")
+    d.add_argument("--method", default="sampled",
+                   choices=("sampled", "continuous"),
+                   help="prediction checked: the sampled describing "
+                   "function (default) or the classical one")
     d.add_argument("--out", metavar="FILE.png",
                    help="write the Nyquist / describing-function figure")
     d.add_argument("--json", action="store_true",
@@ -178,10 +182,17 @@ def _cycle_dict(c):
         return None
     out = {k: getattr(c, k) for k in ("amplitude", "frequency", "period")
            if getattr(c, k, None) is not None}
-    for k in ("stability", "source", "peak", "multiplier", "kind", "samples",
-              "mean"):
+    for k in ("stability", "source", "peak", "multiplier", "measure",
+              "pattern", "kind", "samples", "mean", "sampled_amplitude"):
         if getattr(c, k, None) is not None:
             out[k] = getattr(c, k)
+    orbit = getattr(c, "orbit", None)
+    if orbit is not None:
+        out["exact_orbit"] = {"samples": orbit.samples.tolist(),
+                              "amplitude": orbit.amplitude,
+                              "peak": orbit.peak,
+                              "spectral_radius": orbit.spectral_radius,
+                              "stability": orbit.stability}
     return out
 
 
@@ -204,7 +215,8 @@ def cmd_describe(args):
     fmap = _build_map(args.controller, args)
     analyses = [analyse_heading_loop(fmap, h=args.h, D=d, delay=args.delay,
                                      lag=args.lag,
-                                     phi0=math.radians(args.phi0))
+                                     phi0=math.radians(args.phi0),
+                                     method=args.method)
                 for d in args.D]
     if args.out:
         _save(describing_function_figure(analyses), args.out)
@@ -212,10 +224,13 @@ def cmd_describe(args):
         print(json.dumps(_json_safe({
             "controller": args.controller, "h": args.h, "delay": args.delay,
             "lag": args.lag, "phi0_deg": args.phi0, "figure": args.out,
+            "method": args.method,
             "cases": [{
                 "D": a.nonlinearity.D,
                 "predicted": [_cycle_dict(c) for c in a.prediction.cycles],
                 "grows": a.prediction.grows,
+                "classical": (None if a.classical is None else
+                              [_cycle_dict(c) for c in a.classical.cycles]),
                 "exact_period_2": (None if a.exact is None else
                                    [_cycle_dict(c) for c in a.exact]),
                 "simulated": [_cycle_dict(c) for c in a.attractors],

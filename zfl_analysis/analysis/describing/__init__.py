@@ -17,9 +17,19 @@ and the heading integrates it: ``d theta / dt = omega_a``,
   computation delay ``delay * h`` (both as one Padé approximant), and the
   optional lag. (python-control's ``describing_function_response``
   reports ``sin(omega h)`` instead of ``omega`` for discrete-time systems.)
+  Its exact sampled form ``G(e^{j omega h})`` is
+  :meth:`HeadingLoop.sample_response`.
+* :class:`SampledNonlinearity` -- sampler, slice and hold as one block:
+  the *sampled describing function* ``N_d(A)`` of the samples a cycle of
+  ``N`` samples per period takes (crest, straddling, drifting or locked
+  sampling patterns), times the alias factor ``G/H`` so that python-control
+  balances the sampled loop on the continuous ``H``.
 * :func:`predict_limit_cycles` -- intersections of ``H(j omega)`` with
-  ``-1/N(A)`` from :func:`control.describing_function_response`, checked,
-  with Loeb's stability test.
+  ``-1/N(A)`` from :func:`control.describing_function_response`, checked:
+  by default of the sampled describing function, one branch per pattern,
+  each polished into an exact orbit (:func:`periodic_orbit`) whose
+  Floquet multipliers give the stability; or (``method="continuous"``)
+  of the classical ``N(A)``, with Loeb's stability test.
 * :func:`simulate_heading_loop` -- the *sampled-data* loop simulated
   exactly (held commands, exact integration, exact lag between samples),
   and :meth:`HeadingLoopResponse.cycle` measures what it settles into.
@@ -29,21 +39,23 @@ and the heading integrates it: ``d theta / dt = omega_a``,
   ``h`` and ``D``, with the comparison.
 
 Modules: :mod:`.nonlinearity` (the slices and ``N(A)``), :mod:`.loop` (the
-linear part), :mod:`.prediction` (describing-function limit cycles),
-:mod:`.sampled` (the exact sampled loop: simulation and period-2 orbits),
-:mod:`.heading_analysis` (the orchestration and the comparison); this
-package re-exports their public names.
+linear part), :mod:`.sampled_df` (the sampled describing function),
+:mod:`.prediction` and :mod:`.intersections` (describing-function limit
+cycles), :mod:`.cycles` (their records), :mod:`.orbits` (exact periodic
+orbits and Floquet multipliers), :mod:`.sampled` (the exact sampled loop
+simulated, period-2 orbits), :mod:`.heading_analysis` (the orchestration
+and the comparison); this package re-exports their public names.
 
-Amplitudes: the describing function's ``A`` is the amplitude of the
-sinusoid at the nonlinearity's input; a simulated cycle is measured by the
-first-harmonic amplitude of the continuous ``phi_e(t)`` over one period
-(the signal the DF approximates by a sinusoid). Its peak is reported too.
+Amplitudes: the classical describing function's ``A`` is the amplitude of
+the sinusoid at the nonlinearity's input, compared with the first
+harmonic of the continuous ``phi_e(t)`` over one simulated period; the
+sampled describing function's ``A`` is the amplitude of the sinusoid
+through the samples, compared with the first harmonic (DFT bin) of the
+simulated samples. Peaks are reported too.
 
-Why the sample-and-hold is a pure delay of ``h/2`` (unit gain, not the
-``sinc`` magnitude of the zero-order hold): at the period-2 frequency
-``pi/h`` the held sequence's fundamental is the sinc response *plus* its
-alias, which doubles it; for a relay the first harmonics then balance
-exactly (``docs/method.md``, "Analysis").
+Why the classical describing function fails near the Nyquist frequency
+(the sampled loop's gain there is the continuous model's times the alias
+factor, pi/2 at period 2): ``docs/method.md``, "Analysis".
 """
 from .heading_analysis import (AGREEMENT, DEFAULT_INITIAL_DEG,  # noqa: F401
                                HeadingLoopAnalysis, analyse_heading_loop)

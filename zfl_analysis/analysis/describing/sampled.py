@@ -13,8 +13,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .nonlinearity import _wrap_scalar, wrap
-from .orbits import sampled_harmonic
-from .prediction import LimitCycle
+from .orbits import NEUTRAL, sampled_harmonic
+from .cycles import LimitCycle
 
 __all__ = ["SimulatedCycle", "HeadingLoopResponse", "simulate_heading_loop",
            "period_two_orbits"]
@@ -27,7 +27,8 @@ def period_two_orbits(nonlinearity, h, a_max=math.pi, n=20000):
     alternates exactly when ``F(a) = 2 a / h`` (a chord of slope ``2/h``
     through the origin). Between samples ``phi_e`` is a triangle wave of
     peak ``a``, whose first harmonic is ``8 a / pi^2``. The orbit is stable
-    when ``|1 - h F'(a)| < 1``.
+    when ``|1 - h F'(a)| < 1`` (neutral within ``NEUTRAL`` of 1, as for
+    :class:`PeriodicOrbit`).
 
     Parameters
     ----------
@@ -52,7 +53,7 @@ def period_two_orbits(nonlinearity, h, a_max=math.pi, n=20000):
         d = 1e-6 * max(r, 1e-6)
         slope = (nonlinearity(r + d) - nonlinearity(r - d)) / (2 * d)
         multiplier = (1 - h * slope) ** 2
-        stability = ("neutral" if abs(multiplier - 1) < 1e-6 else
+        stability = ("neutral" if abs(multiplier - 1) <= NEUTRAL else
                      "stable" if multiplier < 1 else "unstable")
         out.append(LimitCycle(8 * r / math.pi ** 2, math.pi / h, stability,
                               "exact period-2", peak=float(r),
@@ -115,8 +116,14 @@ class SimulatedCycle:
 
         Same kind and samples per period, first-harmonic amplitude within
         1e-3 of `other`'s (relative, plus 1e-9 rad), and for an equilibrium
-        a mean within 1e-4 rad.
+        a mean within 1e-4 rad; two irregular (quasi-periodic) cycles are
+        the same within 2 % in amplitude and period.
         """
+        if self.kind == other.kind == "irregular":
+            # quasi-periodic: the same torus measured over different
+            # windows differs by a few per mille to a per cent
+            return (abs(self.amplitude / max(other.amplitude, 1e-12) - 1)
+                    <= 2e-2 and abs(self.period / other.period - 1) <= 2e-2)
         return (self.kind == other.kind and self.samples == other.samples
                 and abs(self.amplitude - other.amplitude)
                 <= 1e-3 * max(other.amplitude, 1e-9) + 1e-9

@@ -20,10 +20,26 @@ _BRANCH_STYLE = {"crest": ("C1", "-"), "straddle": ("C4", "-"),
                  "averaged": ("C1", "-"), "continuous": ("0.45", "--")}
 
 
+_LOCKED_COLORS = ("C2", "C5", "C6", "C8", "C9")
+
+
 def _branch_label(pred, branch):
     if pred.method == "continuous":
         return "N(A), describing function"
+    nl = branch.nonlinearity
+    if branch.pattern == "locked":
+        return (f"N_d(A), sampled DF, locked to {nl.n_samples} samples, "
+                f"\u03c8 = {math.degrees(nl.phase):.3g}\u00b0")
     return f"N_d(A), sampled DF, {branch.pattern} samples"
+
+
+def _branch_style(pred, branch):
+    if pred.method == "continuous":
+        return _BRANCH_STYLE["continuous"]
+    if branch.pattern == "locked":
+        k = [b for b in pred.branches if b.pattern == "locked"].index(branch)
+        return _LOCKED_COLORS[k % len(_LOCKED_COLORS)], "-"
+    return _BRANCH_STYLE.get(branch.pattern, ("C1", "-"))
 
 
 def plot_nyquist_df(analysis, ax=None, zoom=3.0):
@@ -57,7 +73,9 @@ def plot_nyquist_df(analysis, ax=None, zoom=3.0):
     handles = [ax.plot([], [], color="C0", label="H(jω) / g, heading "
                        "loop (dashed: ω < 0)")[0]]
     for b in pred.branches:
-        color, style = _BRANCH_STYLE.get(b.pattern, ("C1", "-"))
+        color, style = _branch_style(pred, b)
+        if pred.method == "continuous":
+            color, style = "C1", "-"
         with np.errstate(divide="ignore", invalid="ignore"):
             locus = np.asarray(b.response.N_vals)
         ok = np.isfinite(locus)
@@ -127,9 +145,7 @@ def plot_describing_gain(analysis, ax=None):
     top = 1.0
     for p in preds:
         for b in p.branches:
-            color, style = _BRANCH_STYLE.get(
-                b.pattern if p.method == "sampled" else "continuous",
-                ("C1", "-"))
+            color, style = _branch_style(p, b)
             if p is pred and p.method == "continuous":
                 color, style = "C1", "-"
             y = b.N * p.gain
@@ -147,7 +163,13 @@ def plot_describing_gain(analysis, ax=None):
     ax.set_xscale("log")
     ax.set_xlabel("amplitude A of φ_e (deg)")
     ax.set_ylabel("loop gain N(A) g at the phase crossover")
-    ax.set_ylim(0, min(top, 8.0) * 1.15)
+    if top > 8.0:
+        # a steep slice (h = 1 s): log scale keeps the crossing at 1 and
+        # the peak both in view
+        ax.set_yscale("log")
+        ax.set_ylim(1e-2, top * 1.5)
+    else:
+        ax.set_ylim(0, top * 1.15)
     ax.grid(True, alpha=0.3, which="both")
     ax.legend(fontsize="x-small")
     ax.set_title("Describing function vs critical gain", fontsize="medium")
@@ -195,10 +217,14 @@ def plot_heading_simulation(analysis, ax=None, periods=6):
         # the samples are wrapped (same offset for the whole window)
         shift = 2 * math.pi * np.round((phi[0] - resp.phi_k[-n_show]) /
                                        (2 * math.pi))
+        measure = (analysis.prediction.cycles[0].measure
+                   if analysis.prediction.cycles else "sampled")
         label = (f"from {math.degrees(p0):.3g}\u00b0: "
                  + ("settles" if cyc.kind == "equilibrium" else
-                    f"{cyc.kind}, A = {math.degrees(cyc.amplitude):.3g}\u00b0,"
-                    f" T = {cyc.period:.3g} s"))
+                    f"{cyc.kind}, A = "
+                    f"{math.degrees(cyc.amplitude_of(measure)):.3g}\u00b0 "
+                    f"({'samples' if measure == 'sampled' else 'continuous'}"
+                    f"), T = {cyc.period:.3g} s"))
         ax.plot(resp.t[sel] - t0, np.degrees(phi - shift), color=color,
                 linewidth=1.0, label=label)
         if cyc.sustained and centre is None:
