@@ -95,15 +95,19 @@ def test_limit_cycle_prediction_of_an_analytic_saturation():
 # issue 5: every fuzzy controller at the paper's h = 0.05 s and the robot's
 # h = 1 s, at a distance core (0.1 m) and mid-cell (0.6 m), with the
 # package's loop (no computation delay) and with a one-sample delay
-GRID = [(name, h, D, delay) for name in ("zfl", "fl1", "fl2")
+# (the robot's loop also with the 6 rpm turn-rate bound of its runs)
+GRID = [(name, h, D, delay, "rad_s") for name in ("zfl", "fl1", "fl2")
         for h in (0.05, 1.0) for D in (0.1, 0.6) for delay in (0, 1)]
+GRID += [(name, 1.0, D, delay, "rpm") for name in ("zfl", "fl1", "fl2")
+         for D in (0.1, 0.6) for delay in (0, 1)]
 
 
-@pytest.mark.parametrize("name,h,D,delay", GRID)
-def test_prediction_agrees_with_simulation(name, h, D, delay):
+@pytest.mark.parametrize("name,h,D,delay,omega_max", GRID)
+def test_prediction_agrees_with_simulation(name, h, D, delay, omega_max):
     if name not in FUZZY_MAPS:
         pytest.skip(f"fuzzy map {name!r} not available")
-    res = an.analyse_heading_loop(name, h=h, D=D, delay=delay)
+    res = an.analyse_heading_loop(name, h=h, D=D, delay=delay,
+                                  omega_max=omega_max)
     rows = res.comparison()
     assert res.agrees, res.summary()
     for r in rows:

@@ -247,3 +247,24 @@ def test_actuator_lag_locks_a_second_cycle_to_eight_samples():
     G = res.loop.sample_response(2 * math.pi / (8 * 0.05))
     assert min(abs(1 + G * n.sampled_gain([locked.amplitude])[0])
                for n in nl) < 1e-8
+
+
+def test_flat_slice_orbit_families_pick_the_member_that_holds():
+    # 6 rpm at h = 1 s with a one-sample delay: type-1's slice is flat on
+    # plateaus (0.31 and 0.63 rad/s), so orbits come in neutral families;
+    # the straddling pattern polishes into a member with a sample at 0
+    # (slope 3.6 1/s: it repels), a neighbour with every sample on a
+    # plateau holds -- that one is the cycle's orbit
+    sl = an.FuzzySlice("fl1", D=0.6, omega_max="rpm")
+    loop = an.heading_loop(1.0, delay=1)
+    straddle = SampledNonlinearity(sl, loop, "straddle")
+    (c,) = [c for c in an.predict_limit_cycles(sl, loop).cycles
+            if c.pattern == "straddle"]
+    own = periodic_orbit(sl, loop, straddle.pattern_samples(c.amplitude))
+    for orbit, holds in ((own, False), (c.orbit, True)):
+        assert (orbit.stability != "unstable") == holds
+        r = an.simulate_heading_loop(sl, loop, orbit.samples[0] + 1e-6,
+                                     n_samples=240,
+                                     initial_commands=[orbit.commands[-1]])
+        stays = np.max(np.abs(r.phi_k[-6:] - orbit.samples)) < 1e-3
+        assert stays == holds

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import root
 
-__all__ = ["PeriodicOrbit", "periodic_orbit", "sampled_harmonic"]
+__all__ = ["PeriodicOrbit", "periodic_orbit", "orbit_of_cycle",
+           "sampled_harmonic"]
 
 #: Spectral radii within this of 1 count as neutral: the slice is flat
 #: there to within ~1 % (saturated), so the orbit is one of a near-neutral
@@ -226,3 +227,44 @@ def periodic_orbit(nonlinearity, loop, guess, tol=1e-10):
         rates = _rates(np.roll(u, loop.delay), _step_terms(loop)[0])
     return PeriodicOrbit(best.copy(), np.asarray(u, dtype=float), rates,
                          loop.h, _multipliers(best, F, loop), best_res)
+
+
+def orbit_of_cycle(nonlinearity, loop, n_samples, amplitude, phase,
+                   n_phase=24, tolerance=0.15):
+    """The exact orbit a describing-function cycle stands for.
+
+    First the orbit polished from the cycle's own sampling pattern
+    (``amplitude * sin(2 pi k / n_samples + phase)``). If that one repels
+    (or none is found), the samples of the real orbit may sit at another
+    phase of the sinusoid -- on a slice with flat stretches (a saturated
+    or quantised map) the orbits come in neutral families, and the
+    symmetric pattern can land on a repelling member while its
+    neighbours hold -- so the pattern is polished from `n_phase` phases
+    over one sample spacing, and of the orbits of the same period whose
+    first harmonic is within `tolerance` of `amplitude`, the least
+    unstable is returned.
+
+    Returns
+    -------
+    PeriodicOrbit or None
+    """
+    k = np.arange(n_samples)
+
+    def pattern(psi):
+        s = np.sin(2 * math.pi * k / n_samples + psi)
+        s[np.abs(s) < 1e-12] = 0.0
+        return amplitude * s
+
+    own = periodic_orbit(nonlinearity, loop, pattern(phase))
+    if own is not None and own.stability != "unstable":
+        return own
+    best = own
+    for psi in phase + np.arange(1, n_phase) * 2 * math.pi / (
+            n_samples * n_phase):
+        o = periodic_orbit(nonlinearity, loop, pattern(psi))
+        if (o is None or o.n_samples != n_samples
+                or abs(o.amplitude / amplitude - 1) > tolerance):
+            continue
+        if best is None or o.spectral_radius < best.spectral_radius - 1e-9:
+            best = o
+    return best

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..._checks import as_finite_array, check_choice
 from .nonlinearity import describing_function
-from .orbits import periodic_orbit
+from .orbits import orbit_of_cycle
 from .sampled_df import SampledNonlinearity, sampling_patterns
 from .cycles import DFBranch, LimitCycle
 from .intersections import _intersections, _locked_branches
@@ -169,8 +169,8 @@ def predict_limit_cycles(nonlinearity, loop, A=None, omega=None,
         for a, w in found:
             orbit = None
             if method == "sampled" and nl.n_samples is not None:
-                orbit = periodic_orbit(nonlinearity, loop,
-                                       nl.pattern_samples(a))
+                orbit = orbit_of_cycle(nonlinearity, loop, nl.n_samples, a,
+                                       nl.phase)
             if orbit is not None:
                 stability, mult = orbit.stability, orbit.spectral_radius
             else:
@@ -183,6 +183,7 @@ def predict_limit_cycles(nonlinearity, loop, A=None, omega=None,
                                      measure, None if method != "sampled"
                                      else pattern, orbit))
     if method == "sampled":
+        cycles = _one_per_orbit(cycles)
         branches += _locked_branches(nonlinearity, loop, H, A, omega, w_max,
                                      gain, cycles, notes)
     cycles.sort(key=lambda c: c.amplitude)
@@ -194,3 +195,22 @@ def predict_limit_cycles(nonlinearity, loop, A=None, omega=None,
     return DFPrediction(cycles, branches, A, w180, gain, grows, method,
                         notes)
 
+
+def _one_per_orbit(cycles):
+    """Cycles of different branches that stand for the same exact orbit: one.
+
+    Kept: the cycle whose predicted amplitude is nearest the orbit's.
+    """
+    out = []
+    for c in sorted(cycles, key=lambda c: (
+            c.orbit is None,
+            abs(c.orbit.amplitude / c.amplitude - 1) if c.orbit else 0.0)):
+        o = c.orbit
+        if o is not None and any(
+                d.orbit is not None and d.orbit.n_samples == o.n_samples
+                and abs(d.orbit.amplitude / o.amplitude - 1) < 1e-9
+                and abs(d.orbit.spectral_radius - o.spectral_radius)
+                < 1e-9 for d in out):
+            continue
+        out.append(c)
+    return out
