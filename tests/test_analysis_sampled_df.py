@@ -268,3 +268,22 @@ def test_flat_slice_orbit_families_pick_the_member_that_holds():
                                      initial_commands=[orbit.commands[-1]])
         stays = np.max(np.abs(r.phi_k[-6:] - orbit.samples)) < 1e-3
         assert stays == holds
+
+
+def test_biased_operating_point_chatter_is_predicted():
+    # a reference that needs a steady turn rate puts Z-FL mid-cell (phi0 =
+    # 2.5 deg), where its slope (56 1/s) exceeds 2/h: the closed-loop
+    # chatter. The classical describing function predicts nothing there;
+    # the sampled one predicts the period-2 cycle
+    res = an.analyse_heading_loop("zfl", h=0.05, D=0.6,
+                                  phi0=math.radians(2.5))
+    assert res.classical.cycles == []
+    (c,) = res.prediction.stable_cycles
+    assert c.period == pytest.approx(0.1)
+    assert res.agrees, res.summary()
+    (sim,) = [a for a in res.attractors if a.sustained]
+    assert sim.samples == 2
+    assert sim.sampled_amplitude == pytest.approx(c.amplitude, rel=0.01)
+    fl1 = an.analyse_heading_loop("fl1", h=0.05, D=0.6,
+                                  phi0=math.radians(2.5))
+    assert fl1.prediction.cycles == [] and fl1.agrees

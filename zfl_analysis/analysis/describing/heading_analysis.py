@@ -220,9 +220,10 @@ def analyse_heading_loop(map_or_name="zfl", h=0.05, D=0.6, delay=0, lag=0.0,
     phi0 : float, default 0
         Operating heading error, rad: the target's bearing then turns at
         ``omega(phi0)`` so that ``phi0`` is the equilibrium (a reference
-        that needs a steady turn rate). The slice is then not odd and
-        the describing function drops its bias term, so the prediction
-        is rougher; the simulation is exact.
+        that needs a steady turn rate). The slice is then not odd; the
+        sampled describing function still balances the fundamental (Z-FL
+        mid-cell at h = 0.05 s: within 0.2 %), the classical one drops
+        the bias term and misses it; the simulation is exact.
     method : {"sampled", "continuous"}, default "sampled"
         The prediction checked (:func:`predict_limit_cycles`); with
         ``"sampled"`` the classical one is computed too, for reference.
