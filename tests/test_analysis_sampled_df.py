@@ -225,6 +225,21 @@ def test_orbit_and_simulation_refuse_bad_input():
         an.predict_limit_cycles(sl, loop, A=[0.0, 0.1])
     # no orbit near a guess at the equilibrium
     assert periodic_orbit(sl, loop, np.zeros(6)) is None
+    with pytest.raises(ValueError, match="phi_init"):
+        an.simulate_heading_loop(sl, loop, np.nan)
+    with pytest.raises(ValueError, match="initial_rate"):
+        an.simulate_heading_loop(sl, loop, 0.1, initial_rate=np.inf)
+    with pytest.raises(ValueError, match="initial_commands"):
+        an.simulate_heading_loop(sl, loop, 0.1, initial_commands=[np.nan])
+    with pytest.raises(ValueError, match="n_samples"):
+        an.simulate_heading_loop(sl, loop, 0.1, n_samples=1.5)
+    with pytest.raises(ValueError, match="n_samples"):
+        an.orbit_of_cycle(sl, loop, 1, 0.1, 0.0)
+    with pytest.raises(ValueError, match="amplitude"):
+        an.orbit_of_cycle(sl, loop, 6, np.nan, 0.0)
+    from zfl_analysis.analysis.describing.sampled_df import locked_balances
+    with pytest.raises(ValueError, match="amplitudes"):
+        locked_balances(sl, an.heading_loop(0.05, 1, 0.02), [0.0, 0.1])
 
 
 def test_actuator_lag_locks_a_second_cycle_to_eight_samples():

@@ -62,7 +62,8 @@ from .heading_analysis import (AGREEMENT, DEFAULT_INITIAL_DEG,  # noqa: F401
 from .loop import HeadingLoop, heading_loop
 from .nonlinearity import (FuzzySlice, StaticNonlinearity,
                            describing_function, fuzzy_slice, wrap)
-from .orbits import PeriodicOrbit, periodic_orbit, sampled_harmonic
+from .orbits import (PeriodicOrbit, orbit_of_cycle, periodic_orbit,
+                     sampled_harmonic)
 from .prediction import (DFBranch, DFPrediction, LimitCycle,
                          predict_limit_cycles)
 from .sampled import (HeadingLoopResponse, SimulatedCycle, period_two_orbits,
@@ -73,7 +74,8 @@ __all__ = ["StaticNonlinearity", "FuzzySlice", "fuzzy_slice",
            "describing_function", "HeadingLoop", "heading_loop",
            "SampledNonlinearity", "sampling_patterns",
            "LimitCycle", "DFBranch", "DFPrediction", "predict_limit_cycles",
-           "PeriodicOrbit", "periodic_orbit", "sampled_harmonic",
+           "PeriodicOrbit", "periodic_orbit", "orbit_of_cycle",
+           "sampled_harmonic",
            "HeadingLoopResponse", "SimulatedCycle", "simulate_heading_loop",
            "period_two_orbits", "HeadingLoopAnalysis", "analyse_heading_loop",
            "wrap"]

@@ -248,6 +248,14 @@ def orbit_of_cycle(nonlinearity, loop, n_samples, amplitude, phase,
     -------
     PeriodicOrbit or None
     """
+    if int(n_samples) != n_samples or n_samples < 2:
+        raise ValueError(f"n_samples must be a whole number >= 2, got "
+                         f"{n_samples!r}")
+    if not (math.isfinite(amplitude) and amplitude > 0
+            and math.isfinite(phase)):
+        raise ValueError(f"amplitude must be finite and > 0 and phase "
+                         f"finite, got {amplitude!r}, {phase!r}")
+    n_samples = int(n_samples)
     k = np.arange(n_samples)
 
     def pattern(psi):

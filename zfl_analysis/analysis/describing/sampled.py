@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from ..._checks import as_finite_array
 from .nonlinearity import _wrap_scalar, wrap
 from .orbits import NEUTRAL, sampled_harmonic
 from .cycles import LimitCycle
@@ -268,9 +269,20 @@ def simulate_heading_loop(nonlinearity, loop, phi_init, n_samples=None,
     HeadingLoopResponse
     """
     h, d, tau = loop.h, loop.delay, loop.lag
+    phi_init = float(as_finite_array(phi_init, "initial heading error "
+                                     "phi_init (rad)", ndim=0))
+    initial_rate = float(as_finite_array(initial_rate, "initial turn rate "
+                                         "initial_rate (rad/s)", ndim=0))
+    if initial_commands is not None:
+        initial_commands = as_finite_array(
+            initial_commands, "initial_commands (rad/s)", ndim=1)
     if n_samples is None:
         w180, _ = loop.phase_crossover()
         n_samples = max(400, int(60 * 2 * math.pi / w180 / h))
+    if int(n_samples) != n_samples or n_samples < 2:
+        raise ValueError(f"n_samples must be a whole number >= 2, got "
+                         f"{n_samples!r}")
+    n_samples = int(n_samples)
     command = getattr(nonlinearity, "command", nonlinearity)
     rate = float(getattr(nonlinearity, "offset", 0.0))
     M = int(substeps)

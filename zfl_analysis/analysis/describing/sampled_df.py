@@ -35,7 +35,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import root
 
-from ..._checks import check_choice
+from ..._checks import as_finite_array, check_choice
 from .nonlinearity import describing_function
 
 __all__ = ["SampledNonlinearity", "sampling_patterns", "locked_balances",
@@ -224,7 +224,9 @@ def locked_balances(nonlinearity, loop, A, n_phase=40, periods=None):
     list of (int, float, float)
         ``(M, psi, a)``, by M then a.
     """
-    A = np.asarray(A, dtype=float)
+    A = np.sort(np.atleast_1d(as_finite_array(A, "amplitudes A")))
+    if A.size < 2 or A[0] <= 0:
+        raise ValueError("amplitudes A must be at least two positive values")
     if periods is None:
         n = 2 * math.pi / (loop.sampled_phase_crossover()[0] * loop.h)
         if abs(n - round(n)) <= WHOLE:
