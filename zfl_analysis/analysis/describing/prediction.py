@@ -101,10 +101,13 @@ def predict_limit_cycles(nonlinearity, loop, A=None, omega=None,
     ``method="sampled"`` (default) passes one :class:`SampledNonlinearity`
     per sampling pattern: the describing function of sampler, slice and
     hold, with the alias factor that makes the balance on ``H`` the
-    balance on the exact sampled ``G``. Each intersection is then polished
-    into the exact periodic orbit of the sampled loop
-    (:func:`periodic_orbit`, from the pattern's samples), whose Floquet
-    multipliers give the stability. ``method="continuous"`` is the
+    balance on the exact sampled ``G`` (and, where the crossover is not a
+    whole number of samples, the branches locked to a neighbouring whole
+    period, :func:`locked_balances`). Each intersection is then polished
+    into the exact periodic orbit of the sampled loop it stands for
+    (:func:`orbit_of_cycle`), whose Floquet multipliers give the
+    stability; branches ending on one orbit report it once.
+    ``method="continuous"`` is the
     classical describing function ``N(A)`` of the slice against ``H``,
     stability by Loeb's criterion (stable where ``N`` decreases through
     ``1/gain``).
