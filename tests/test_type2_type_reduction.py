@@ -77,6 +77,20 @@ def test_km_terminates_on_the_switch_index_within_n_iterations():
         _assert_pair((yl, yr), exhaustive_type_reduction(c, fl, fu), f"km, n={n}")
 
 
+def test_weights_beyond_308_decades_of_the_row_count_as_zero():
+    # the documented contract, and the case Hypothesis found: with
+    # f_lower = 0 the exact y_l would put all weight on the 5e-324 rule
+    c, fl, fu = [-2.0, -3.0], [0.0, 0.0], [1.0, 5e-324]
+    for method in TYPE_REDUCERS:
+        assert type_reduction(c, fl, fu, method, presorted=False) == (
+            -2.0, -2.0)
+    # a row of tiny weights is scale-free: nothing is lost
+    for method in TYPE_REDUCERS:
+        yl, yr = type_reduction(c, fl, [1e-300, 5e-310], method,
+                                presorted=False)
+        assert (yl, yr) == (-3.0, -2.0)
+
+
 def test_single_row_and_degenerate_cases():
     # one rule: the interval collapses to its consequent
     assert km_type_reduction([2.5], [0.0], [0.3]) == (2.5, 2.5)
@@ -111,11 +125,19 @@ def test_reducers_property():
         fu = np.array(fu)
         return np.array(c), fu * np.array(frac), fu
 
+    def documented_flush(fl, fu):
+        # the reducers' contract (type_reduction module docstring): a
+        # weight below 2.2e-308 of its row's largest counts as 0 (it can
+        # only matter where weights span over 308 decades)
+        _, e = np.frexp(fu.max())
+        floor = np.ldexp(np.finfo(float).tiny, int(e))
+        return np.where(fl < floor, 0.0, fl), np.where(fu < floor, 0.0, fu)
+
     @hyp.settings(max_examples=400, deadline=None, derandomize=True)
     @hyp.given(intervals())
     def check(case):
         c, fl, fu = case
-        truth = _vertex_truth_exact(c, fl, fu)
+        truth = _vertex_truth_exact(c, *documented_flush(fl, fu))
         scale = max(1.0, float(np.abs(c).max()))
         for method in TYPE_REDUCERS:
             got = type_reduction(c, fl, fu, method, presorted=False)
