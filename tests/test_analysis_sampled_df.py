@@ -302,3 +302,25 @@ def test_biased_operating_point_chatter_is_predicted():
     fl1 = an.analyse_heading_loop("fl1", h=0.05, D=0.6,
                                   phi0=math.radians(2.5))
     assert fl1.prediction.cycles == [] and fl1.agrees
+
+
+@pytest.mark.parametrize("name,lag,pattern,periods,rel", [
+    ("fl2", 0.0, "crest", 8, 0.01),      # one real multiplier: exact decay
+    ("fl1", 0.02, "locked", 8, 0.25),    # a complex pair: decay on average
+])
+def test_floquet_radius_is_the_simulated_decay_per_period(name, lag, pattern,
+                                                          periods, rel):
+    # independent of the Jacobian product: perturb the orbit's state, run
+    # the sampled loop, and measure how fast the deviation shrinks
+    sl, loop = an.FuzzySlice(name, D=0.6), an.heading_loop(0.05, 1, lag)
+    (c,) = [c for c in an.predict_limit_cycles(sl, loop).stable_cycles
+            if c.pattern == pattern]
+    o, N = c.orbit, c.orbit.n_samples
+    r = an.simulate_heading_loop(
+        sl, loop, o.samples[0] + 1e-7, n_samples=N * (periods + 1),
+        initial_commands=[o.commands[-1]],
+        initial_rate=0.0 if o.rates is None else o.rates[0])
+    dev = [np.max(np.abs(r.phi_k[m * N:(m + 1) * N] - o.samples))
+           for m in range(periods + 1)]
+    decay = (dev[periods] / dev[0]) ** (1.0 / periods)
+    assert decay == pytest.approx(o.spectral_radius, rel=rel)
