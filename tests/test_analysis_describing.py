@@ -117,7 +117,7 @@ def test_prediction_agrees_with_simulation(name, h, D, delay, omega_max):
         if r["kind"] == "settles":     # nothing predicted, nothing sustained
             assert all(not c.sustained for c in res.attractors)
         if r["kind"] == "growth":      # the heading spins past 180 deg
-            assert any(c.peak > math.pi for c in res.attractors)
+            assert any(c.passes_half_turn for c in res.attractors)
 
 
 def test_two_coexisting_type1_cycles_are_both_predicted():

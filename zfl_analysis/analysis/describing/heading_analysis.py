@@ -71,7 +71,9 @@ class HeadingLoopAnalysis:
               simulated one (``amplitude_error``, ``period_error``:
               relative; agrees within 15 % each);
             * ``"growth"``: the DF says oscillations grow past pi; agrees if
-              a simulation spins (peak heading error beyond 180 deg);
+              a simulation's heading error passes 180 deg (it spins, or
+              settles into a cycle about the backward heading, which the
+              analysis about phi_e = 0 does not describe);
             * ``"settles"``: nothing predicted; agrees if every simulation
               settles;
             * ``"unpredicted"``: a sustained simulated cycle that no
@@ -106,7 +108,7 @@ class HeadingLoopAnalysis:
                     explained.add(id(c))
             rows.append(row)
         if pred.grows:
-            spinning = [c for c in sustained if c.peak > math.pi]
+            spinning = [c for c in sustained if c.passes_half_turn]
             explained.update(id(c) for c in spinning)
             rows.append({"kind": "growth", "predicted": None,
                          "simulated": spinning[0] if spinning else None,
@@ -166,7 +168,10 @@ class HeadingLoopAnalysis:
                     f"{deg(c.sampled_amplitude):.4g} deg, continuous "
                     f"{deg(c.amplitude):.4g} deg, peak {deg(c.peak):.4g} deg"
                     f", period {c.period:.4g} s ({c.period / loop.h:.3g} "
-                    f"samples) (from {starts} deg)")
+                    f"samples"
+                    + (f", repeats after {c.samples}" if c.samples and
+                       abs(c.samples - c.period / loop.h) > 1e-6 else "")
+                    + f") (from {starts} deg)")
         for r in self.comparison():
             if r["kind"] == "settles":
                 lines.append("  check: no cycle predicted; "
@@ -175,8 +180,9 @@ class HeadingLoopAnalysis:
                                 "a simulation sustains a cycle: DISAGREES"))
             elif r["kind"] == "growth":
                 lines.append("  check: growth past 180 deg predicted; "
-                             + ("a simulation spins: agrees" if r["agrees"]
-                                else "no simulation spins: DISAGREES"))
+                             + ("a simulation passes 180 deg: agrees"
+                                if r["agrees"] else
+                                "no simulation passes 180 deg: DISAGREES"))
             elif r["kind"] == "unpredicted":
                 c = r["simulated"]
                 lines.append(f"  check: simulated cycle A = {c.amplitude:.4g}"
@@ -277,7 +283,8 @@ def _prediction_lines(pr, loop):
         lines.append(f"  {name}: no limit cycle predicted")
     if pr.grows:
         lines.append(f"  {name}: N(A) gain > 1 up to A = pi: large "
-                     "oscillations grow past +-180 deg (the robot spins)")
+                     "oscillations grow past +-180 deg (the robot spins, or "
+                     "cycles about the backward heading)")
     for c in pr.cycles:
         line = (f"  {name}" + (f" [{c.pattern}]" if c.pattern else "")
                 + f": {c.stability} cycle, A = {c.amplitude:.4g} rad "
@@ -287,6 +294,8 @@ def _prediction_lines(pr, loop):
             o = c.orbit
             line += (f"; exact orbit: first harmonic {deg(o.amplitude):.4g}"
                      f" deg, peak {deg(o.peak):.4g} deg, Floquet |mu| = "
-                     f"{o.spectral_radius:.4g}")
+                     f"{o.spectral_radius:.4g}"
+                     + (f", repeats after {o.n_samples} samples (period "
+                        "doubling)" if o.harmonic == 2 else ""))
         lines.append(line)
     return lines

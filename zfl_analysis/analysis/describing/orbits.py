@@ -85,9 +85,17 @@ class PeriodicOrbit:
         return int(self.samples.size)
 
     @property
+    def harmonic(self):
+        """The dominant harmonic m of the samples (1, or 2 for an orbit
+        that repeats after two oscillations: period doubling)."""
+        N = self.n_samples
+        amps = [sampled_harmonic(self.samples, m) for m in range(1, N // 2 + 1)]
+        return int(np.argmax(amps)) + 1
+
+    @property
     def period(self):
-        """s."""
-        return self.n_samples * self.h
+        """Period of the dominant oscillation, s."""
+        return self.n_samples * self.h / self.harmonic
 
     @property
     def frequency(self):
@@ -101,8 +109,8 @@ class PeriodicOrbit:
 
     @property
     def amplitude(self):
-        """First harmonic of the samples (:func:`sampled_harmonic`), rad."""
-        return float(sampled_harmonic(self.samples))
+        """Dominant harmonic of the samples (:func:`sampled_harmonic`), rad."""
+        return float(sampled_harmonic(self.samples, self.harmonic))
 
     @property
     def spectral_radius(self):
@@ -229,6 +237,11 @@ def periodic_orbit(nonlinearity, loop, guess, tol=1e-10):
                          loop.h, _multipliers(best, F, loop), best_res)
 
 
+#: Offsets (fractions of the amplitude) tried by :func:`orbit_of_cycle` for
+#: asymmetric orbits: a DC offset leaves the first harmonic unchanged.
+OFFSETS = (0.1, -0.1, 0.3, -0.3)
+
+
 def orbit_of_cycle(nonlinearity, loop, n_samples, amplitude, phase,
                    n_phase=24, tolerance=0.15):
     """The exact orbit a describing-function cycle stands for.
@@ -239,10 +252,14 @@ def orbit_of_cycle(nonlinearity, loop, n_samples, amplitude, phase,
     phase of the sinusoid -- on a slice with flat stretches (a saturated
     or quantised map) the orbits come in neutral families, and the
     symmetric pattern can land on a repelling member while its
-    neighbours hold -- so the pattern is polished from `n_phase` phases
-    over one sample spacing, and of the orbits of the same period whose
+    neighbours hold; and a slice that is not monotonic in saturation has
+    asymmetric orbits (same first harmonic, offset mean) beside a
+    repelling symmetric one -- so the pattern is polished from `n_phase`
+    phases over one sample spacing, then with offsets of ``OFFSETS``
+    times the amplitude, and of the orbits of the same period whose
     first harmonic is within `tolerance` of `amplitude`, the least
-    unstable is returned.
+    unstable is returned (the search stops at the first offset that
+    gives one that does not repel).
 
     Returns
     -------
@@ -267,12 +284,47 @@ def orbit_of_cycle(nonlinearity, loop, n_samples, amplitude, phase,
     if own is not None and own.stability != "unstable":
         return own
     best = own
-    for psi in phase + np.arange(1, n_phase) * 2 * math.pi / (
-            n_samples * n_phase):
-        o = periodic_orbit(nonlinearity, loop, pattern(psi))
-        if (o is None or o.n_samples != n_samples
+    phases = phase + np.arange(n_phase) * 2 * math.pi / (n_samples * n_phase)
+    for offset in (0.0,) + tuple(f * amplitude for f in OFFSETS):
+        for psi in phases:
+            if offset == 0.0 and psi == phase:
+                continue
+            o = periodic_orbit(nonlinearity, loop, pattern(psi) + offset)
+            if (o is None or o.n_samples != n_samples
+                    or abs(o.amplitude / amplitude - 1) > tolerance):
+                continue
+            if (best is None
+                    or o.spectral_radius < best.spectral_radius - 1e-9):
+                best = o
+        if best is not None and best.stability != "unstable":
+            return best
+    if best is not None and np.any((np.abs(best.multipliers.imag) < 1e-9)
+                                   & (best.multipliers.real < -1)):
+        doubled = _period_doubled(nonlinearity, loop, best, amplitude,
+                                  tolerance)
+        if doubled is not None:
+            return doubled
+    return best
+
+
+def _period_doubled(nonlinearity, loop, orbit, amplitude, tolerance):
+    """A stable orbit of twice the period next to a flipping `orbit`.
+
+    A real multiplier below -1 makes a perturbation alternate in sign
+    from period to period (a flip); the orbit it grows into repeats
+    after two periods. Seeds: the orbit twice, shifted by +-e amplitude
+    in alternate periods.
+    """
+    N = orbit.n_samples
+    twice = np.tile(orbit.samples, 2)
+    alternate = np.repeat([1.0, -1.0], N)
+    for e in (0.05, 0.1, 0.2, 0.3):
+        o = periodic_orbit(nonlinearity, loop,
+                           twice + e * amplitude * alternate)
+        if (o is None or o.n_samples != 2 * N or o.stability == "unstable"
+                or np.max(np.abs(o.samples[:N] - o.samples[N:]))
+                < 1e-6 * amplitude
                 or abs(o.amplitude / amplitude - 1) > tolerance):
             continue
-        if best is None or o.spectral_radius < best.spectral_radius - 1e-9:
-            best = o
-    return best
+        return o
+    return None

@@ -212,8 +212,8 @@ def _one_per_orbit(cycles):
         if o is not None and any(
                 d.orbit is not None and d.orbit.n_samples == o.n_samples
                 and abs(d.orbit.amplitude / o.amplitude - 1) < 1e-9
-                and abs(d.orbit.spectral_radius - o.spectral_radius)
-                < 1e-9 for d in out):
+                and abs(d.orbit.spectral_radius / o.spectral_radius - 1)
+                < 1e-6 for d in out):
             continue
         out.append(c)
     return out

@@ -112,6 +112,15 @@ class SimulatedCycle:
     def sustained(self):
         return self.kind != "equilibrium"
 
+    @property
+    def passes_half_turn(self):
+        """The heading error goes beyond +-180 deg: spinning (a swing
+        beyond pi), or a cycle about the backward heading
+        (``|wrap(mean)| + peak > pi``)."""
+        return self.sustained and (
+            self.peak > math.pi
+            or abs(_wrap_scalar(self.mean)) + self.peak > math.pi)
+
     def same_outcome(self, other):
         """True if this is the outcome `other` stands for.
 
