@@ -19,7 +19,7 @@ from zfl_analysis import analysis as an
 def test_asymmetric_period_two_orbit_beside_a_repelling_symmetric_one():
     # p = 2, h = 1 s: the symmetric orbit of the crest pattern repels;
     # an orbit of the same swing about an offset mean holds
-    sl, loop = an.FuzzySlice("zfl", D=0.1, p=2), an.heading_loop(1.0)
+    sl = an.FuzzySlice("zfl", D=0.1, p=2)
     symmetric = [o for o in an.period_two_orbits(sl, 1.0)
                  if o.peak > 2.0]
     assert symmetric and all(o.stability == "unstable" for o in symmetric)
