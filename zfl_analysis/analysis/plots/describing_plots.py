@@ -89,7 +89,7 @@ def plot_nyquist_df(analysis, ax=None, zoom=3.0):
         ax.plot([x], [0.0], marker="o", markersize=7, linestyle="none",
                 color="#2ca02c" if c.stable else "#d62728",
                 markerfacecolor="#2ca02c" if c.stable else "white",
-                zorder=5)
+                zorder=6 if c.stable else 5)
         lines.append(f"{c.stability}"
                      + (f" [{c.pattern}]" if c.pattern else "")
                      + f": A = {math.degrees(c.amplitude):.3g}°, "
@@ -159,7 +159,7 @@ def plot_describing_gain(analysis, ax=None):
         ax.plot([math.degrees(c.amplitude)], [1.0], marker="o",
                 color="#2ca02c" if c.stable else "#d62728",
                 markerfacecolor="#2ca02c" if c.stable else "white",
-                linestyle="none", markersize=7, zorder=5)
+                linestyle="none", markersize=7, zorder=6 if c.stable else 5)
     ax.set_xscale("log")
     ax.set_xlabel("amplitude A of φ_e (deg)")
     ax.set_ylabel("loop gain N(A) g at the phase crossover")
