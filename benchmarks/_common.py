@@ -6,6 +6,8 @@ by ``finish``.
 """
 from __future__ import annotations
 
+import argparse
+import json
 import math
 import statistics
 import time
@@ -108,3 +110,27 @@ def finish(results):
         else:
             r["met"] = True
     return results
+
+
+def script_main(argv, doc, measure, format_table, **measure_kwargs):
+    """``main()`` of a benchmark script: ``--quick``, ``--json``, the table.
+
+    Parameters
+    ----------
+    argv : list of str or None
+    doc : str
+        The script's module docstring (its first line is the description).
+    measure : callable
+        ``measure(quick=..., **measure_kwargs) -> report``.
+    format_table : callable
+        ``format_table(report) -> str``.
+    """
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--quick", action="store_true",
+                    help="small sizes, few repeats")
+    ap.add_argument("--json", action="store_true",
+                    help="print JSON instead of the table")
+    args = ap.parse_args(argv)
+    report = measure(quick=args.quick, **measure_kwargs)
+    print(json.dumps(report, indent=2) if args.json else format_table(report))
+    return 0

@@ -31,15 +31,17 @@ has no target. The machine is shared (2 cores): read medians first.
 
 from __future__ import annotations
 
-import argparse
 import gc
-import json
 import os
 import platform
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import script_main  # noqa: E402
 
 SCHEMA = "zfl-bench-nmpc/1"
 PERIOD_MS = 50.0
@@ -200,14 +202,8 @@ def format_table(report):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--json", action="store_true")
-    args = ap.parse_args(argv)
-    report = measure(quick=args.quick,
-                     log=lambda m: print(m, file=sys.stderr))
-    print(json.dumps(report, indent=2) if args.json else format_table(report))
-    return 0
+    return script_main(argv, __doc__, measure, format_table,
+                       log=lambda m: print(m, file=sys.stderr))
 
 
 if __name__ == "__main__":

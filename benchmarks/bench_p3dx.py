@@ -23,15 +23,13 @@ schema of ``benchmarks/run.py`` so that it can append ``measure()["results"]``.
 
 from __future__ import annotations
 
-import argparse
-import json
 from pathlib import Path
 import sys
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import finish, result, time_per_call, unavailable  # noqa: E402
+from _common import finish, result, script_main, time_per_call, unavailable  # noqa: E402
 
 SCHEMA = "zfl-bench-p3dx/1"
 #: Target: simulated seconds per wall second.
@@ -150,15 +148,7 @@ def format_table(report):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="benchmarks/bench_p3dx.py",
-                                 description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="few repeats")
-    ap.add_argument("--json", action="store_true",
-                    help="print JSON instead of the table")
-    args = ap.parse_args(argv)
-    report = measure(quick=args.quick)
-    print(json.dumps(report, indent=2) if args.json else format_table(report))
-    return 0
+    return script_main(argv, __doc__, measure, format_table)
 
 
 if __name__ == "__main__":

@@ -23,8 +23,6 @@ outputs of both sides are compared on the timed points (``checks``).
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -34,7 +32,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import _table1  # noqa: E402
-from _common import finish, result, time_per_call, unavailable  # noqa: E402
+from _common import finish, result, script_main, time_per_call, unavailable  # noqa: E402
 
 SCHEMA = "zfl-bench-type2/1"
 RHO, H_LOW = 0.25, 0.5
@@ -207,14 +205,7 @@ def format_table(report):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="benchmarks/bench_type2.py",
-                                 description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="small sizes, few repeats")
-    ap.add_argument("--json", action="store_true", help="print JSON instead of the table")
-    args = ap.parse_args(argv)
-    report = measure(quick=args.quick)
-    print(json.dumps(report, indent=2) if args.json else format_table(report))
-    return 0
+    return script_main(argv, __doc__, measure, format_table)
 
 
 if __name__ == "__main__":
