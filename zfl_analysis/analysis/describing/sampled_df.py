@@ -131,6 +131,14 @@ class SampledNonlinearity(ct.DescribingFunctionNonlinearity):
             self.phase = math.pi / 2 + (math.pi / N if pattern == "straddle"
                                         else 0.0)
         self.alias = complex(loop.alias_factor(self.frequency))
+        # the pattern is fixed: python-control calls describing_function
+        # once per amplitude, so the samples and the DFT kernel are built
+        # here, not per call
+        if self.n_samples is not None:
+            self._unit = self._unit_samples()
+            N = self.n_samples
+            self._kern = (np.array([1.0, -1.0]) if N == 2 else
+                          np.exp(-2j * math.pi * np.arange(N) / N))
         self.name = f"sampled {getattr(nonlinearity, 'name', 'F')}"
 
     def __call__(self, x):
@@ -153,7 +161,7 @@ class SampledNonlinearity(ct.DescribingFunctionNonlinearity):
 
     def pattern_samples(self, amplitude):
         """The heading errors a cycle of `amplitude` is sampled at, rad."""
-        return float(amplitude) * self._unit_samples()
+        return float(amplitude) * self._unit
 
     def sampled_gain(self, A):
         """``N_d(A)``: first harmonic of the commands over the samples', 1/s.
@@ -175,15 +183,9 @@ class SampledNonlinearity(ct.DescribingFunctionNonlinearity):
         if self.pattern == "averaged":
             out = describing_function(self.nonlinearity, A, self.num_points)
             return np.where(nan, np.nan, out)
-        unit = self._unit_samples()
-        N = unit.size
-        x = A[:, None] * unit[None, :]
+        x = A[:, None] * self._unit[None, :]
         y = self.nonlinearity(x.ravel()).reshape(x.shape)
-        if N == 2:
-            kern = np.array([1.0, -1.0])
-        else:
-            kern = np.exp(-2j * math.pi * np.arange(N) / N)
-        return np.where(nan, np.nan, (y @ kern) / (x @ kern))
+        return np.where(nan, np.nan, (y @ self._kern) / (x @ self._kern))
 
     def describing_function(self, A):
         """``N_d(A) G/H``: the gain python-control balances against ``H``."""
