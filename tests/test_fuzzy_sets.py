@@ -158,6 +158,17 @@ def test_alpha_cut_hand_values():
     assert lo.shape == up.shape == (4, 11)
 
 
+def test_core_cut_is_the_core_even_beside_a_wide_side():
+    # Hypothesis found it: U_1 = a3 - (a3 - a2) cancels to 0 for (0, 1e-121,
+    # 1), which put the core outside its own alpha = 1 cut
+    tri = np.array([0.0, 1.4478360558132223e-121, 1.0])
+    lo, up = alpha_cuts(tri, [1.0])
+    assert lo[0] == up[0] == tri[1]
+    assert float(membership(tri, up[0])) == 1.0
+    lo, up = alpha_cuts(np.array([-1.0, 1e-130, 1e-120]), [1.0])
+    assert lo[0] == up[0] == 1e-130
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.tuples(st.floats(-100, 100), st.floats(0, 50), st.floats(0, 50)),
        st.floats(0, 1))

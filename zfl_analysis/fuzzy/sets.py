@@ -61,7 +61,10 @@ def membership(triangles, x):
 def alpha_cuts(triangles, alphas=ALPHA_LEVELS):
     """Lower and upper ends of the alpha-cuts of triangles.
 
-    ``L_alpha = a1 + alpha (a2 - a1)`` and ``U_alpha = a3 - alpha (a3 - a2)``.
+    ``L_alpha = a1 + alpha (a2 - a1)`` and ``U_alpha = a3 - alpha (a3 - a2)``;
+    the cut at ``alpha = 1`` is the core ``a2`` exactly (the formulas lose
+    it to cancellation when one side is far narrower than ``|a1|`` or
+    ``|a3|``, e.g. ``(0, 1e-121, 1)``, putting the core outside the set).
 
     Returns
     -------
@@ -70,7 +73,9 @@ def alpha_cuts(triangles, alphas=ALPHA_LEVELS):
     tri = np.asarray(triangles, dtype=float)
     alphas = np.asarray(alphas, dtype=float)
     a1, a2, a3 = (tri[..., i, None] for i in range(3))
-    return a1 + alphas * (a2 - a1), a3 - alphas * (a3 - a2)
+    core = alphas == 1.0
+    return (np.where(core, a2, a1 + alphas * (a2 - a1)),
+            np.where(core, a2, a3 - alphas * (a3 - a2)))
 
 
 def gmir(triangles):
