@@ -5,7 +5,7 @@
 :func:`measure` runs the full paper grid — 5 scenarios x the paper's four
 controllers (zfl, fl1, fl2, flpid; those registered) x noise none (seed 0)
 / low / high (seeds 0..9) = 420 runs — through
-:func:`zfl_analysis.reproduce.run_grid`
+:func:`zfl_analysis.paper.reproduce.run_grid`
 
 * on the default local process pool (one worker per available CPU,
   including the pool's start-up), against the target of 60 s;
@@ -98,10 +98,10 @@ def measure(quick=False):
         statistics, figures, total of a full ``reproduce`` of that grid).
     """
     import zfl_analysis as zfl
-    from zfl_analysis import reproduce as rp
+    from zfl_analysis.paper import catalog, reproduce as rp
 
     available = zfl.available_controllers()
-    controllers = [c for c in rp.PAPER_CONTROLLERS if c in available]
+    controllers = [c for c in catalog.paper_controllers() if c in available]
     scenarios = ("circle",) if quick else zfl.SCENARIOS
     seeds = 2 if quick else 10
     tasks = rp.build_tasks(controllers, scenarios, seeds, "sim",

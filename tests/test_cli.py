@@ -167,17 +167,18 @@ def test_reproduce_custom_grid_is_deterministic(capsys, tmp_path):
 
 
 # --------------------------------------------------------------- bench
-def test_bench_runs_the_suite(capsys):
-    if not cli.BENCH_SCRIPT.is_file():
+def test_bench_runs_the_suite(capfd):
+    # the suite runs in a child interpreter: capture at the file descriptors
+    if not cli.bench.BENCH_SCRIPT.is_file():
         pytest.skip("not a source checkout")
-    status, out, err = call(capsys, "bench", "--json", "--quick",
+    status, out, err = call(capfd, "bench", "--json", "--quick",
                             "--no-anchor-venv")
     assert status == 0, err
     assert json.loads(out)["quick"] is True
 
 
 def test_bench_outside_a_checkout(capsys, monkeypatch, tmp_path):
-    monkeypatch.setattr(cli, "BENCH_SCRIPT", tmp_path / "nope" / "run.py")
+    monkeypatch.setattr(cli.bench, "BENCH_SCRIPT", tmp_path / "nope" / "run.py")
     status, out, err = call(capsys, "bench", "--quick")
     assert status == 2
     assert "source checkout" in err and out == ""

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from zfl_analysis.fuzzy import RuleBaseError
-from zfl_analysis.fuzzy.mamdani import MamdaniInference, load_mamdani
+from zfl_analysis.fuzzy import MamdaniInference, load_mamdani
 
 TABLES = (Path(__file__).resolve().parents[1] / "zfl_analysis" / "data"
           / "zhao_fgs_pid.toml")

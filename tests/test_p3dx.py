@@ -347,7 +347,7 @@ def test_reproduce_plant_p3dx_smoke(tmp_path, capsys):
     import csv
 
     from zfl_analysis.cli import main
-    from zfl_analysis.p3dx_experiments import kendall_tau
+    from zfl_analysis.paper.p3dx_experiments import kendall_tau
 
     assert kendall_tau("abc", "abc") == 1.0 and kendall_tau("abc", "cba") == -1
     rc = main(["reproduce", "--plant", "p3dx", "--quick", "--controllers",

@@ -17,7 +17,8 @@ import pytest
 from scipy import stats
 
 import zfl_analysis as zfl
-from zfl_analysis import cli, claims, reproduce as rp, statistics as zst
+from zfl_analysis import cli, statistics as zst
+from zfl_analysis.paper import catalog, claims, reproduce as rp
 
 REPO = Path(__file__).resolve().parents[1]
 COMMITTED = REPO / "paper_figures" / "metrics.csv"
@@ -308,7 +309,7 @@ def test_quick_reproduce_rows(quick_run):
     rows = rp.read_metrics_csv(out / "metrics.csv")
     with open(out / "metrics.csv", newline="", encoding="utf-8") as fh:
         assert next(csv.reader(fh)) == list(rp.CSV_HEADER)
-    controllers = rp.default_controllers()
+    controllers = catalog.default_controllers()
     n_metrics = len({r["metric"] for r in rows})
     runs = {(r["scenario"], r["controller"], r["noise"], r["seed"])
             for r in rows}
@@ -354,7 +355,7 @@ def test_committed_metrics_are_reproduced(quick_run):
 def test_paper_figures_have_units_and_no_empty_panels():
     import matplotlib
     matplotlib.use("Agg")
-    from zfl_analysis import figures_paper as fp
+    from zfl_analysis.paper import figures as fp
 
     fig5 = fp.membership_figure()
     xlabels = [ax.get_xlabel() for ax in fig5.axes]

@@ -10,28 +10,36 @@ The public surface::
     res = zfl.run("zfl", "circle", noise="high", seed=3)
     res.response, res.metrics
 """
+from importlib.metadata import PackageNotFoundError, version as _version
+
 from . import fuzzy, metrics, noise, scenarios, signals, systems
 from .experiment import RunResult, run
 from .maps import FuzzyMap, OMEGA_MAX_PRESETS, P_PRESETS, fuzzy_map
 from .metrics import tracking_metrics
 from .noise import NOISE_LEVELS, wheel_noise
-from .scenarios import SCENARIOS, Scenario, scenario
+from .scenarios import (SCENARIOS, Scenario, ScenarioSpec, available_scenarios,
+                        register_scenario, scenario)
 from .simulation import ClosedLoop, closed_loop, simulate
 from .systems import (tracking_error, tracking_error_system, unicycle,
                       unicycle_continuous, WheelGeometry)
 from .systems.p3dx import p3dx_plant
-from .systems.controllers import (available_controllers, controller,
+from .systems.controllers import (ControllerSpec, available_controllers,
+                                  controller, controller_spec,
                                   register_controller)
 from .systems.fuzzy_map import fuzzy_controller, fuzzy_map_system
 from .fuzzy import load_rule_base, default_rule_base_path, RuleBaseError
 
 from . import analysis  # noqa: E402  (control surfaces, describing functions)
 
-__version__ = "0.1.0"
+try:
+    __version__ = _version("zfl_analysis")
+except PackageNotFoundError:              # pragma: no cover - not installed
+    __version__ = "unknown"
 
 __all__ = [
-    "scenario", "SCENARIOS", "Scenario", "controller", "available_controllers",
-    "register_controller", "fuzzy_map", "FuzzyMap", "OMEGA_MAX_PRESETS",
+    "scenario", "SCENARIOS", "Scenario", "ScenarioSpec", "available_scenarios",
+    "register_scenario", "controller", "available_controllers",
+    "register_controller", "controller_spec", "ControllerSpec", "fuzzy_map", "FuzzyMap", "OMEGA_MAX_PRESETS",
     "P_PRESETS", "unicycle", "unicycle_continuous", "WheelGeometry",
     "p3dx_plant", "tracking_error", "tracking_error_system", "fuzzy_controller",
     "fuzzy_map_system", "closed_loop", "ClosedLoop", "simulate", "run",

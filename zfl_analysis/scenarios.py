@@ -14,16 +14,17 @@ heading, speed or turn rate (e.g. Kanayama's) get them exactly.
 ``inputs`` of :func:`control.input_output_response`.
 """
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 
 from ._checks import as_finite_array, check_choice
 
-__all__ = ["SCENARIOS", "Scenario", "scenario", "LineReference",
-           "CircleReference", "LemniscateReference", "BSplineReference"]
-
-#: Canonical names of the paper's scenarios, in the paper's order.
-SCENARIOS = ("line", "circle", "lemniscate", "bspline1", "bspline2")
+__all__ = ["SCENARIOS", "Scenario", "ScenarioSpec", "scenario",
+           "scenario_spec", "register_scenario", "available_scenarios",
+           "ensure_scenario_registered",
+           "LineReference", "CircleReference", "LemniscateReference",
+           "BSplineReference"]
 
 # Paper data (Sec. IV-B): knots, control points, run length T (s) and
 # initial position (m). Initial heading is -pi (0 on the real robot, Sec. V).
@@ -37,10 +38,6 @@ _BSPLINE2_KNOTS = (0, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 9)
 _BSPLINE2_POINTS = (
     (1.61, 1.92, 1.76, 0.60, 0.59, 1.76, 1.87, 0.43, 0.59, 1.54, 1.81, 1.66),
     (3.15, 2.80, 2.53, 2.79, 1.88, 2.19, 1.32, 1.61, 0.77, 0.94, 0.97, 0.92))
-_PAPER_T_AND_START = {"line": (7.0, 5.25, 4.0), "circle": (25.0, 5.25, 4.0),
-                      "lemniscate": (25.0, 5.25, 4.0),
-                      "bspline1": (28.0, 1.0, 3.0),
-                      "bspline2": (25.0, 1.5, 3.0)}
 _SIM_H = 0.05           # s, paper Sec. IV-B
 _REAL_ROBOT_H = 1.0     # s, paper Sec. V
 
@@ -374,32 +371,146 @@ class Scenario:
         return np.vstack(self.reference(self.timepts))
 
 
-def _canonical_name(name):
-    if not isinstance(name, str):
-        raise TypeError(f"scenario name must be a string, got {name!r}")
-    # "B-Spline 1", "bspline_1" and "BSPLINE1" all mean "bspline1".
-    key = "".join(ch for ch in name.lower() if ch not in " -_")
-    return check_choice(key, "scenario", SCENARIOS)
-
-
-def _paper_path(name, T):
-    # The analytic classes' defaults are the paper's eqs. 23-25.
-    analytic = {"line": LineReference, "circle": CircleReference,
-                "lemniscate": LemniscateReference}
-    if name in analytic:
-        return analytic[name]()
-    knots, points = {"bspline1": (_BSPLINE1_KNOTS, _BSPLINE1_POINTS),
-                     "bspline2": (_BSPLINE2_KNOTS, _BSPLINE2_POINTS)}[name]
-    return BSplineReference(knots, points, duration=T)
-
-
-def scenario(name, real_robot=False, h=None, T=None):
-    """Return one of the paper's five scenarios.
+@dataclass(frozen=True)
+class ScenarioSpec:
+    """A scenario as the package knows it, declared once.
 
     Parameters
     ----------
     name : str
-        One of :data:`SCENARIOS` (``"line"``, ``"circle"``,
+        Canonical name (lower case, no spaces: ``"bspline1"``).
+    title : str
+        Name in figures and tables (``"B-Spline 1"``).
+    path : callable
+        ``path(T)`` returns the reference path for a run of length `T`
+        (an object with ``reference``, ``velocity`` and ``acceleration``
+        methods, like :class:`LineReference`).
+    T : float
+        Default run length, s.
+    start : (float, float)
+        Start position ``(x0, y0)``, m; the heading is -pi (Sec. IV) or 0
+        (the real robot, Sec. V).
+    figure : int, optional
+        Number of the paper's tracking figure of this scenario (Figs.
+        8-12); None for a scenario the paper does not have.
+    """
+
+    name: str
+    title: str
+    path: object
+    T: float
+    start: tuple
+    figure: int = None
+
+    def __post_init__(self):
+        if _key(self.name) != self.name:
+            raise ValueError(f"scenario name must be lower case without "
+                             f"spaces, hyphens or underscores, got "
+                             f"{self.name!r}")
+        if not callable(self.path):
+            raise TypeError(f"scenario {self.name!r}: path must be callable")
+        if not (np.isfinite(self.T) and self.T > 0):
+            raise ValueError(f"scenario {self.name!r}: T must be a positive "
+                             f"number of seconds, got {self.T!r}")
+        as_finite_array(self.start, f"scenario {self.name!r} start",
+                        shape=(2,))
+
+    @property
+    def is_paper(self):
+        """True for one of the paper's five scenarios."""
+        return self.figure is not None
+
+
+_SPECS = {}
+
+
+def register_scenario(spec):
+    """Make `spec` (a :class:`ScenarioSpec`) available as ``scenario(spec.name)``.
+
+    Every grid, figure and command that lists scenarios then includes it.
+    Returns `spec`.
+    """
+    if not isinstance(spec, ScenarioSpec):
+        raise TypeError(f"register_scenario takes a ScenarioSpec, got "
+                        f"{spec!r}")
+    _SPECS[spec.name] = spec
+    return spec
+
+
+def ensure_scenario_registered(spec):
+    """Register `spec` unless a scenario of that name is registered (for
+    workers that receive a spec with a grid task); returns the registered
+    spec of that name."""
+    return _SPECS.setdefault(spec.name, spec)
+
+
+def available_scenarios():
+    """Names of the registered scenarios: the paper's five, then others."""
+    return tuple(_SPECS)
+
+
+def _key(name):
+    # "B-Spline 1", "bspline_1" and "BSPLINE1" all mean "bspline1".
+    return "".join(ch for ch in name.lower() if ch not in " -_")
+
+
+def _canonical_name(name):
+    if not isinstance(name, str):
+        raise TypeError(f"scenario name must be a string, got {name!r}")
+    return check_choice(_key(name), "scenario", tuple(_SPECS))
+
+
+def scenario_spec(name):
+    """The :class:`ScenarioSpec` of `name` (case, spaces, hyphens ignored)."""
+    return _SPECS[_canonical_name(name)]
+
+
+# Paths are module-level functions (or partials of one), so that a
+# ScenarioSpec pickles by reference and travels to worker processes.
+def _line_path(T):
+    return LineReference()              # the class defaults are eq. 23
+
+
+def _circle_path(T):
+    return CircleReference()            # eq. 24
+
+
+def _lemniscate_path(T):
+    return LemniscateReference()        # eq. 25
+
+
+def _bspline_path(knots, points, T):
+    return BSplineReference(knots, points, duration=T)   # eqs. 26-30
+
+
+# Paper data (Sec. IV-B, eqs. 23-30; Figs. 8-12).
+for _spec in (
+        ScenarioSpec("line", "Line", _line_path, 7.0, (5.25, 4.0), figure=8),
+        ScenarioSpec("circle", "Circle", _circle_path, 25.0, (5.25, 4.0),
+                     figure=9),
+        ScenarioSpec("lemniscate", "Lemniscate", _lemniscate_path, 25.0,
+                     (5.25, 4.0), figure=10),
+        ScenarioSpec("bspline1", "B-Spline 1",
+                     partial(_bspline_path, _BSPLINE1_KNOTS, _BSPLINE1_POINTS),
+                     28.0, (1.0, 3.0), figure=11),
+        ScenarioSpec("bspline2", "B-Spline 2",
+                     partial(_bspline_path, _BSPLINE2_KNOTS, _BSPLINE2_POINTS),
+                     25.0, (1.5, 3.0), figure=12)):
+    register_scenario(_spec)
+del _spec
+
+#: Canonical names of the paper's scenarios, in the paper's order.
+SCENARIOS = available_scenarios()
+
+
+def scenario(name, real_robot=False, h=None, T=None):
+    """Return a registered scenario (the paper's five, or one of yours).
+
+    Parameters
+    ----------
+    name : str
+        A registered scenario (:func:`available_scenarios`; the paper's
+        :data:`SCENARIOS` are ``"line"``, ``"circle"``,
         ``"lemniscate"``, ``"bspline1"``, ``"bspline2"``). Case, spaces,
         hyphens and underscores are ignored, so ``"B-Spline 1"`` works.
     real_robot : bool, optional
@@ -423,11 +534,11 @@ def scenario(name, real_robot=False, h=None, T=None):
         If `name` is unknown (the message lists the valid names), or if
         `T` is not a whole number of sample times `h`.
     """
-    key = _canonical_name(name)
-    paper_T, x0, y0 = _PAPER_T_AND_START[key]
-    T = paper_T if T is None else T
+    spec = scenario_spec(name)
+    x0, y0 = spec.start
+    T = spec.T if T is None else T
     if h is None:
         h = _REAL_ROBOT_H if real_robot else _SIM_H
     heading = 0.0 if real_robot else -np.pi
-    return Scenario(key, T, h, (x0, y0, heading), _paper_path(key, T),
+    return Scenario(spec.name, T, h, (x0, y0, heading), spec.path(T),
                     real_robot=real_robot)

@@ -10,7 +10,8 @@ from .rulefile import load_rule_base, default_rule_base_path
 from .zfl import ZFLInference
 from .sugeno import SugenoInference
 from .type2 import IntervalType2Inference
-from .mamdani import MamdaniInference, load_mamdani
+from .mamdani import MamdaniInference
+from .mamdani_file import load_mamdani
 
 __all__ = [
     "membership", "alpha_cuts", "gmir", "check_triangles", "ALPHA_LEVELS",

@@ -36,7 +36,7 @@ from .mamdani_centroid import (_Output, _aggregate_terms, _moments_exact,
                                _moments_exact_one)
 from .sets import check_triangles, membership
 
-__all__ = ["MamdaniInference", "load_mamdani", "DEFUZZIFICATIONS"]
+__all__ = ["MamdaniInference", "DEFUZZIFICATIONS"]
 
 #: Defuzzification methods of :class:`MamdaniInference`.
 DEFUZZIFICATIONS = ("exact", "grid")
@@ -377,4 +377,3 @@ def _grade(x, a1, a2, a3):
 
 
 # the loader builds a MamdaniInference: imported last, re-exported here
-from .mamdani_file import load_mamdani  # noqa: E402

@@ -2,7 +2,7 @@
 
 A rule base is data. The paper's Table 1 ships as
 ``zfl_analysis/data/paper_table1.toml``; :func:`load_rule_base`
-(:mod:`.rulefile`, re-exported here) reads that file or a user's edited
+(in :mod:`.rulefile`; both are exported by :mod:`zfl_analysis.fuzzy`) reads that file or a user's edited
 copy and refuses malformed ones with an error that names the file, the
 line, the rule and the field.  This module holds :class:`RuleBase`, the
 validated data itself.
@@ -199,8 +199,4 @@ def _orders(m):
     return permutations(range(m))
 
 
-# the loader builds RuleBase objects: imported last, re-exported here
-from .rulefile import default_rule_base_path, load_rule_base  # noqa: E402
-
-__all__ = ["RuleBase", "RuleBaseError", "load_rule_base",
-           "default_rule_base_path"]
+__all__ = ["RuleBase", "RuleBaseError"]

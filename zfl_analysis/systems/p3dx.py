@@ -88,6 +88,11 @@ def _mujoco():
     return mujoco
 
 
+def check_mujoco():
+    """Raise ``ImportError`` (with the install command) if MuJoCo is missing."""
+    _mujoco()
+
+
 def _nonnegative(value, name):
     if isinstance(value, bool) or not isinstance(value, numbers.Real) \
             or not (isfinite(value) and value >= 0):

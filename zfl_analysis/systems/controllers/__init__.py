@@ -1,49 +1,107 @@
-"""Controller factories, reachable by name through :func:`controller`.
+"""Controllers by name: the registry of :class:`~.spec.ControllerSpec`.
 
 Every controller is a python-control ``NonlinearIOSystem`` with inputs
-``xr, yr, x, y, theta`` and outputs ``v, omega``. New controllers register
-a factory with :func:`register_controller`.
+``xr, yr, x, y, theta`` and outputs ``v, omega``. Each controller module
+declares its :class:`~.spec.ControllerSpec` (label, group, options,
+presets, tunable space) beside its factory; this module registers them.
+A controller of your own is one call::
+
+    import zfl_analysis as zfl
+    from zfl_analysis.systems.controllers import ControllerSpec, Option
+
+    def my_controller(*, gain=1.0, name="mine"):
+        ...                                     # returns an nlsys
+
+    zfl.register_controller(ControllerSpec(
+        "mine", my_controller, "Mine", "my tracking law",
+        options=(Option("gain", "a gain, 1/s", kind="float", low=0),)))
+
+after which ``zfl.controller("mine")``, ``zfl.run("mine", ...)``, the
+reproduce grids (also on worker processes and Dask clusters: a grid task
+carries the spec) and ``zfl-analysis run --controller mine`` know it.
 """
 from ..._checks import check_choice
+from . import classic, fuzzy, fuzzy_pid, nmpc
+from .spec import CONFIGURATIONS, GROUPS, ControllerSpec, Option, Tunable
 
-_FACTORIES = {}
-_DESCRIPTIONS = {}
-_NEEDS_SCENARIO = set()
+__all__ = ["controller", "register_controller", "available_controllers",
+           "controller_spec", "controller_specs", "needs_scenario",
+           "ensure_registered", "ControllerSpec", "Option", "Tunable",
+           "GROUPS", "CONFIGURATIONS"]
+
+_SPECS = {}
 
 
-def register_controller(name, factory, description="", needs_scenario=False):
-    """Make `factory(**options)` available as ``controller(name, ...)``.
+def register_controller(spec, factory=None, description="",
+                        needs_scenario=False, **fields):
+    """Make a controller available by name.
 
     Parameters
     ----------
-    name : str
-    factory : callable
-        Returns a system with inputs ``xr, yr, x, y, theta`` and outputs
-        ``v, omega``.
-    description : str
-        One line for listings.
-    needs_scenario : bool, default False
-        If True, :func:`zfl_analysis.run` passes ``scenario=`` (the
-        :class:`~zfl_analysis.scenarios.Scenario`, e.g. for a preview of the
-        reference or its derivatives) and ``dt=`` (its sample time, s) to
-        the factory.
+    spec : ControllerSpec or str
+        The controller's spec; or, for a quick registration, its name,
+        with `factory`, `description`, `needs_scenario` and any further
+        :class:`ControllerSpec` fields (``label`` defaults to the name,
+        and undeclared options are passed to the factory unchecked).
+    factory : callable, optional
+        Only with a name: returns a system with inputs ``xr, yr, x, y,
+        theta`` and outputs ``v, omega``.
+
+    Returns
+    -------
+    ControllerSpec
+        The registered spec (a later registration of the same name
+        replaces it).
     """
-    _FACTORIES[name] = factory
-    _DESCRIPTIONS[name] = description
-    if needs_scenario:
-        _NEEDS_SCENARIO.add(name)
-    else:
-        _NEEDS_SCENARIO.discard(name)
+    if not isinstance(spec, ControllerSpec):
+        fields.setdefault("label", spec)
+        spec = ControllerSpec(spec, factory, description=description,
+                              needs_scenario=needs_scenario, **fields)
+    elif factory is not None or fields:
+        raise TypeError("register_controller(spec) takes no other arguments")
+    _SPECS[spec.name] = spec
+    return spec
+
+
+def ensure_registered(spec):
+    """Register `spec` unless a controller of that name is registered.
+
+    Used by workers that receive a spec with a grid task; returns the
+    registered spec of that name.
+    """
+    return _SPECS.setdefault(spec.name, spec)
+
+
+def controller_spec(name):
+    """The :class:`ControllerSpec` registered as `name`.
+
+    Raises
+    ------
+    ValueError
+        If `name` is not registered (the message lists the names).
+    """
+    check_choice(name, "controller", tuple(_SPECS))
+    return _SPECS[name]
+
+
+def controller_specs():
+    """All registered specs: the paper's four in the paper's order, then
+    the rest by their ``order`` and registration."""
+    ranked = sorted(enumerate(_SPECS.values()),
+                    key=lambda kv: (not kv[1].is_paper, kv[1].order, kv[0]))
+    return tuple(spec for _, spec in ranked)
 
 
 def needs_scenario(name):
     """True if the controller's factory takes ``scenario=`` and ``dt=``."""
-    return name in _NEEDS_SCENARIO
+    return controller_spec(name).needs_scenario
 
 
 def available_controllers():
-    """Names of the registered controllers, with one-line descriptions."""
-    return dict(_DESCRIPTIONS)
+    """Names of the registered controllers, in registration order, with
+    one-line descriptions (:func:`controller_specs` gives the paper's
+    order)."""
+    return {s.name: s.description for s in _SPECS.values()}
 
 
 def controller(name="zfl", **options):
@@ -56,7 +114,8 @@ def controller(name="zfl", **options):
         ``"fl1"`` (type-1 Sugeno baseline); see
         :func:`available_controllers` for all.
     **options
-        Passed to the controller's factory. The fuzzy controllers take
+        Options declared by the controller's spec
+        (``controller_spec(name).options``). The fuzzy controllers take
         ``omega_max`` (``"rad_s"`` default, ``"rpm"`` or rad/s), ``p``
         (Z-FL weight exponent, default 4), ``rule_base`` (a file or
         RuleBase), ``observation_reliability``, ``composed``, ``name``
@@ -66,54 +125,24 @@ def controller(name="zfl", **options):
     -------
     control.NonlinearIOSystem
         Inputs ``xr, yr, x, y, theta``; outputs ``v, omega``.
+
+    Raises
+    ------
+    TypeError
+        For an option the controller does not take.
+    ValueError
+        For an unknown name or an option value out of its range.
+
+    Examples
+    --------
+    >>> import zfl_analysis as zfl
+    >>> zfl.controller("fl1").output_labels
+    ['v', 'omega']
     """
-    check_choice(name, "controller", tuple(_FACTORIES))
-    return _FACTORIES[name](**options)
+    return controller_spec(name).build(**options)
 
 
-def _fuzzy_factory(map_name):
-    # options each map understands beyond the common ones
-    specific = {"zfl": ("p", "observation_reliability"),
-                "fl2": ("type_reducer", "fou_shrink", "lower_height")}
-
-    def factory(*, omega_max="rad_s", rule_base=None, composed=False,
-                name=None, dt=None, **map_options):
-        from ...maps import fuzzy_map
-        from ..fuzzy_map import fuzzy_controller
-
-        unknown = sorted(set(map_options) - set(specific.get(map_name, ())))
-        if unknown:
-            raise TypeError(
-                f"controller {map_name!r} got unexpected option(s) {unknown};"
-                " it takes omega_max, rule_base, composed, name, dt"
-                + "".join(f", {o}" for o in specific.get(map_name, ())))
-        fmap = fuzzy_map(map_name, omega_max=omega_max, rule_base=rule_base,
-                         **map_options)
-        return fuzzy_controller(fmap, name=name, dt=dt, composed=composed)
-
-    return factory
-
-
-register_controller("zfl", _fuzzy_factory("zfl"),
-                    "Z-number fuzzy logic: alpha-cut interpolation + GMIR (the paper)")
-register_controller("fl1", _fuzzy_factory("fl1"),
-                    "type-1 zero-order Sugeno fuzzy logic on the same rules")
-register_controller("fl2", _fuzzy_factory("fl2"),
-                    "interval type-2 Sugeno fuzzy logic (FOU, Karnik-Mendel) on the same rules")
-
-from .classic import kanayama as _kanayama, purepursuit as _purepursuit  # noqa: E402
-
-register_controller("kanayama", _kanayama,
-                    "Kanayama et al. (1990) tracking law (reference heading, "
-                    "speed, turn rate)", needs_scenario=True)
-register_controller("purepursuit", _purepursuit,
-                    "pure pursuit of the reference 0.5 s ahead, arc-time speed law",
-                    needs_scenario=True)
-from .fuzzy_pid import fuzzy_pid_controller as _flpid  # noqa: E402
-register_controller("flpid", _flpid, "Zhao fuzzy gain-scheduled PID, two loops (Mamdani min-max, centroid)", needs_scenario=True)
-
-from .nmpc import nmpc as _nmpc  # noqa: E402
-register_controller("nmpc", _nmpc, "nonlinear MPC (CasADi multiple shooting; IPOPT, FATROP, GN-SQP / RTI), 1 s preview", needs_scenario=True)
-
-__all__ = ["controller", "register_controller", "available_controllers",
-           "needs_scenario"]
+for _module in (fuzzy, classic, fuzzy_pid, nmpc):
+    for _spec in _module.SPECS:
+        register_controller(_spec)
+del _module, _spec

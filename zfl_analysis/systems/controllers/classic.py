@@ -45,6 +45,7 @@ from ...maps import resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import D_MIN, _raise_nonfinite
 from ..unicycle import wrap_angle_scalar
+from .spec import ControllerSpec, Option, Tunable
 
 __all__ = ["KANAYAMA_GAINS", "V_MAX", "LOOKAHEAD_TIME", "ClassicController",
            "KanayamaController", "PurePursuitController", "kanayama",
@@ -391,3 +392,45 @@ def purepursuit(*, scenario=None, dt=None, lookahead_time=LOOKAHEAD_TIME,
         sc, lookahead_time=check_positive(lookahead_time, "lookahead_time"),
         v_max=check_positive(v_max, "v_max"),
         omega_max=resolve_omega_max(omega_max), name=name, dt=dt)
+
+
+# ------------------------------------------------------------------- specs
+_OMEGA = Option("omega_max", "yaw-rate bound, rad/s, or a preset",
+                kind="float", low=0.0, open_low=True, presets=("rad_s", "rpm"))
+_CONTEXT = (Option("scenario", "the reference (zfl.run passes it)"),
+            Option("dt", "time base, s (None: the loop's)"),
+            Option("name", "system name", kind="str"))
+_V_MAX = Option("v_max", "speed bound, m/s", kind="float", low=0.0,
+                open_low=True)
+
+SPECS = (
+    ControllerSpec(
+        "kanayama", kanayama, "Kanayama",
+        "Kanayama et al. (1990) tracking law (reference heading, speed, "
+        "turn rate)",
+        group="rival", order=10, needs_scenario=True,
+        options=_CONTEXT + (
+            Option("K_x", "along-track gain, 1/s", kind="float", low=0.0),
+            Option("K_y", "cross-track gain, 1/m^2", kind="float", low=0.0),
+            Option("K_theta", "heading gain, 1/m", kind="float", low=0.0),
+            _V_MAX,
+            Option("v_min", "lower speed bound, m/s", kind="float"),
+            _OMEGA),
+        # docs/method.md §11: gains for the 1 s sample time of Sec. V
+        presets={"real_robot": {"omega_max": "rpm", "K_x": 0.5, "K_y": 4.0,
+                                "K_theta": 4.0}},
+        tunable=(Tunable("K_x", 0.1, 10.0, "log", "along-track gain, 1/s"),
+                 Tunable("K_y", 0.5, 100.0, "log", "cross-track gain, 1/m^2"),
+                 Tunable("K_theta", 0.5, 50.0, "log", "heading gain, 1/m"))),
+    ControllerSpec(
+        "purepursuit", purepursuit, "pure pursuit",
+        "pure pursuit of the reference 0.5 s ahead, arc-time speed law",
+        group="rival", order=11, needs_scenario=True,
+        options=_CONTEXT + (
+            Option("lookahead_time", "look-ahead time tau, s", kind="float",
+                   low=0.0, open_low=True),
+            _V_MAX, _OMEGA),
+        presets={"real_robot": {"omega_max": "rpm"}},
+        tunable=(Tunable("lookahead_time", 0.1, 5.0, "log",
+                         "look-ahead time, s"),)),
+)

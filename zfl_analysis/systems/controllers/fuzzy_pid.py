@@ -54,10 +54,12 @@ import control as ct
 import numpy as np
 
 from ..._checks import check_positive
-from ...fuzzy.mamdani import DEFUZZIFICATIONS, MamdaniInference, load_mamdani
+from ...fuzzy.mamdani import DEFUZZIFICATIONS, MamdaniInference
+from ...fuzzy.mamdani_file import load_mamdani
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import tracking_error_in_block
 from ..unicycle import wrap_angle_scalar
+from .spec import ControllerSpec, Option, Tunable
 
 __all__ = ["FuzzyPIDController", "fuzzy_pid_controller",
            "default_fuzzy_pid_tables_path", "FUZZY_PID_STATES"]
@@ -351,3 +353,38 @@ def fuzzy_pid_controller(*, dt=0.05,
              _Loop("omega", kp_omega, kd_omega, e_scale_omega,
                    de_scale_omega, h, wrap=True))
     return FuzzyPIDController(engine, loops, h, name)
+
+
+# -------------------------------------------------------------------- spec
+SPECS = (
+    ControllerSpec(
+        "flpid", fuzzy_pid_controller, "FL-PID",
+        "Zhao fuzzy gain-scheduled PID, two loops (Mamdani min-max, centroid)",
+        group="paper", order=3, needs_scenario=True, cost=2.0,
+        options=(
+            Option("dt", "sample time h, s", kind="float", low=0.0,
+                   open_low=True),
+            Option("kp_v", "(min, max) proportional gain of the speed loop, 1/s"),
+            Option("kd_v", "(min, max) derivative gain of the speed loop"),
+            Option("e_scale_v", "error normalisation of the speed loop, m",
+                   kind="float", low=0.0, open_low=True),
+            Option("de_scale_v", "error-rate normalisation of the speed "
+                   "loop, m/s", kind="float", low=0.0, open_low=True),
+            Option("kp_omega", "(min, max) proportional gain of the heading "
+                   "loop, 1/s"),
+            Option("kd_omega", "(min, max) derivative gain of the heading loop"),
+            Option("e_scale_omega", "error normalisation of the heading "
+                   "loop, rad", kind="float", low=0.0, open_low=True),
+            Option("de_scale_omega", "error-rate normalisation of the "
+                   "heading loop, rad/s", kind="float", low=0.0,
+                   open_low=True),
+            Option("defuzzification", "exact or grid centroid", kind="str",
+                   presets=DEFUZZIFICATIONS),
+            Option("tables", "TOML file of the gain-scheduling rule tables"),
+            Option("name", "system name", kind="str"),
+            Option("scenario", "the reference (zfl.run passes it; unused)")),
+        tunable=(Tunable("e_scale_v", 0.1, 10.0, "log"),
+                 Tunable("de_scale_v", 0.1, 10.0, "log"),
+                 Tunable("e_scale_omega", 0.3, 10.0, "log"),
+                 Tunable("de_scale_omega", 0.2, 20.0, "log"))),
+)

@@ -42,6 +42,7 @@ from ...maps import resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import _raise_nonfinite
 from ..unicycle import WheelGeometry
+from .spec import ControllerSpec, Option, Tunable
 
 __all__ = ["NMPCController", "nmpc", "NMPC_SOLVERS", "NMPC_DYNAMICS"]
 
@@ -407,3 +408,35 @@ def nmpc(*, scenario=None, dt=None, horizon=20, solver="ipopt",
               "v_max": v_max, "omega_max": w_max, "wheel_limits": wheel,
               **{f"w_{k}": v for k, v in w.items()}}
     return NMPCController(sc, problem, name=name, params=params)
+
+
+# -------------------------------------------------------------------- spec
+SPECS = (
+    ControllerSpec(
+        "nmpc", nmpc, "NMPC",
+        "nonlinear MPC (CasADi multiple shooting; IPOPT, FATROP, GN-SQP / "
+        "RTI), 1 s preview",
+        group="rival", order=12, needs_scenario=True, cost=40.0,
+        options=(
+            Option("scenario", "the reference to preview (zfl.run passes it)"),
+            Option("dt", "sample time, s (must equal the scenario's h)"),
+            Option("horizon", "prediction intervals N", kind="int", low=1),
+            Option("solver", "NLP solver", kind="str", presets=NMPC_SOLVERS),
+            Option("dynamics", "prediction model", kind="str",
+                   presets=NMPC_DYNAMICS),
+            Option("v_max", "speed bound, m/s", kind="float", low=0.0,
+                   open_low=True),
+            Option("omega_max", "yaw-rate bound, rad/s, or a preset",
+                   kind="float", low=0.0, open_low=True,
+                   presets=("rad_s", "rpm")),
+            Option("weights", "overrides of the cost weights (dict)"),
+            Option("wheel_limits", "constrain the wheel rim speeds",
+                   kind="bool"),
+            Option("geometry", "WheelGeometry for the wheel limits"),
+            Option("name", "system name", kind="str")),
+        presets={"real_robot": {"omega_max": "rpm"}},
+        tunable=(Tunable("weights.position", 0.1, 1000.0, "log"),
+                 Tunable("weights.heading", 0.0, 10.0),
+                 Tunable("weights.dv", 0.0, 10.0),
+                 Tunable("weights.domega", 0.0, 10.0))),
+)

@@ -1,0 +1,176 @@
+"""What the subcommands of ``zfl-analysis`` share: errors, option types, output.
+
+Every user error is a :class:`UserError`; :func:`zfl_analysis.cli.main`
+prints it as one line ``zfl-analysis: error: ...`` on stderr and exits
+with status 2.
+"""
+import argparse
+import json
+import math
+from pathlib import Path
+
+from ..fuzzy import RuleBaseError
+from ..metrics import METRIC_UNITS, PAPER_METRICS
+from ..scenarios import scenario as make_scenario
+from ..systems.controllers import available_controllers
+
+__all__ = ["PROG", "UserError", "Parser", "number_or_name", "positive_int",
+           "name_list", "check_controller", "check_scenario",
+           "check_controllers", "controller_options", "add_map_options",
+           "run_error", "save_figure", "json_safe", "print_json",
+           "format_metrics"]
+
+PROG = "zfl-analysis"
+
+
+class UserError(Exception):
+    """A problem with the command line or its inputs (exit status 2)."""
+
+
+class Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` that raises :class:`UserError` instead of exiting."""
+
+    def error(self, message):
+        raise UserError(f"{message} (see '{self.prog} --help')")
+
+
+# ------------------------------------------------------------ option types
+def number_or_name(text):
+    """A float if `text` parses as a finite one, else the text (a preset)."""
+    try:
+        value = float(text)
+    except ValueError:
+        return text
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return value
+
+
+def positive_int(text):
+    """A whole number >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def name_list(text):
+    """Comma-separated names; an empty list is an error."""
+    names = [part.strip() for part in text.split(",") if part.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError(
+            f"needs at least one name, got {text!r}")
+    return names
+
+
+def add_map_options(parser, p_help):
+    """``--omega-max``, ``--p`` and ``--rule-base`` of the fuzzy controllers."""
+    parser.add_argument("--omega-max", type=number_or_name,
+                        metavar="rad_s|rpm|FLOAT",
+                        help="angular-velocity bound: preset or rad/s "
+                        "(default rad_s = 6 rad/s; rpm = 6 rpm)")
+    parser.add_argument("--p", type=number_or_name, metavar="P",
+                        help=p_help)
+    parser.add_argument("--rule-base", metavar="FILE",
+                        help="TOML rule-base file (default the paper's "
+                        "Table 1)")
+
+
+# ------------------------------------------------------------- validation
+def check_controller(name):
+    """`name` if it is a registered controller, else a :class:`UserError`."""
+    if name not in available_controllers():
+        raise UserError(f"unknown controller {name!r}; choose one of "
+                        + ", ".join(repr(c) for c in available_controllers()))
+    return name
+
+
+def check_controllers(names):
+    """Each of `names` checked, duplicates dropped (order kept)."""
+    return [check_controller(c) for c in dict.fromkeys(names)]
+
+
+def check_scenario(name, real_robot=False):
+    """The :class:`~zfl_analysis.Scenario` called `name`, or a :class:`UserError`."""
+    try:
+        return make_scenario(name, real_robot=real_robot)
+    except (TypeError, ValueError) as exc:
+        raise UserError(str(exc)) from None
+
+
+def controller_options(args):
+    """Controller options given on the command line (others left default)."""
+    options = {}
+    if args.omega_max is not None:
+        options["omega_max"] = args.omega_max
+    if args.p is not None:
+        options["p"] = args.p
+    if args.rule_base is not None:
+        path = Path(args.rule_base)
+        if not path.exists():
+            raise UserError(f"rule-base file {args.rule_base!r} not found")
+        if not path.is_file():
+            raise UserError(f"rule-base file {args.rule_base!r} is not a file")
+        options["rule_base"] = str(path)
+    return options
+
+
+def run_error(exc, args):
+    """The :class:`UserError` for an exception raised while building or running."""
+    if isinstance(exc, RuleBaseError):
+        return UserError(f"bad rule-base file: {exc}")
+    if isinstance(exc, UnicodeDecodeError):
+        return UserError(f"bad rule-base file {args.rule_base!r}: not UTF-8 "
+                         f"text ({exc.reason})")
+    if isinstance(exc, OSError):
+        return UserError(f"cannot read rule-base file {args.rule_base!r}: "
+                         f"{exc.strerror or exc}")
+    return UserError(str(exc))
+
+
+# ----------------------------------------------------------------- output
+def save_figure(fig, path):
+    """Write `fig` to `path` (parents created); a :class:`UserError` if it fails."""
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=110)
+    except (OSError, ValueError) as exc:
+        raise UserError(f"cannot write figure {str(path)!r}: {exc}") from None
+    return path
+
+
+def json_safe(value):
+    """`value` with NumPy scalars and other objects turned into JSON types."""
+    if isinstance(value, dict):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if isinstance(value, (str, int, float, bool)) or value is None:
+        return value
+    if hasattr(value, "item"):               # NumPy scalar
+        return value.item()
+    return str(value)
+
+
+def print_json(value):
+    """Print `value` as one JSON object."""
+    print(json.dumps(json_safe(value)))
+
+
+def format_metrics(metrics, header=None):
+    """Metrics as an aligned text table (paper metrics first) with units."""
+    names = [m for m in PAPER_METRICS if m in metrics]
+    names += [m for m in metrics if m not in names]
+    width = max(len(m) for m in names + ["metric"])
+    lines = [header] if header else []
+    lines.append(f"{'metric':<{width}}  {'value':>12}  unit")
+    lines.append(f"{'-' * width}  {'-' * 12}  ----")
+    for m in names:
+        lines.append(f"{m:<{width}}  {metrics[m]:>12.6g}  "
+                     f"{METRIC_UNITS.get(m, '')}")
+    return "\n".join(lines)

@@ -1,0 +1,83 @@
+"""``zfl-analysis reproduce``: the paper's experiment grids, tables, claims, figures."""
+from ..paper.reproduce import QUICK, reproduce
+from .common import UserError, check_controllers, check_scenario, name_list, positive_int
+from . import reproduce_p3dx
+
+__all__ = ["add_parser", "command"]
+
+#: Seeds of every noisy level unless ``--seeds`` says otherwise.
+DEFAULT_SEEDS = 10
+
+
+def add_parser(sub):
+    """Add ``reproduce`` to the subparsers `sub`."""
+    p = sub.add_parser("reproduce", help="run the paper's experiment grids; "
+                       "write metrics, summary, paired statistics, claim "
+                       "verdicts and Figs. 5, 7-15")
+    p.add_argument("--out", default="paper_figures", metavar="DIR",
+                   help="output directory (default paper_figures)")
+    p.add_argument("--seeds", type=positive_int, metavar="N",
+                   help=f"noisy runs use seeds 0..N-1 (default {DEFAULT_SEEDS}"
+                   f"; --quick: {QUICK['seeds']}; --plant p3dx: "
+                   f"{reproduce_p3dx.DEFAULT_SEEDS})")
+    p.add_argument("--controllers", type=name_list, metavar="A,B",
+                   help="comma-separated controllers (default all registered,"
+                   " the paper's four first)")
+    p.add_argument("--scenarios", type=name_list, metavar="A,B",
+                   help="comma-separated scenarios (default all registered; "
+                   "--quick: " + ",".join(QUICK["scenarios"]) + ")")
+    p.add_argument("--jobs", type=positive_int, metavar="N",
+                   help="local worker processes (default: the CPUs "
+                   "available; 1 runs in this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the grid on a Dask distributed cluster, e.g. "
+                   "tcp://host:8786 (needs zfl_analysis[dask])")
+    p.add_argument("--quick", action="store_true",
+                   help="a small grid, for smoke tests and CI")
+    p.add_argument("--plant", default="unicycle", choices=("unicycle", "p3dx"),
+                   help="p3dx: the paper's Sec. V on the MuJoCo Pioneer 3DX "
+                   "and a kinematic-vs-physics table, files p3dx_* "
+                   "(zfl_analysis.paper.p3dx_experiments; default unicycle)")
+    p.set_defaults(command=command)
+
+
+def command(args):
+    """Run the grids and print where the time went; returns the exit status."""
+    if args.plant == "p3dx":
+        return reproduce_p3dx.command(args)
+    controllers = check_controllers(args.controllers) if args.controllers else None
+    scenarios = None
+    if args.scenarios:
+        scenarios = list(dict.fromkeys(check_scenario(s).name
+                                       for s in args.scenarios))
+    seeds = args.seeds or (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
+    try:
+        summary = reproduce(args.out, controllers, scenarios, seeds,
+                            jobs=args.jobs, scheduler=args.scheduler,
+                            quick=args.quick)
+    except ImportError as exc:
+        raise UserError(str(exc)) from None
+    except OSError as exc:
+        where = (f"the scheduler {args.scheduler!r}" if args.scheduler
+                 else repr(args.out))
+        raise UserError(f"cannot use {where}: {exc}") from None
+    t = summary["seconds"]
+    runs = summary["runs"]
+    grids = ", ".join(f"{k} {v}" for k, v in runs.items())
+    print(f"{sum(runs.values())} runs ({grids}) on {summary['executor']}: "
+          f"grid {t['grid']:.1f} s ({summary['runs_per_s']:.1f} runs/s), "
+          f"statistics {t['statistics']:.1f} s, figures {t['figures']:.1f} s, "
+          f"total {t['total']:.1f} s")
+    by = sorted(summary["run_seconds_by_controller"].items(),
+                key=lambda kv: -kv[1])
+    print("run time by controller (summed over workers): " + ", ".join(
+        f"{c} {sec:.1f} s" for c, sec in by))
+    verdicts = {}
+    for v in summary["claims"].values():
+        verdicts[v] = verdicts.get(v, 0) + 1
+    if verdicts:
+        print("claims: " + ", ".join(f"{n} {v}" for v, n in
+                                     sorted(verdicts.items())))
+    for path in summary["files"]:
+        print(path)
+    return 0

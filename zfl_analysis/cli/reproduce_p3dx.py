@@ -1,0 +1,43 @@
+"""``zfl-analysis reproduce --plant p3dx``: the paper's Sec. V on the MuJoCo Pioneer 3DX."""
+import sys
+
+from ..paper.p3dx_experiments import (DEFAULT_SEEDS, QUICK_SCENARIOS,
+                                      QUICK_SEEDS, reproduce_p3dx)
+from ..paper.catalog import default_controllers, default_scenarios
+from ..systems.p3dx import check_mujoco
+from .common import UserError, check_controllers, check_scenario
+
+__all__ = ["command", "DEFAULT_SEEDS"]
+
+
+def command(args):
+    """Validate, run, report. `args` is the ``reproduce`` namespace
+    (``out``, ``controllers``, ``scenarios``, ``seeds``, ``quick``); other
+    options of ``reproduce`` are ignored. Returns the exit status."""
+    controllers = check_controllers(args.controllers or default_controllers())
+    scenarios = args.scenarios or (
+        list(QUICK_SCENARIOS) if args.quick else default_scenarios())
+    scenarios = list(dict.fromkeys(check_scenario(s).name
+                                   for s in scenarios))
+    seeds = args.seeds or (QUICK_SEEDS if args.quick else DEFAULT_SEEDS)
+    try:
+        check_mujoco()
+    except ImportError as exc:
+        raise UserError(str(exc)) from None
+
+    def log(msg):
+        print(msg, file=sys.stderr, flush=True)
+
+    try:
+        summary = reproduce_p3dx(args.out, controllers, scenarios, seeds,
+                                 log=log)
+    except OSError as exc:
+        raise UserError(f"cannot write to {args.out!r}: {exc}") from None
+    t = summary["seconds"]
+    print(f"{summary['runs']} runs on the MuJoCo Pioneer 3DX and the "
+          f"unicycle ({len(controllers)} controllers x {len(scenarios)} "
+          f"scenarios x noise none/low/high, {seeds} seed(s)); simulation "
+          f"{t['simulation']:.1f} s, total {t['total']:.1f} s")
+    for path in summary["files"]:
+        print(path)
+    return 0

@@ -1,0 +1,69 @@
+"""``zfl-analysis run``: simulate one run and print its metrics."""
+from ..experiment import run as run_experiment
+from ..figures import tracking_figure
+from ..fuzzy import RuleBaseError
+from ..noise import NOISE_LEVELS
+from ..scenarios import available_scenarios
+from ..systems.controllers import available_controllers
+from .common import (add_map_options, check_controller, check_scenario,
+                     controller_options, format_metrics, print_json,
+                     run_error, save_figure)
+
+__all__ = ["add_parser", "command"]
+
+
+def add_parser(sub):
+    """Add ``run`` to the subparsers `sub`."""
+    r = sub.add_parser("run", help="simulate one run and print its metrics")
+    r.add_argument("--controller", default="zfl",
+                   help="controller name: " + ", ".join(available_controllers())
+                   + " (default zfl)")
+    r.add_argument("--scenario", default="circle",
+                   help="scenario: " + ", ".join(available_scenarios())
+                   + " (default circle)")
+    r.add_argument("--noise", default="none", choices=tuple(NOISE_LEVELS),
+                   help="wheel-speed noise level (default none)")
+    r.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    add_map_options(r, "Z-FL weight exponent or preset (controller default 4)")
+    r.add_argument("--real-robot", action="store_true",
+                   help="real-robot settings: h = 1 s, initial heading 0")
+    r.add_argument("--method", default="fused", choices=("fused", "interconnect"),
+                   help="simulator (default fused)")
+    r.add_argument("--plot", metavar="FILE.png",
+                   help="write the tracking figure of the run to this file")
+    r.add_argument("--json", action="store_true",
+                   help="print one JSON object instead of a table")
+    r.set_defaults(command=command)
+
+
+def command(args):
+    """Run it; returns the exit status."""
+    check_controller(args.controller)
+    sc = check_scenario(args.scenario, args.real_robot)
+    options = controller_options(args)
+    try:
+        res = run_experiment(args.controller, sc.name, noise=args.noise,
+                             seed=args.seed, real_robot=args.real_robot,
+                             method=args.method, **options)
+    except (RuleBaseError, OSError, TypeError, ValueError) as exc:
+        # A bad option value or rule file (the library names it); the
+        # controller is built inside run(), which knows the scenario.
+        raise run_error(exc, args) from None
+    if args.plot:
+        save_figure(tracking_figure([res]), args.plot)
+    if args.json:
+        print_json({
+            "controller": args.controller, "scenario": sc.name,
+            "noise": args.noise, "seed": args.seed,
+            "options": {**options, "real_robot": args.real_robot,
+                        "method": args.method},
+            "info": res.info, "metrics": res.metrics})
+    else:
+        robot = ", real-robot settings" if sc.real_robot else ""
+        print(format_metrics(res.metrics, header=(
+            f"{args.controller} on {sc.name}, noise {args.noise}, seed "
+            f"{args.seed} (h = {sc.h:g} s, T = {sc.T:g} s{robot}, "
+            f"{args.method})")))
+        if args.plot:
+            print(f"figure: {args.plot}")
+    return 0

@@ -1,0 +1,245 @@
+"""``zfl-analysis reproduce``: run the grids, write every output, an index."""
+from importlib.metadata import PackageNotFoundError, version
+import os
+import time
+from pathlib import Path
+
+from ...scenarios import scenario as make_scenario
+from ...statistics import compare
+from .. import claims as claims_mod
+from ..catalog import (default_controllers, default_scenarios, is_extra,
+                       scenario_title, tracking_figure_number)
+from .ablation import write_ablation_md
+from .figure_files import FIGURE_FORMATS, draw_figures, tracking_stem
+from .grid import CONFIGS, QUICK, build_tasks
+from .runner import Progress, dask_executor, rows_of, run_grid
+from .tables import (write_metrics_csv, write_run_statistics,
+                     write_statistics, write_summary_md)
+
+# ------------------------------------------------------------- reproduce
+def reproduce(out="paper_figures", controllers=None, scenarios=None,
+              seeds=10, jobs=None, executor=None, scheduler=None,
+              quick=False, progress=None, configs=tuple(CONFIGS),
+              formats=FIGURE_FORMATS, run_options=None, figures=True):
+    """Run the grids and write every table, statistic, claim and figure.
+
+    Parameters
+    ----------
+    out : str or Path
+        Output directory (created).
+    controllers : sequence of str, optional
+        Default: every registered controller, the paper's four first.
+    scenarios : sequence of str, optional
+        Default: every registered scenario, the paper's five first
+        (``--quick``: line and circle).
+    seeds : int, default 10
+        Seeds of every noisy level (``--quick``: 2 unless given).
+    jobs : int, optional
+        Local worker processes (default: the CPUs available; 1 runs in
+        this process). Ignored when `executor` or `scheduler` is given.
+    executor : concurrent.futures.Executor, optional
+        Where to run the grid.
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://host:8786``); needs
+        ``dask.distributed``.
+    quick : bool
+        Small grid for tests and CI.
+    progress : bool or Progress-like, optional
+        Default: a bar on stderr when it is a terminal, a few lines
+        otherwise. False: silent.
+    configs : sequence of str
+        Grids to run (keys of :data:`CONFIGS`); ``"sim"`` always runs.
+    formats : sequence of str
+        Figure formats (PNG first is the one a reader sees).
+    run_options : mapping, optional
+        Extra ``zfl.run`` options for every task (e.g. a plant name).
+    figures : bool
+        Draw the figures.
+
+    Returns
+    -------
+    dict
+        ``files`` (every path written, in order), ``runs`` (per grid),
+        ``seconds`` (grid, statistics, figures, total), ``runs_per_s``,
+        ``jobs`` and ``claims`` (id -> verdict).
+    """
+    t_start = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    controllers = list(controllers or default_controllers())
+    if scenarios is None:
+        scenarios = QUICK["scenarios"] if quick else default_scenarios()
+    scenarios = list(dict.fromkeys(make_scenario(s).name for s in scenarios))
+    configs = ["sim"] + [c for c in configs if c != "sim"]
+    if jobs is None:
+        try:
+            jobs = len(os.sched_getaffinity(0))
+        except AttributeError:
+            jobs = os.cpu_count() or 1
+
+    tasks = {cfg: build_tasks(controllers, scenarios, seeds, cfg,
+                              extra=run_options) for cfg in configs}
+    flat = [t for cfg in configs for t in tasks[cfg]]
+    if progress is None or progress is True:
+        bar = Progress(len(flat))
+    elif progress is False:
+        bar = None
+    else:
+        bar = progress
+    client = None
+    if executor is None and scheduler:
+        client, executor = dask_executor(scheduler)
+    try:
+        t0 = time.perf_counter()
+        results = run_grid(flat, executor=executor, jobs=jobs, progress=bar)
+        grid_seconds = time.perf_counter() - t0
+    finally:
+        if client is not None:
+            client.close()
+    by_cfg, k = {}, 0
+    for cfg in configs:
+        by_cfg[cfg] = results[k:k + len(tasks[cfg])]
+        k += len(tasks[cfg])
+
+    def note(text):
+        if bar is not None:
+            bar.message(text)
+
+    files = []
+    rows = {cfg: rows_of(by_cfg[cfg]) for cfg in configs}
+    for cfg in configs:
+        files.append(write_metrics_csv(out / CONFIGS[cfg]["csv"], rows[cfg]))
+    files.append(write_run_statistics(out / "run_statistics.csv", results))
+    files.append(write_summary_md(out / "summary.md", rows["sim"],
+                                  controllers, scenarios,
+                                  CONFIGS["sim"]["title"], seeds))
+    if "real_robot" in configs:
+        files.append(write_summary_md(
+            out / "summary_real_robot.md", rows["real_robot"], controllers,
+            scenarios, CONFIGS["real_robot"]["title"], seeds))
+
+    t0 = time.perf_counter()
+    note("statistics: paired tests")
+    rivals = [c for c in controllers if c != "zfl"]
+    groups = {c: ("extra" if is_extra(c) else "paper") for c in rivals}
+    comparisons = {}
+    if "zfl" in controllers:
+        for cfg in ("sim", "real_robot"):
+            if cfg in configs:
+                comparisons[cfg] = compare(rows[cfg], "zfl", rivals, groups)
+        files += write_statistics(out / "statistics.csv",
+                                  out / "statistics.md", comparisons["sim"],
+                                  CONFIGS["sim"]["title"], seeds)
+        if "real_robot" in comparisons:
+            files += write_statistics(
+                out / "statistics_real_robot.csv",
+                out / "statistics_real_robot.md",
+                comparisons["real_robot"], CONFIGS["real_robot"]["title"],
+                seeds)
+    if "omega_rpm" in configs:
+        files.append(write_ablation_md(out / "omega_max_ablation.md",
+                                       rows["sim"], rows["omega_rpm"],
+                                       scenarios))
+    verdicts = {}
+    if "zfl" in controllers:
+        ctx = claims_mod.Context(rows=rows, comparisons=comparisons,
+                                 controllers=controllers, scenarios=scenarios,
+                                 seeds=seeds)
+        claim_results = claims_mod.evaluate(ctx)
+        files.append(claims_mod.write_markdown(out / "claims.md",
+                                               claim_results, ctx))
+        verdicts = {c.claim.id: c.verdict for c in claim_results}
+    stats_seconds = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    if figures:
+        files += draw_figures(out, by_cfg["sim"], rows["sim"], controllers,
+                               scenarios, seeds, formats, note)
+    fig_seconds = time.perf_counter() - t0
+    files.append(_write_index(out, files, controllers, scenarios, seeds,
+                              configs, quick))
+    n_runs = {cfg: len(tasks[cfg]) for cfg in configs}
+    total = time.perf_counter() - t_start
+    per_controller = {}
+    for r in results:
+        per_controller[r.task.controller] = (
+            per_controller.get(r.task.controller, 0.0) + r.seconds)
+    return {"files": files, "runs": n_runs, "jobs": jobs,
+            "executor": ("dask " + scheduler if scheduler else
+                         type(executor).__name__ if executor else
+                         f"{jobs} local process(es)" if jobs > 1
+                         else "in-process"),
+            "seconds": {"grid": grid_seconds, "statistics": stats_seconds,
+                        "figures": fig_seconds, "total": total},
+            "runs_per_s": len(flat) / grid_seconds if grid_seconds else 0.0,
+            "run_seconds_by_controller": per_controller,
+            "claims": verdicts}
+
+
+def _write_index(out, files, controllers, scenarios, seeds, configs, quick):
+    try:
+        __version__ = version("zfl_analysis")
+    except PackageNotFoundError:          # pragma: no cover - not installed
+        __version__ = "unknown"
+    path = Path(out) / "README.md"
+    described = {
+        "metrics.csv": "long-form metrics of the Sec. IV grid (scenario, "
+                       "controller, noise, seed, metric, value)",
+        "metrics_real_robot.csv": "the same for the Sec. V stand-in (h = 1 s)",
+        "metrics_omega_rpm.csv": "noise-free runs with omega_max = 6 rpm",
+        "run_statistics.csv": "what controllers report besides metrics "
+                              "(NMPC solver statistics; timings vary)",
+        "summary.md": "mean ± 95 % CI over seeds, Sec. IV grid",
+        "summary_real_robot.md": "the same, Sec. V stand-in",
+        "statistics.md": "paired Wilcoxon tests of Z-FL vs each rival, Holm",
+        "statistics.csv": "every paired comparison, with bootstrap CIs and "
+                          "effect sizes",
+        "statistics_real_robot.md": "paired tests, Sec. V stand-in",
+        "statistics_real_robot.csv": "every paired comparison, Sec. V "
+                                     "stand-in",
+        "claims.md": "each claim of Secs. IV-C, IV-D and V with its verdict",
+        "omega_max_ablation.md": "6 rad/s vs 6 rpm, with the steady-speed "
+                                 "bound",
+        "fig05_membership_functions": "Fig. 5: MFs of D, φ_e, reliability",
+        "fig07_scenarios": "Fig. 7: the five references and start poses",
+        "fig13_metrics_noise_free": "Fig. 13: metrics, noise-free",
+        "fig14_metrics_low_noise": "Fig. 14: metrics, low noise",
+        "fig15_metrics_high_noise": "Fig. 15: metrics, high noise",
+    }
+    for s in scenarios:
+        number = tracking_figure_number(s)
+        described[tracking_stem(s)] = (
+            (f"Fig. {number}: {s}" if number else scenario_title(s))
+            + ", trajectories, X/Y errors, linear velocity")
+    command = "zfl-analysis reproduce" + (" --quick" if quick else "") + (
+        f" --seeds {seeds}" if seeds != 10 else "")
+    lines = ["# paper_figures", "",
+             f"Written by `{command}` (zfl_analysis {__version__}): "
+             f"controllers {', '.join(controllers)}; scenarios "
+             f"{', '.join(scenarios)}; noise none (seed 0) and low/high "
+             f"(seeds 0…{seeds - 1}); grids {', '.join(configs)}. "
+             "Deterministic: the same command writes the same numbers.", "",
+             "| file | what |", "|---|---|"]
+    seen = set()
+    for f in files:
+        f = Path(f)
+        key = f.name if f.name in described else f.stem
+        shown = f.name if f.name in described else f"{f.stem}.*"
+        if shown in seen:
+            continue
+        seen.add(shown)
+        lines.append(f"| `{shown}` | {described.get(key, '')} |")
+    written = {Path(f).name for f in files} | {path.name}
+    others = {}
+    for f in sorted(Path(out).iterdir()):
+        if f.is_file() and f.name not in written:
+            others.setdefault(f.name.split("_")[0].split(".")[0], []).append(
+                f.name)
+    if others:
+        lines += ["", "Also in this folder, not written by this command: "
+                  + "; ".join(f"`{k}_*` ({len(v)} files"
+                              + (", `zfl-analysis reproduce --plant p3dx`"
+                                 if k == "p3dx" else "") + ")"
+                              for k, v in others.items()) + "."]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path

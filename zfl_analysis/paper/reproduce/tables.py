@@ -1,0 +1,184 @@
+"""The tables of a reproduction: metric CSVs, summary, paired-test tables."""
+import csv
+import math
+from pathlib import Path
+
+from ...metrics import PAPER_METRICS
+from ...noise import NOISE_LEVELS
+from ..catalog import marked_name
+from .grid import CSV_HEADER
+from .transient import UNITS
+
+# ----------------------------------------------------------------- writing
+def write_metrics_csv(path, rows):
+    """Long-form table; values as ``repr`` of the float (round-trips)."""
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(CSV_HEADER)
+        for r in rows:
+            w.writerow([r["scenario"], r["controller"], r["noise"],
+                        r["seed"], r["metric"], repr(float(r["value"]))])
+    return Path(path)
+
+
+def read_metrics_csv(path):
+    """Rows of a table written by :func:`write_metrics_csv` (values float)."""
+    with open(path, newline="", encoding="utf-8") as fh:
+        return [{**r, "seed": int(r["seed"]), "value": float(r["value"])}
+                for r in csv.DictReader(fh)]
+
+
+def write_run_statistics(path, results):
+    keys = list(dict.fromkeys(k for r in results for k in r.statistics))
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(["config", "scenario", "controller", "noise", "seed"]
+                   + keys)
+        for r in results:
+            if r.statistics:
+                t = r.task
+                w.writerow([t.config, t.scenario, t.controller, t.noise,
+                            t.seed] + [repr(r.statistics.get(k, math.nan))
+                                       for k in keys])
+    return Path(path)
+
+
+def format_number(value, digits=3):
+    """`value` with `digits` significant digits for a Markdown table."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "–"
+    if isinstance(value, float) and math.isinf(value):
+        return "∞" if value > 0 else "−∞"
+    if value == 0:
+        return "0"
+    mag = abs(value)
+    if mag >= 1000 or mag < 1e-3:
+        return f"{value:.{digits}g}"
+    decimals = max(0, digits - 1 - int(math.floor(math.log10(mag))))
+    return f"{value:.{decimals}f}"
+
+
+def _ordered_metrics(rows):
+    names = list(dict.fromkeys(r["metric"] for r in rows))
+    first = [m for m in PAPER_METRICS if m in names]
+    return first + [m for m in names if m not in first]
+
+
+def write_summary_md(path, rows, controllers, scenarios, title, seeds):
+    """Mean ± 95 % CI over seeds per scenario × controller × noise × metric."""
+    from ...statistics import mean_ci
+
+    values = {}
+    for r in rows:
+        values.setdefault((r["scenario"], r["controller"], r["noise"],
+                           r["metric"]), []).append(float(r["value"]))
+    metrics = _ordered_metrics(rows)
+    noises = [n for n in NOISE_LEVELS if any(r["noise"] == n for r in rows)]
+    lines = [f"# Metric summary — {title}", "",
+             "Mean ± half-width of the 95 % Student-t confidence interval "
+             f"of the mean over seeds (noise-free: one deterministic run; "
+             f"noisy: {seeds} seeds, 0…{seeds - 1}). Lower is better for "
+             "every error metric. Columns: the paper's four controllers, "
+             "then the extras (marked †, not in the paper). Metrics and "
+             "units: see the end of the file; `overshoot_*`, `sse_*` are "
+             "our reading of the paper's undefined \"overshoot\" and "
+             "\"steady-state error\" (`zfl_analysis.reproduce."
+             "transient_metrics`).", ""]
+    heads = [marked_name(c)
+             for c in controllers]
+    for noise in noises:
+        delta = NOISE_LEVELS[noise]
+        lines += [f"## Noise {noise} (δ = {delta:g} rad/s)", ""]
+        for s in scenarios:
+            lines += [f"### {s} — noise {noise}", "",
+                      "| metric | unit | " + " | ".join(heads) + " |",
+                      "|---|---|" + "---:|" * len(heads)]
+            for m in metrics:
+                cells = []
+                for c in controllers:
+                    v = values.get((s, c, noise, m))
+                    if not v:
+                        cells.append("–")
+                        continue
+                    mean, half = mean_ci(v)
+                    cells.append(format_number(mean) if len(v) == 1 or
+                                 math.isnan(half)
+                                 else f"{format_number(mean)} ± {format_number(half, 2)}")
+                lines.append(f"| {m} | {UNITS.get(m, '')} | "
+                             + " | ".join(cells) + " |")
+            lines.append("")
+    lines += ["## Metrics", "",
+              "IAE_xy = ∫(|X_e|+|Y_e|)dt, IAE_D = ∫D dt (eqs. 18–19, "
+              "trapezoidal); MAE_xy = max(max|X_e|, max|Y_e|), max_D = "
+              "max D (eqs. 20–21); RMSE_D = √(mean D²) (eq. 22); mean_v, "
+              "std_v: mean and standard deviation of the commanded speed; "
+              "TV_v, TV_omega: total variation Σ|Δv|, Σ|Δω|; std_omega; "
+              "overshoot_x/y: largest swing of X_e/Y_e past zero after the "
+              "initial error; sse_x/y: mean |X_e|/|Y_e| over the last 20 % "
+              "of the run; *_v_ground: the same statistics of the speed over "
+              "ground |Δp|/h the robot achieved (the commanded v of FL-PID, "
+              "which has no bound, exceeds what the clipped wheels deliver).",
+              ""]
+    Path(path).write_text("\n".join(lines), encoding="utf-8")
+    return Path(path)
+
+
+STATISTICS_HEADER = ("scenario", "noise", "metric", "a", "b", "group", "n",
+                     "mean_a", "mean_b", "mean_diff", "rel_diff", "ci_low",
+                     "ci_high", "wilcoxon", "p", "p_holm", "rank_biserial",
+                     "cohen_dz", "a_lower")
+
+
+def write_statistics(csv_path, md_path, comparisons, title, seeds):
+    """All paired comparisons (CSV) and the paper metrics' ones (Markdown)."""
+    with open(csv_path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(STATISTICS_HEADER)
+        for c in comparisons:
+            w.writerow([c[k] if isinstance(c[k], (str, int)) else repr(c[k])
+                        for k in STATISTICS_HEADER])
+    rivals = list(dict.fromkeys(c["b"] for c in comparisons))
+    heads = [marked_name(b) for b in rivals]
+    lines = [f"# Paired tests: Z-FL against every other controller — {title}",
+             "",
+             f"Per scenario, noise level and metric: Z-FL and the rival on "
+             f"the same {seeds} seeds (same noise realisation). Cell: "
+             "relative difference of the means `mean(Z-FL)/mean(rival) − 1` "
+             "(negative: Z-FL lower, i.e. better for an error metric), the "
+             "Holm-adjusted two-sided Wilcoxon signed-rank p-value, and the "
+             "matched-pairs rank-biserial correlation r (−1: Z-FL lower on "
+             "every seed). **Bold**: Holm p < 0.05. Holm families: the "
+             "paper's baselines (FL, FL-Type 2, FL-PID) of one cell, and "
+             "separately the extras (†). Exact 10-seed minimum p is "
+             "0.00195. All comparisons and all metrics, with bootstrap "
+             "95 % CIs of the mean difference and Cohen's d_z, are in "
+             "`statistics.csv`.", ""]
+    for noise in ("low", "high"):
+        cells = [c for c in comparisons if c["noise"] == noise]
+        if not cells:
+            continue
+        lines += [f"## Noise {noise}", ""]
+        for s in dict.fromkeys(c["scenario"] for c in cells):
+            lines += [f"### {s} — noise {noise}", "",
+                      "| metric | " + " | ".join(heads) + " |",
+                      "|---|" + "---:|" * len(heads)]
+            metrics = [m for m in PAPER_METRICS + ("overshoot_x",
+                       "overshoot_y", "sse_x", "sse_y", "mean_v_ground",
+                       "std_v_ground", "TV_v_ground")
+                       if any(c["metric"] == m and c["scenario"] == s
+                              for c in cells)]
+            for m in metrics:
+                row = []
+                for b in rivals:
+                    c = next((c for c in cells if c["scenario"] == s and
+                              c["metric"] == m and c["b"] == b), None)
+                    if c is None:
+                        row.append("–")
+                        continue
+                    txt = (f"{100 * c['rel_diff']:+.0f} % (p={c['p_holm']:.3g}"
+                           f", r={c['rank_biserial']:+.2f})")
+                    row.append(f"**{txt}**" if c["p_holm"] < 0.05 else txt)
+                lines.append(f"| {m} | " + " | ".join(row) + " |")
+            lines.append("")
+    Path(md_path).write_text("\n".join(lines), encoding="utf-8")
+    return Path(csv_path), Path(md_path)

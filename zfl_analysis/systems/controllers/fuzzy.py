@@ -1,0 +1,112 @@
+"""The paper's fuzzy controllers: Z-FL, type-1 FL and interval type-2 FL.
+
+Each is a static fuzzy map of ``(D, phi_e)`` behind the DH block
+(:func:`~zfl_analysis.systems.fuzzy_map.fuzzy_controller`); the three
+differ only in the map (:func:`zfl_analysis.fuzzy_map`). Their specs are
+declared here and registered by :mod:`zfl_analysis.systems.controllers`.
+"""
+from ...maps import OMEGA_MAX_PRESETS, P_PRESETS, fuzzy_map
+from ..fuzzy_map import fuzzy_controller
+from .spec import ControllerSpec, Option, Tunable
+
+__all__ = ["zfl_controller", "fl1_controller", "fl2_controller", "SPECS"]
+
+
+def _build(map_name, omega_max, rule_base, composed, name, dt, map_options):
+    fmap = fuzzy_map(map_name, omega_max=omega_max, rule_base=rule_base,
+                     **map_options)
+    return fuzzy_controller(fmap, name=name, dt=dt, composed=composed)
+
+
+def zfl_controller(*, omega_max="rad_s", rule_base=None, composed=False,
+                   name=None, dt=None, **map_options):
+    """The paper's Z-FL controller (alpha-cut interpolation, GMIR).
+
+    Parameters
+    ----------
+    omega_max : {"rad_s", "rpm"} or float, default "rad_s"
+        Angular-velocity bound: 6 rad/s, 6 rpm, or rad/s.
+    rule_base : str, Path or RuleBase, optional
+        Default the paper's Table 1.
+    composed : bool, default False
+        Build the explicit DH + map interconnect instead of one block.
+    name : str, optional
+        System name (default the map's).
+    dt : float, optional
+        Sample time, s (default: adopt the loop's).
+    **map_options
+        ``p`` (weight exponent, default 4) and ``observation_reliability``
+        of :func:`zfl_analysis.fuzzy_map`.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``xr, yr, x, y, theta`` (m, rad); outputs ``v`` (m/s),
+        ``omega`` (rad/s).
+    """
+    return _build("zfl", omega_max, rule_base, composed, name, dt, map_options)
+
+
+def fl1_controller(*, omega_max="rad_s", rule_base=None, composed=False,
+                   name=None, dt=None):
+    """Type-1 zero-order Sugeno controller on the same rules (the paper's FL).
+
+    Parameters as :func:`zfl_controller`, without map options.
+    """
+    return _build("fl1", omega_max, rule_base, composed, name, dt, {})
+
+
+def fl2_controller(*, omega_max="rad_s", rule_base=None, composed=False,
+                   name=None, dt=None, **map_options):
+    """Interval type-2 Sugeno controller (FOU, Karnik-Mendel): FL-Type 2.
+
+    Parameters as :func:`zfl_controller`; `map_options` are
+    ``type_reducer``, ``fou_shrink`` and ``lower_height`` of
+    :func:`zfl_analysis.fuzzy_map`.
+    """
+    return _build("fl2", omega_max, rule_base, composed, name, dt, map_options)
+
+
+_COMMON = (
+    Option("omega_max", "angular-velocity bound, rad/s, or a preset",
+           kind="float", low=0.0, open_low=True,
+           presets=tuple(OMEGA_MAX_PRESETS)),
+    Option("rule_base", "TOML rule-base file or RuleBase (default Table 1)"),
+    Option("composed", "explicit DH + map interconnect", kind="bool"),
+    Option("name", "system name", kind="str"),
+    Option("dt", "sample time, s (None: the loop's)"),
+)
+#: The real robot's wheel-speed reading of the paper (6 rpm, docs/method.md §3).
+_SEC_V = {"real_robot": {"omega_max": "rpm"}}
+
+SPECS = (
+    ControllerSpec(
+        "zfl", zfl_controller, "Z-FL",
+        "Z-number fuzzy logic: alpha-cut interpolation + GMIR (the paper)",
+        group="paper", order=0, cost=1.5, presets=_SEC_V,
+        options=_COMMON + (
+            Option("p", "weight exponent of the interpolation, or a preset",
+                   kind="float", low=0.0, open_low=True,
+                   presets=tuple(P_PRESETS)),
+            Option("observation_reliability",
+                   "reliability term of the observation", kind="str")),
+        tunable=(Tunable("p", 1.0, 8.0, doc="interpolation weight exponent"),)),
+    ControllerSpec(
+        "fl1", fl1_controller, "FL",
+        "type-1 zero-order Sugeno fuzzy logic on the same rules",
+        group="paper", order=1, presets=_SEC_V, options=_COMMON),
+    ControllerSpec(
+        "fl2", fl2_controller, "FL-Type 2",
+        "interval type-2 Sugeno fuzzy logic (FOU, Karnik-Mendel) on the "
+        "same rules",
+        group="paper", order=2, presets=_SEC_V,
+        options=_COMMON + (
+            Option("type_reducer", "km, ekm or exhaustive", kind="str",
+                   presets=("km", "ekm", "exhaustive")),
+            Option("fou_shrink", "inward shift of the lower feet (rho)",
+                   kind="float", low=0.0, high=1.0),
+            Option("lower_height", "height of the lower membership (h_L)",
+                   kind="float", low=0.0, high=1.0, open_low=True)),
+        tunable=(Tunable("fou_shrink", 0.0, 0.9, doc="FOU width"),
+                 Tunable("lower_height", 0.1, 1.0, doc="lower height"))),
+)

@@ -1,0 +1,67 @@
+"""The optional hooks a controller or plant may offer, as ``typing.Protocol``.
+
+A controller is any python-control ``NonlinearIOSystem`` with inputs
+``xr, yr, x, y, theta`` and outputs ``v, omega``; a plant, any with inputs
+``v, omega, dwr, dwl`` and outputs ``x, y, theta``. Beyond that the
+simulation and the experiments look for a few attributes by name (duck
+typing); these protocols write them down, so that a system of your own
+can offer them and a type checker can see what is meant.
+
+>>> import zfl_analysis as zfl
+>>> from zfl_analysis.systems.protocols import HasFuzzyMap, HasStateFromPose
+>>> isinstance(zfl.controller("zfl"), HasFuzzyMap)
+True
+>>> isinstance(zfl.unicycle(dt=0.05), HasStateFromPose)
+False
+"""
+from typing import Protocol, runtime_checkable
+
+__all__ = ["HasInitialState", "HasRunStatistics", "HasFuzzyMap",
+           "HasStateFromPose"]
+
+
+@runtime_checkable
+class HasInitialState(Protocol):
+    """A controller with internal state that starts somewhere else than 0.
+
+    :meth:`zfl_analysis.simulation.ClosedLoop.initial_state` uses it
+    (e.g. FL-PID's previous errors, NMPC's warm start); default zeros.
+    """
+
+    initial_state: object       # array_like, shape (nstates,)
+
+
+@runtime_checkable
+class HasRunStatistics(Protocol):
+    """A controller that reports numbers besides the tracking metrics.
+
+    :func:`zfl_analysis.run` adds ``run_statistics(response)`` to the
+    run's metrics (e.g. NMPC's solver failures and solve times).
+    """
+
+    def run_statistics(self, response):
+        """``{name: float}`` read from the run's ``TimeResponseData``."""
+
+
+@runtime_checkable
+class HasFuzzyMap(Protocol):
+    """A controller built on a static fuzzy map of ``(D, phi_e)``.
+
+    The analysis (control surfaces, describing functions) and the run's
+    ``info`` read ``fuzzy_map`` (a :class:`~zfl_analysis.FuzzyMap`).
+    """
+
+    fuzzy_map: object
+
+
+@runtime_checkable
+class HasStateFromPose(Protocol):
+    """A plant whose state is not the pose ``(x, y, theta)`` itself.
+
+    :meth:`~zfl_analysis.simulation.ClosedLoop.initial_state` calls
+    ``state_from_pose(pose)`` (e.g. the MuJoCo plant's whole integration
+    state); a plant without it has the pose as its state.
+    """
+
+    def state_from_pose(self, pose):
+        """The plant's state vector for a pose ``(x, y, theta)``."""
