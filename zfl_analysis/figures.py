@@ -15,7 +15,7 @@ object API, so they work headless and can be saved with
 Every axes-level helper takes ``ax=`` (a new figure is made when it is
 omitted) and returns the axes, so panels can be combined freely. The
 paper's own figures (Figs. 5, 7-15, with its controller names and the
-extras marked) are in :mod:`zfl_analysis.figures_paper`.
+extras marked) are in :mod:`zfl_analysis.paper.figures`.
 """
 from collections import defaultdict
 

@@ -31,7 +31,7 @@ a run never changes a verdict about the paper's baselines.
 
 A run without noise is deterministic: one value per controller, no
 sampling variance, no test. Those comparisons carry ``n = 1`` and
-``p = nan``; :mod:`zfl_analysis.claims` judges them by the size of the
+``p = nan``; :mod:`zfl_analysis.paper.claims` judges them by the size of the
 exact difference.
 """
 from collections import defaultdict

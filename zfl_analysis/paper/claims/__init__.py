@@ -31,7 +31,7 @@ pursuit (extras) are reported beside it.
 
 Sec. V ran on a real Pioneer 3DX over a 1 s link. Our "real_robot" grid is
 a kinematic stand-in (h = 1 s, start heading 0, omega_max = 6 rpm; see
-:mod:`zfl_analysis.reproduce`); the paper's Sec. V-A adds the noise to the
+:mod:`zfl_analysis.paper.reproduce`); the paper's Sec. V-A adds the noise to the
 robot's velocities, we keep the wheel-speed noise of Sec. IV-D.
 
 The work is split by job: :mod:`.context` (what the claims are judged

@@ -66,7 +66,7 @@ def write_markdown(path, results, ctx):
         f"{', '.join(display_name(c) for c in ctx.controllers)}; noise-free "
         f"(deterministic, one run) and low/high noise with {ctx.seeds} "
         "paired seeds.", "",
-        "**How a claim is judged** (`zfl_analysis/claims/`): a noisy "
+        "**How a claim is judged** (`zfl_analysis/paper/claims/`): a noisy "
         "comparison holds when the Holm-adjusted two-sided Wilcoxon "
         "signed-rank p < 0.05 in the claimed direction; a noise-free one "
         f"(deterministic — no test exists) when the difference exceeds "

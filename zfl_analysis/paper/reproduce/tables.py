@@ -82,7 +82,7 @@ def write_summary_md(path, rows, controllers, scenarios, title, seeds):
              "then the extras (marked †, not in the paper). Metrics and "
              "units: see the end of the file; `overshoot_*`, `sse_*` are "
              "our reading of the paper's undefined \"overshoot\" and "
-             "\"steady-state error\" (`zfl_analysis.reproduce."
+             "\"steady-state error\" (`zfl_analysis.paper.reproduce."
              "transient_metrics`).", ""]
     heads = [marked_name(c)
              for c in controllers]
