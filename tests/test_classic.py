@@ -331,7 +331,7 @@ def test_nonfinite_time_is_an_error(name):
     ("kanayama", dict(scenario="circle", v_min=-1.0), ValueError, "v_min"),
     ("kanayama", dict(scenario="circle", v_max=0), ValueError, "v_max"),
     ("kanayama", dict(scenario="circle", omega_max="deg"), ValueError,
-     "omega_max preset"),
+     "omega_max must be .* one of 'rad_s', 'rpm', got 'deg'"),
     ("purepursuit", dict(scenario="circle", lookahead_time=0), ValueError,
      "lookahead_time"),
     ("purepursuit", dict(scenario="circle", omega_max=-1), ValueError,

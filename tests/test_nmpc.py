@@ -277,17 +277,17 @@ def test_reference_mismatch_is_an_error(nmpc_h5):
 
 
 @pytest.mark.parametrize("options,error,match", [
-    ({"solver": "acados"}, ValueError, "unknown NMPC solver 'acados'"),
-    ({"horizon": 0}, ValueError, "horizon must be at least 1"),
-    ({"horizon": -3}, ValueError, "horizon must be at least 1"),
-    ({"horizon": 2.5}, TypeError, "horizon must be an integer"),
+    ({"solver": "acados"}, ValueError, r"solver must be .*'ipopt'.*got 'acados'"),
+    ({"horizon": 0}, ValueError, r"horizon must be an integer in \[1, inf\]"),
+    ({"horizon": -3}, ValueError, r"horizon must be an integer in \[1, inf\]"),
+    ({"horizon": 2.5}, ValueError, r"horizon must be an integer in \[1, inf\], got 2.5"),
     ({"horizon": True}, TypeError, "horizon must be an integer"),
-    ({"dynamics": "euler"}, ValueError, "unknown NMPC dynamics"),
+    ({"dynamics": "euler"}, ValueError, r"dynamics must be one of 'exact', 'rk4'"),
     ({"weights": {"speed": 1.0}}, ValueError, "unknown NMPC weight"),
     ({"weights": {"heading": -1.0}}, ValueError, "must be non-negative"),
     ({"weights": {"position": 0.0}}, ValueError, "must be positive"),
-    ({"v_max": math.nan}, ValueError, "v_max must be finite"),
-    ({"omega_max": "rps"}, ValueError, "unknown omega_max preset"),
+    ({"v_max": math.nan}, ValueError, r"v_max must be a number in \(0, inf\], got nan"),
+    ({"omega_max": "rps"}, ValueError, r"omega_max must be .* or one of 'rad_s', 'rpm', got 'rps'"),
     ({"dt": 0.1}, ValueError, "differs from the scenario's sample time"),
 ])
 def test_bad_options(short_circle, options, error, match):

@@ -74,18 +74,35 @@ class Option:
         return " or ".join(parts) or "any value"
 
     def validate(self, value, controller):
-        """Return `value` if valid, else raise naming controller and option."""
+        """Return `value` if valid.
+
+        Raises
+        ------
+        TypeError
+            If `value` has the wrong type (naming controller and option).
+        ValueError
+            If it is out of range or not one of the presets.
+        """
         if isinstance(value, str) and value in self.presets:
             return value
         if self.kind == "any":
             return value
-        ok = False
+        numeric = self.kind in ("float", "int")
         if self.kind == "bool":
-            ok = isinstance(value, bool)
+            typed = isinstance(value, bool)
         elif self.kind == "str":
-            ok = isinstance(value, str) and (not self.presets
-                                             or value in self.presets)
-        elif isinstance(value, numbers.Real) and not isinstance(value, bool):
+            typed = isinstance(value, str)
+        else:
+            typed = (isinstance(value, numbers.Real)
+                     and not isinstance(value, bool))
+        if not typed and not (numeric and isinstance(value, str)
+                              and self.presets):
+            raise TypeError(f"controller {controller!r}: option {self.name}"
+                            f" must be {self.range_text}, got {value!r}")
+        ok = typed
+        if ok and self.kind == "str":
+            ok = not self.presets or value in self.presets
+        elif ok and numeric:
             integral = self.kind != "int" or float(value).is_integer()
             ok = (math.isfinite(value) and integral
                   and (self.low is None or value > self.low
