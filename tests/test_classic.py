@@ -232,7 +232,7 @@ def test_kanayama_lyapunov_function_never_increases(scenario):
         theta_r = 0.3 * t + math.pi / 2
     else:
         theta_r = np.full_like(t, math.pi / 4)
-    dx, dy, th = out["xr"] - out["x"], out["yr"] - out["y"], out["theta"]
+    dx, dy, th = out["xr_out"] - out["x"], out["yr_out"] - out["y"], out["theta"]
     e_x = np.cos(th) * dx + np.sin(th) * dy
     e_y = -np.sin(th) * dx + np.cos(th) * dy
     V = 0.5 * (e_x ** 2 + e_y ** 2) + (1 - np.cos(theta_r - th)) / KANAYAMA_GAINS["K_y"]

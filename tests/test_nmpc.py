@@ -182,7 +182,7 @@ def test_prestarted_controller_moves_in_the_first_sample(short_circle):
     late = zfl.run("nmpc", short_circle, solver="fatrop")
     assert out["v"][0] > 0 and late.signal("v")[0] == 0
     m = zfl.tracking_metrics(short_circle.timepts, out["x"], out["y"],
-                             out["xr"], out["yr"])
+                             out["xr_out"], out["yr_out"])
     assert m["IAE_D"] < late.metrics["IAE_D"]
 
 

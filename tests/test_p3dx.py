@@ -71,8 +71,8 @@ def test_signals_state_and_time_base(plant):
 
 def test_outputs_from_state_only(plant):
     x0 = plant.state_from_pose((1.5, -2.0, 0.7))
-    a = plant._out(0.0, x0, np.zeros(4))
-    b = plant._out(3.0, x0, np.array([0.5, -3.0, 1.0, 2.0]))
+    a = plant.output(0.0, x0, np.zeros(4))
+    b = plant.output(3.0, x0, np.array([0.5, -3.0, 1.0, 2.0]))
     np.testing.assert_array_equal(a, b)
     np.testing.assert_allclose(a, [1.5, -2.0, 0.7], rtol=0, atol=1e-12)
 
@@ -99,10 +99,15 @@ def test_wheel_commands_are_the_unicycles_clip_then_disturb(plant):
     for v, omega, dwr, dwl in [(0.5, 6.0, 0.0, 0.0), (1.5, 0.0, 0.7, -0.2),
                                (-0.3, -9.0, 0.1, 0.3),
                                *rng.normal(0, [1, 6, 1, 1], size=(5, 4))]:
-        x1 = plant._rhs(0.0, x0, np.array([v, omega, dwr, dwl]))
+        x1 = plant.dynamics(0.0, x0, np.array([v, omega, dwr, dwl]))
         wr, wl = x1[i], x1[i + 1]
         want = np.clip(GEOMETRY.to_wheels(v, omega), -12, 12) + [dwr, dwl]
         np.testing.assert_allclose([wr, wl], want, rtol=1e-15, atol=1e-15)
+        # the wheel limit is a run-time param: a call's value is the clip
+        x1 = plant.dynamics(0.0, x0, np.array([v, omega, dwr, dwl]),
+                            params={"wheel_speed_limit": 5.0})
+        want = np.clip(GEOMETRY.to_wheels(v, omega), -5, 5) + [dwr, dwl]
+        np.testing.assert_allclose(x1[i:i + 2], want, rtol=1e-15, atol=1e-15)
         np.testing.assert_allclose(
             GEOMETRY.to_body(wr, wl),
             zfl.systems.apply_wheel_limits(v, omega, dwr, dwl, GEOMETRY),
@@ -309,7 +314,7 @@ def test_divergence_is_an_error_not_a_silent_reset(plant, tmp_path,
     x0[plant.state_labels.index("qvel_root_vx")] = 1e300
     with pytest.raises(ValueError, match="p3dx: the physics diverged during "
                                          "the step from t = 0.0 s"):
-        plant._rhs(0.0, x0, np.zeros(4))
+        plant.dynamics(0.0, x0, np.zeros(4))
     # an unstable parameter set is refused when the plant is built
     with pytest.raises(ValueError, match="unstable at rest"):
         p3dx_plant(dt=0.2, substeps=1, velocity_gain=1e4, torque_limit=1e4)

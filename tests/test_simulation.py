@@ -117,7 +117,7 @@ def test_metrics_come_from_the_response():
     res = zfl.run("zfl", "bspline2", noise="low", seed=2)
     r = res.response
     s = {k: r.outputs[i] for i, k in enumerate(r.output_labels)}
-    D = np.hypot(s["xr"] - s["x"], s["yr"] - s["y"])
+    D = np.hypot(s["xr_out"] - s["x"], s["yr_out"] - s["y"])
     np.testing.assert_allclose(s["D"], D, atol=1e-15)
     assert res.metrics["max_D"] == pytest.approx(D.max(), abs=1e-15)
     # trapezoid by hand

@@ -263,7 +263,9 @@ def test_discrete_system_signals_and_time_base():
     assert plant.state_labels == ["x", "y", "theta"]
     assert plant.output_labels == ["x", "y", "theta"]
     assert plant.dt == 0.05
-    assert plant.params == {}
+    # the geometry, as run-time params (the paper's robot by default)
+    assert plant.params == {"track": 0.39, "wheel_radius": 0.10,
+                            "wheel_speed_limit": 12.0}
     assert unicycle(dt=1, name="p3dx").dt == 1.0
 
 

@@ -6,6 +6,7 @@ import numpy as np
 from .metrics import tracking_metrics
 from .noise import NOISE_LEVELS, wheel_noise
 from .scenarios import Scenario, scenario as make_scenario
+from .signals import REFERENCE_OUTPUT
 from .simulation import closed_loop, simulate
 from .systems.controllers import controller as make_controller, needs_scenario
 from .systems.plants import named_plant
@@ -31,11 +32,13 @@ class RunResult:
         Seed of the wheel noise.
     response : control.TimeResponseData
         Closed-loop response; outputs ``x, y, theta, v, omega, D, phi_e,
-        xr, yr``; inputs ``xr, yr, dwr, dwl``.
+        xr_out, yr_out`` (the last two: the reference, as recorded); inputs
+        ``xr, yr, dwr, dwl``.
     metrics : dict of str -> float
         :func:`~zfl_analysis.metrics.tracking_metrics` of the run.
     info : dict
-        The options the run was built with.
+        The options the run was built with (with the run-time ``params``
+        it was given, where they override the controller's).
     """
 
     controller: str
@@ -53,7 +56,7 @@ class RunResult:
 
 def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         real_robot=False, h=None, plant=None, geometry=None,
-        method="fused", **controller_options):
+        method="fused", params=None, **controller_options):
     """Simulate one closed-loop tracking run.
 
     Parameters
@@ -81,6 +84,11 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         Wheel geometry of a default or named plant.
     method : {"fused", "interconnect"}, default "fused"
         Simulator (see :func:`zfl_analysis.simulation.simulate`).
+    params : dict, optional
+        Run-time parameters of the loop's blocks, e.g. ``{"omega_max":
+        1.0}`` (rad/s) or ``{"p": 2}``: the controller's and the plant's
+        ``params`` (:func:`zfl_analysis.simulation.simulate`). The same
+        numbers as a controller built with those options.
     **controller_options
         Passed to the controller factory when `controller` is a name
         (e.g. ``omega_max="rpm"``, ``p=1``, ``rule_base="my_rules.toml"``).
@@ -116,9 +124,10 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
     t = sc.timepts
     U = np.vstack([sc.reference_inputs(), wheel_noise(t, noise, seed=seed)])
     resp = simulate(loop, t, U, loop.initial_state(sc.initial_pose),
-                    method=method)
+                    method=method, params=params)
     out = dict(zip(resp.output_labels, resp.outputs))
-    metrics = tracking_metrics(t, out["x"], out["y"], out["xr"], out["yr"],
+    xr, yr = (out[s] for s in REFERENCE_OUTPUT)
+    metrics = tracking_metrics(t, out["x"], out["y"], xr, yr,
                                v=out["v"], omega=out["omega"])
     # controllers with internal records (e.g. solver statistics of an MPC)
     # report them from the response through this hook
@@ -129,6 +138,8 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
             "real_robot": sc.real_robot, "plant": plant.name,
             **getattr(getattr(ctrl, "fuzzy_map", None), "params", {}),
             **{k: v for k, v in controller_options.items()
+               if isinstance(v, (str, int, float))},
+            **{k: v for k, v in (params or {}).items()
                if isinstance(v, (str, int, float))}}
     return RunResult(name, sc, noise, seed, resp, metrics, info)
 

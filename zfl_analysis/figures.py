@@ -23,6 +23,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .metrics import METRIC_UNITS, PAPER_METRICS
+from .signals import REFERENCE_OUTPUT
 from .systems.controllers import available_controllers
 
 __all__ = ["tracking_figure", "plot_trajectories", "plot_tracking_errors",
@@ -120,8 +121,8 @@ def _fine_time(sc, n=1001):
 
 def _errors(result):
     t = result.response.time
-    return (t, result.signal("xr") - result.signal("x"),
-            result.signal("yr") - result.signal("y"))
+    xr, yr = (result.signal(s) for s in REFERENCE_OUTPUT)
+    return t, xr - result.signal("x"), yr - result.signal("y")
 
 
 # ------------------------------------------------------------ tracking
@@ -164,9 +165,10 @@ def plot_trajectories(results, ax=None, legend=True, *, extras=(),
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
     # Arrow length relative to the drawn extent, so it reads on any scale.
-    xs = np.concatenate([np.concatenate([r.signal("x"), r.signal("xr")])
+    xr, yr = REFERENCE_OUTPUT
+    xs = np.concatenate([np.concatenate([r.signal("x"), r.signal(xr)])
                          for r in results])
-    ys = np.concatenate([np.concatenate([r.signal("y"), r.signal("yr")])
+    ys = np.concatenate([np.concatenate([r.signal("y"), r.signal(yr)])
                          for r in results])
     extent = max(np.ptp(xs), np.ptp(ys), 1e-6)
     x0, y0, th0 = sc.initial_pose

@@ -11,8 +11,10 @@ import math
 import numpy as np
 
 from ._checks import as_finite_array, check_choice, check_positive
+from ._params import ParamCheck, RuntimeParams
 from .fuzzy import SugenoInference, ZFLInference, load_rule_base
-from .fuzzy.type2 import IntervalType2Inference
+from .fuzzy.type2 import IntervalType2Inference, check_fou
+from .fuzzy.type_reduction import TYPE_REDUCERS
 
 #: Angular-velocity bound presets, rad/s (docs/method.md, "omega_max").
 OMEGA_MAX_PRESETS = {"rad_s": 6.0, "rpm": 6.0 * 2.0 * math.pi / 60.0}
@@ -57,11 +59,24 @@ class FuzzyMap:
     rule_base : RuleBase
     params : dict, optional
         The choices the map was built with (for records and plots).
+
+    Attributes
+    ----------
+    settings : dict
+        The options that can change per call (``omega_max``, ``p``, ...):
+        the ``params`` of a controller built on this map. Empty for a map
+        built directly (only :func:`fuzzy_map` knows how to rebuild one).
+    variants : RuntimeParams or None
+        ``variants(params)`` is the map for those settings (this map for
+        its own), built once per distinct value and cached; see
+        :meth:`variant`.
     """
 
     def __init__(self, name, engine, rule_base, params=None):
         self.name, self.engine, self.rule_base = name, engine, rule_base
         self.params = dict(params or {})
+        self.settings = {}
+        self.variants = None
         self.input_names = rule_base.input_names
         self.output_names = rule_base.output_names
         try:
@@ -76,6 +91,41 @@ class FuzzyMap:
         self.bounds = np.array([o.bound for o in rule_base.outputs])  # (p, 2)
         self._lo, self._hi = self.bounds[:, 0], self.bounds[:, 1]
         self._bounds_list = self.bounds.tolist()
+
+    def variant(self, **settings):
+        """The same map with some :attr:`settings` changed.
+
+        Parameters
+        ----------
+        **settings
+            E.g. ``omega_max=1.0`` (rad/s, or a preset name) or ``p=2``.
+
+        Returns
+        -------
+        FuzzyMap
+            Built as :func:`fuzzy_map` would with those options (the same
+            numbers as a map built that way), once per distinct value;
+            this map itself for its own settings.
+
+        Raises
+        ------
+        ValueError, TypeError
+            For a setting the map does not have or an invalid value (the
+            message names the key and the valid range).
+        """
+        if self.variants is None:
+            if settings:
+                raise ValueError(
+                    f"fuzzy map {self.name!r} has no run-time settings (it "
+                    "was not built by fuzzy_map); got "
+                    f"{sorted(settings)}")
+            return self
+        unknown = sorted(set(settings) - set(self.settings))
+        if unknown:
+            raise ValueError(
+                f"fuzzy map {self.name!r} has no setting(s) {unknown}; its "
+                f"settings are {sorted(self.settings)}")
+        return self.variants(dict(self.settings, **settings))
 
     def __repr__(self):
         return (f"<FuzzyMap {self.name!r}: ({', '.join(self.input_names)}) -> "
@@ -158,6 +208,9 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
     omega_max : {"rad_s", "rpm"} or float, default "rad_s"
         Angular-velocity bound: preset ``"rad_s"`` = 6 rad/s, ``"rpm"`` =
         6 rpm = 0.628 rad/s (the paper's letter), or a value in rad/s.
+        It is the value of the rule file's ``scale = "omega_max"``; a
+        loaded :class:`~zfl_analysis.fuzzy.RuleBase` keeps the scale it
+        was loaded with (change it with :meth:`FuzzyMap.variant`).
     p : float or {"default", "paper-literal", "kh-stabilised"}, default 4
         Z-FL weight exponent (1 is eq. 14 as printed). Ignored by ``fl1``.
     rule_base : str, Path or RuleBase, optional
@@ -178,23 +231,89 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
     Returns
     -------
     FuzzyMap
+        Its :attr:`~FuzzyMap.settings` are the options above that the map
+        can change per call (``omega_max`` if the rule base has an output
+        scaled by it; ``p`` and ``observation_reliability`` for ``zfl``;
+        ``type_reducer``, ``fou_shrink`` and ``lower_height`` for
+        ``fl2``): the ``params`` of a controller built on it.
     """
     check_choice(name, "fuzzy map", FUZZY_MAPS)
     w_max = resolve_omega_max(omega_max)
-    if rule_base is None or not hasattr(rule_base, "n_rules"):
+    spec = rule_base
+    from_file = rule_base is None or not hasattr(rule_base, "n_rules")
+    if from_file:
         rule_base = load_rule_base(rule_base, scales={"omega_max": w_max})
-    params = {"omega_max": w_max, "rule_base": rule_base.source}
+    scales = rule_base.scales
+    # a loaded RuleBase keeps its own scale: record what it really is
+    recorded = scales.get("omega_max", w_max)
+    params = {"omega_max": recorded, "rule_base": rule_base.source}
+    settings = {}
+    if "omega_max" in scales:
+        settings["omega_max"] = recorded
     if name == "zfl":
         p = resolve_p(p)
         engine = ZFLInference(rule_base, p=p,
                               observation_reliability=observation_reliability)
         params.update(p=p, observation_reliability=observation_reliability)
+        settings.update(p=p, observation_reliability=observation_reliability)
     elif name == "fl2":
         engine = IntervalType2Inference(rule_base, type_reducer=type_reducer,
                                         fou_shrink=fou_shrink,
                                         lower_height=lower_height)
         params.update(type_reducer=type_reducer, fou_shrink=engine.fou_shrink,
                       lower_height=engine.lower_height)
+        settings.update(type_reducer=type_reducer,
+                        fou_shrink=engine.fou_shrink,
+                        lower_height=engine.lower_height)
     else:
         engine = SugenoInference(rule_base)
-    return FuzzyMap(name, engine, rule_base, params)
+    fmap = FuzzyMap(name, engine, rule_base, params)
+    options = dict(p=p, observation_reliability=observation_reliability,
+                   type_reducer=type_reducer, fou_shrink=fou_shrink,
+                   lower_height=lower_height)
+
+    def rebuild(**changed):
+        """The map for other settings, as fuzzy_map builds it."""
+        opts = dict(options, **changed)
+        w = opts.pop("omega_max", recorded)
+        if from_file:               # reload: the very numbers of a new map
+            return fuzzy_map(name, omega_max=w, rule_base=spec, **opts)
+        rb = rule_base.rescaled(omega_max=w) if "omega_max" in scales \
+            else rule_base
+        return fuzzy_map(name, rule_base=rb, **opts)
+
+    fmap.settings = settings
+    fmap.variants = RuntimeParams(
+        f"fuzzy map {name!r}", settings,
+        {k: _SETTING_CHECKS[k](rule_base) for k in settings}, rebuild,
+        default_settings=fmap)
+    return fmap
+
+
+def _check_reliability_term(rule_base):
+    terms = tuple(rule_base.reliability)
+
+    def check(value):
+        return check_choice(value, "observation reliability term", terms)
+    return ParamCheck(check, "a reliability term of the rule base, one of "
+                      + ", ".join(repr(t) for t in terms))
+
+
+#: Run-time checks of the settings of a fuzzy map, given its rule base.
+_SETTING_CHECKS = {
+    "omega_max": lambda rb: ParamCheck(
+        resolve_omega_max, "a positive, finite angular-velocity bound in "
+        "rad/s, or a preset " + ", ".join(
+            f"{k!r} ({v:.4g} rad/s)" for k, v in OMEGA_MAX_PRESETS.items())),
+    "p": lambda rb: ParamCheck(
+        resolve_p, "a positive, finite weight exponent, or a preset "
+        + ", ".join(f"{k!r} ({v:g})" for k, v in P_PRESETS.items())),
+    "observation_reliability": _check_reliability_term,
+    "type_reducer": lambda rb: ParamCheck(
+        lambda v: check_choice(v, "type reducer", TYPE_REDUCERS),
+        "one of " + ", ".join(repr(t) for t in TYPE_REDUCERS)),
+    "fou_shrink": lambda rb: ParamCheck(
+        lambda v: check_fou(v, 1.0)[0], "a number rho with 0 <= rho < 1"),
+    "lower_height": lambda rb: ParamCheck(
+        lambda v: check_fou(0.0, v)[1], "a number h_L with 0 < h_L <= 1"),
+}

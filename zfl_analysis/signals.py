@@ -2,11 +2,18 @@
 
 Every factory in :mod:`zfl_analysis.systems` names its inputs, outputs and
 states with these tuples, so any controller can be wired to any plant by
-name (see ``docs/architecture.md``).
+name (see ``docs/architecture.md``). Every name a closed loop reports is
+unique: an input and an output never share a name, so
+``TimeResponseData.plot()`` draws each signal once and ``to_pandas()``
+keeps every column.
 """
 
 #: Reference position, m.
 REFERENCE = ("xr", "yr")
+#: The reference position as recorded by a closed loop's outputs, m: the
+#: loop's inputs ``xr, yr`` passed through (by the monitor block), under
+#: their own names so that they do not shadow the inputs.
+REFERENCE_OUTPUT = ("xr_out", "yr_out")
 #: Robot pose: position in m, heading in rad (wrapped to (-pi, pi]).
 POSE = ("x", "y", "theta")
 #: Body-frame commands: forward speed in m/s, yaw rate in rad/s.
@@ -20,3 +27,7 @@ TRACKING_ERROR = ("D", "phi_e")
 CONTROLLER_INPUTS = REFERENCE + POSE
 #: Inputs of every plant.
 PLANT_INPUTS = COMMAND + WHEEL_DISTURBANCE
+#: External inputs of every closed loop, in order.
+LOOP_INPUTS = REFERENCE + WHEEL_DISTURBANCE
+#: Outputs of every closed loop, in order.
+LOOP_OUTPUTS = POSE + COMMAND + TRACKING_ERROR + REFERENCE_OUTPUT

@@ -5,51 +5,90 @@ into one :class:`control.InterconnectedSystem` (the paper's Fig. 3), the
 canonical, inspectable model. :func:`simulate` runs it either through
 ``control.input_output_response`` (``method="interconnect"``) or through a
 fused loop (``method="fused"``, the default) that calls the *same*
-subsystem functions once per step, in dependency order, instead of the
-interconnect's repeated fixed-point passes (about six output evaluations
-per step). Both return the same :class:`control.TimeResponseData`; the
+subsystems once per step, in dependency order, through python-control's
+public ``output``/``dynamics`` methods, instead of the interconnect's
+repeated fixed-point passes (about six output evaluations per step). Both
+wire the blocks from one table of signal names (:data:`WIRING`, in the
+vocabulary of :mod:`zfl_analysis.signals`), pass the same ``params`` to
+every block, and return the same :class:`control.TimeResponseData`; the
 tests hold them equal to 1e-12.
 """
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import control as ct
 import numpy as np
 
 from ._checks import as_finite_array, check_choice
-from .signals import (COMMAND, CONTROLLER_INPUTS, POSE, REFERENCE,
-                      TRACKING_ERROR, WHEEL_DISTURBANCE)
+from .signals import (COMMAND, CONTROLLER_INPUTS, LOOP_INPUTS, LOOP_OUTPUTS,
+                      POSE, REFERENCE, REFERENCE_OUTPUT, TRACKING_ERROR,
+                      WHEEL_DISTURBANCE)
 from .systems.tracking_error import tracking_error_in_block
 
-#: External inputs of every closed loop, in order.
-LOOP_INPUTS = REFERENCE + WHEEL_DISTURBANCE
-#: Outputs of every closed loop, in order.
-LOOP_OUTPUTS = POSE + COMMAND + TRACKING_ERROR + REFERENCE
+__all__ = ["ClosedLoop", "closed_loop", "simulate", "tracking_monitor",
+           "LOOP_INPUTS", "LOOP_OUTPUTS", "WIRING", "SIMULATION_METHODS"]
+
 SIMULATION_METHODS = ("fused", "interconnect")
+
+#: Where every block input of the loop comes from: ``(block, signals,
+#: source)`` with blocks ``"controller"``, ``"plant"``, ``"monitor"`` and
+#: source a block or ``"loop"`` (the loop's external inputs). Both
+#: :func:`closed_loop` and the fused simulator are built from it.
+WIRING = (
+    ("controller", REFERENCE, "loop"),
+    ("controller", POSE, "plant"),
+    ("monitor", REFERENCE, "loop"),
+    ("monitor", POSE, "plant"),
+    ("plant", COMMAND, "controller"),
+    ("plant", WHEEL_DISTURBANCE, "loop"),
+)
+#: Every output of the loop: ``(loop output, block, block output)``, in
+#: the order of :data:`~zfl_analysis.signals.LOOP_OUTPUTS`.
+OUTPUT_WIRING = (tuple((s, "plant", s) for s in POSE)
+                 + tuple((s, "controller", s) for s in COMMAND)
+                 + tuple((s, "monitor", s) for s in TRACKING_ERROR)
+                 + tuple((s, "monitor", s) for s in REFERENCE_OUTPUT))
+assert tuple(o for o, _, _ in OUTPUT_WIRING) == LOOP_OUTPUTS
+#: Evaluation order within a step: the plant first (its outputs depend on
+#: its state only), then the blocks that read them.
+_ORDER = ("plant", "monitor", "controller")
 
 
 @dataclass(frozen=True, eq=False)
 class ClosedLoop:
-    """A tracking loop and the order its blocks are evaluated in.
+    """A tracking loop and its blocks.
 
     Attributes
     ----------
     system : control.InterconnectedSystem
         Inputs ``xr, yr, dwr, dwl``; outputs ``x, y, theta, v, omega, D,
-        phi_e, xr, yr``; states: the controller's, then the plant's.
+        phi_e, xr_out, yr_out`` (:data:`~zfl_analysis.signals.LOOP_OUTPUTS`;
+        ``xr_out, yr_out`` are the reference as recorded); states: the
+        controller's, then the plant's. Its ``params`` are the union of the
+        blocks' (one flat namespace, no key shared between blocks).
     controller, plant, monitor : control.NonlinearIOSystem
         The blocks (the monitor is a DH block computing ``D, phi_e`` for
         the record, whatever the controller uses internally).
-    order : tuple of int
-        Indices into ``system.syslist`` in an order where every block's
-        inputs are known when it is evaluated: the plant (no feedthrough)
-        first.
     """
 
     system: ct.InterconnectedSystem
     controller: ct.NonlinearIOSystem
     plant: ct.NonlinearIOSystem
     monitor: ct.NonlinearIOSystem
-    order: tuple
+
+    @property
+    def blocks(self):
+        """``{"controller": ..., "plant": ..., "monitor": ...}``."""
+        return {"controller": self.controller, "plant": self.plant,
+                "monitor": self.monitor}
+
+    @property
+    def order(self):
+        """The blocks in the order the fused simulator evaluates them: every
+        block's inputs are known when it is evaluated (the plant, which has
+        no feedthrough, first)."""
+        blocks = self.blocks
+        return tuple(blocks[b] for b in _ORDER)
 
     def initial_state(self, pose):
         """Loop state vector for an initial pose ``(x, y, theta)``.
@@ -81,6 +120,13 @@ def closed_loop(controller, plant, name="tracking_loop"):
     Returns
     -------
     ClosedLoop
+
+    Raises
+    ------
+    ValueError
+        If a block lacks a signal, the names clash, or the controller and
+        the plant share a ``params`` key: python-control gives every block
+        of an interconnect every key, so a shared key would set both.
     """
     for sys, ins, outs, what in ((controller, CONTROLLER_INPUTS, COMMAND,
                                   "controller"),
@@ -98,94 +144,136 @@ def closed_loop(controller, plant, name="tracking_loop"):
         raise ValueError(
             f"controller and plant need distinct names other than 'monitor'"
             f", got {c!r} and {p!r}")
-    connections = (
-        [[f"{c}.{s}", f"{p}.{s}"] for s in POSE]
-        + [[f"{m}.{s}", f"{p}.{s}"] for s in POSE]
-        + [[f"{p}.{s}", f"{c}.{s}"] for s in COMMAND])
-    inplist = ([[f"{c}.{s}", f"{m}.{s}"] for s in REFERENCE]
-               + [f"{p}.{s}" for s in WHEEL_DISTURBANCE])
-    outlist = ([f"{p}.{s}" for s in POSE] + [f"{c}.{s}" for s in COMMAND]
-               + [f"{m}.{s}" for s in TRACKING_ERROR]
-               + [f"{m}.{s}_out" for s in REFERENCE])
+    shared = sorted(set(controller.params) & set(plant.params))
+    if shared:
+        raise ValueError(
+            f"controller {c!r} and plant {p!r} share the params key(s) "
+            f"{shared}: params are one flat namespace across an "
+            "interconnect (every block sees every key), so one value would "
+            "set both; rename the key in one of them")
+    names = {"controller": c, "plant": p, "monitor": m}
+    connections, from_loop = [], {s: [] for s in LOOP_INPUTS}
+    for block, signals, source in WIRING:
+        for s in signals:
+            if source == "loop":
+                from_loop[s].append(f"{names[block]}.{s}")
+            else:
+                connections.append([f"{names[block]}.{s}",
+                                    f"{names[source]}.{s}"])
+    inplist = [ends[0] if len(ends) == 1 else ends
+               for ends in from_loop.values()]
+    outlist = [f"{names[block]}.{s}" for _, block, s in OUTPUT_WIRING]
     system = ct.interconnect(
         [controller, plant, monitor], connections=connections,
         inplist=inplist, outlist=outlist, inputs=LOOP_INPUTS,
         outputs=LOOP_OUTPUTS, name=name, dt=plant.dt)
-    return ClosedLoop(system, controller, plant, monitor, order=(1, 2, 0))
+    return ClosedLoop(system, controller, plant, monitor)
 
 
 def tracking_monitor(name="monitor"):
     """DH block that also passes the reference through, for the record.
 
     Static system with inputs ``xr, yr, x, y, theta`` and outputs ``D``
-    (m), ``phi_e`` (rad), ``xr_out``, ``yr_out`` (m). Same function as
+    (m), ``phi_e`` (rad), ``xr_out``, ``yr_out`` (m,
+    :data:`~zfl_analysis.signals.REFERENCE_OUTPUT`). Same function as
     :func:`~zfl_analysis.systems.tracking_error_system`; the pass-through
     lets the loop report the reference as outputs of a block (python-control
-    cannot print an interconnect whose outputs are subsystem inputs).
+    cannot print an interconnect whose outputs are subsystem inputs), under
+    names of their own so that no loop output shadows a loop input.
     """
     def outfcn(t, state, u, params):
         D, phi_e = tracking_error_in_block(u, name, t)
         return D, phi_e, u[0], u[1]
 
     return ct.nlsys(None, outfcn, inputs=CONTROLLER_INPUTS,
-                    outputs=TRACKING_ERROR + tuple(f"{s}_out" for s in REFERENCE),
+                    outputs=TRACKING_ERROR + REFERENCE_OUTPUT,
                     name=name, dt=None)
 
 
 class _FusedLoop:
-    """Per-step evaluation plan of an interconnect in a fixed block order."""
+    """Per-step evaluation plan of a closed loop, from :data:`WIRING`.
 
-    def __init__(self, loop):
-        sys = loop.system
-        self.system = sys
-        self.blocks = []
-        n_out = sys.connect_map.shape[1]
-        state_at = input_at = output_at = 0
-        slices = []
-        for sub in sys.syslist:
-            slices.append((slice(state_at, state_at + sub.nstates),
-                           slice(input_at, input_at + sub.ninputs),
-                           slice(output_at, output_at + sub.noutputs)))
-            state_at += sub.nstates
-            input_at += sub.ninputs
-            output_at += sub.noutputs
-        for i in loop.order:
-            xs, us, ys = slices[i]
-            self.blocks.append((sys.syslist[i], xs, us, ys,
-                                sys.connect_map[us], sys.input_map[us]))
-        self.n_out, self.n_in = n_out, input_at
+    Signals live on one "bus" vector: the loop's inputs, then each block's
+    outputs (in the order :data:`_ORDER`), then a constant 0 for block
+    inputs the wiring leaves open (as the interconnect does). Every block
+    input is a gather from the bus by name; every block is called through
+    ``output``/``dynamics`` with the parameters the interconnect would
+    give it.
+    """
+
+    def __init__(self, loop, params=None):
+        blocks = loop.blocks
+        bus = {("loop", s): i for i, s in enumerate(LOOP_INPUTS)}
+        at = len(LOOP_INPUTS)
+        out_slices = {}
+        for b in _ORDER:
+            labels = blocks[b].output_labels
+            out_slices[b] = slice(at, at + len(labels))
+            bus.update({(b, s): at + j for j, s in enumerate(labels)})
+            at += len(labels)
+        self.zero = at
+        self.size = at + 1
+        source = {(b, s): src for b, signals, src in WIRING for s in signals}
+        # python-control's rule: the block's own params, then the
+        # interconnect's (the union of all blocks'), then the call's
+        shared = dict(loop.system.params, **(params or {}))
+        # states are laid out as in the interconnect: in its syslist order
+        offsets, at = {}, 0
+        for b in ("controller", "plant", "monitor"):
+            offsets[b] = slice(at, at + blocks[b].nstates)
+            at += blocks[b].nstates
+        self.nstates = at
+        self.plan = []
+        for b in _ORDER:
+            sys = blocks[b]
+            gather = np.array(
+                [bus[(source[(b, s)], s)] if (b, s) in source else self.zero
+                 for s in sys.input_labels], dtype=int)
+            self.plan.append((sys, offsets[b], gather, out_slices[b],
+                              dict(sys.params, **shared)))
+        self.outputs = np.array([bus[(b, s)] for _, b, s in OUTPUT_WIRING],
+                                dtype=int)
 
     def run(self, timepts, U, X0):
-        sys = self.system
         T = len(timepts)
         x = np.array(X0, dtype=float)
-        states = np.empty((sys.nstates, T))
-        outputs = np.empty((sys.noutputs, T))
-        ylist = np.zeros(self.n_out + self.n_in)
-        ulist = np.zeros(self.n_in)
-        outs = ylist[:self.n_out]
+        states = np.empty((self.nstates, T))
+        outputs = np.empty((len(self.outputs), T))
+        bus = np.zeros(self.size)
+        n_in = len(LOOP_INPUTS)
+        plan, out_index = self.plan, self.outputs
         for k in range(T):
             t = timepts[k]
-            u = U[:, k]
             states[:, k] = x
-            for sub, xs, us, ys, cmap, imap in self.blocks:
-                ub = cmap @ outs + imap @ u
-                ulist[us] = ub
-                ylist[ys] = sub._out(t, x[xs], ub)
-            # same arithmetic as InterconnectedSystem: the plant received
-            # provisional inputs above, so recompute everyone's final inputs
-            ulist = sys.connect_map @ outs + sys.input_map @ u
-            ylist[self.n_out:] = ulist
-            outputs[:, k] = sys.output_map @ ylist
+            bus[:n_in] = U[:, k]
+            for sys, xs, gather, ys, params in plan:
+                bus[ys] = sys.output(t, x[xs], bus[gather], params)
+            outputs[:, k] = bus[out_index]
             x_next = np.empty_like(x)
-            for sub, xs, us, ys, cmap, imap in self.blocks:
-                if sub.nstates:
-                    x_next[xs] = sub._rhs(t, x[xs], ulist[us])
+            for sys, xs, gather, ys, params in plan:
+                if sys.nstates:
+                    x_next[xs] = sys.dynamics(t, x[xs], bus[gather], params)
             x = x_next
         return states, outputs
 
 
-def simulate(loop, timepts, inputs, initial_state, method="fused"):
+def _check_params(loop, params):
+    """`params` as a dict, refusing keys no block of the loop has."""
+    if params is None:
+        return None
+    if not isinstance(params, Mapping):
+        raise TypeError(f"params must be a dict, got {type(params).__name__}")
+    known = loop.system.params
+    unknown = sorted(set(params) - set(known))
+    if unknown:
+        raise ValueError(
+            f"unknown params {unknown} for loop {loop.system.name!r}; its "
+            f"blocks' params are {sorted(known)}")
+    return dict(params)
+
+
+def simulate(loop, timepts, inputs, initial_state, method="fused",
+             params=None):
     """Simulate a closed loop.
 
     Parameters
@@ -200,13 +288,20 @@ def simulate(loop, timepts, inputs, initial_state, method="fused"):
     method : {"fused", "interconnect"}, default "fused"
         ``"interconnect"`` calls ``control.input_output_response`` on the
         interconnect; ``"fused"`` evaluates the same blocks once per step.
+    params : dict, optional
+        Run-time parameters for the blocks, overriding their ``params``
+        (e.g. ``{"omega_max": 1.0}``, rad/s, for the controller's yaw-rate
+        bound); keys must be among ``loop.system.params``. Both methods
+        pass them the same way.
 
     Returns
     -------
     control.TimeResponseData
+        ``params`` is what was passed (as python-control records it).
     """
     check_choice(method, "simulation method", SIMULATION_METHODS)
     sys = loop.system
+    params = _check_params(loop, params)
     timepts = as_finite_array(timepts, "timepts", ndim=1)
     U = as_finite_array(inputs, "loop inputs (xr, yr, dwr, dwl)",
                         shape=(len(LOOP_INPUTS), len(timepts)))
@@ -221,11 +316,10 @@ def simulate(loop, timepts, inputs, initial_state, method="fused"):
             f"timepts must step by the loop's dt = {sys.dt} s, got steps "
             f"from {steps.min()} to {steps.max()} s")
     if method == "interconnect":
-        return ct.input_output_response(sys, timepts, U, X0)
-    sys._update_params(None)
-    states, outputs = _FusedLoop(loop).run(timepts, U, X0)
+        return ct.input_output_response(sys, timepts, U, X0, params=params)
+    states, outputs = _FusedLoop(loop, params).run(timepts, U, X0)
     return ct.TimeResponseData(
         timepts, outputs, states, U, issiso=sys.issiso(),
         output_labels=sys.output_labels, input_labels=sys.input_labels,
-        state_labels=sys.state_labels, sysname=sys.name,
+        state_labels=sys.state_labels, sysname=sys.name, params=params,
         title="Input/output response for " + sys.name, success=True)

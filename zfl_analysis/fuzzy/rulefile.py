@@ -204,7 +204,9 @@ def load_rule_base(path=None, *, scales=None):
         outputs.append(OutputVariable(
             name, names, tris, tuple(scale * b for b in bound),
             unit=str(spec.get("unit", "")),
-            description=str(spec.get("description", ""))))
+            description=str(spec.get("description", "")),
+            scale_name=None if scale_name is None else str(scale_name),
+            scale=scale))
 
     return _read_rule_table(rd, data, inputs, outputs, reliability,
                             known_rel, path)

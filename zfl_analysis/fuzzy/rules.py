@@ -133,6 +133,41 @@ class RuleBase:
         """Output signal names, in result column order."""
         return tuple(v.name for v in self.outputs)
 
+    @property
+    def scales(self):
+        """Scales the outputs were built with, e.g. ``{"omega_max": 6.0}``.
+
+        From the rule file's ``scale = "..."`` entries (see
+        :func:`load_rule_base`); empty if no output has a scale.
+        """
+        return {o.scale_name: o.scale for o in self.outputs
+                if o.scale_name is not None}
+
+    def rescaled(self, **scales):
+        """A copy with the outputs built for other scale values.
+
+        Parameters
+        ----------
+        **scales : float
+            New values by scale name (e.g. ``omega_max=1.0``, rad/s); each
+            output using that scale has its triangles and bound multiplied
+            by ``new / old``. A name no output uses is an error.
+        """
+        unknown = sorted(set(scales) - set(self.scales))
+        if unknown:
+            raise ValueError(
+                f"{self.source}: no output uses scale(s) {unknown}; scales:"
+                f" {sorted(self.scales)}")
+        if all(self.scales[k] == v for k, v in scales.items()):
+            return self
+        outputs = tuple(o.rescaled(scales[o.scale_name])
+                        if o.scale_name in scales else o for o in self.outputs)
+        return RuleBase(
+            self.inputs, outputs, self.antecedents, self.consequents,
+            self.reliability, self.antecedent_reliability,
+            self.consequent_reliability, name=self.name, source=self.source,
+            labels=self.labels)
+
     def consequent_triangles(self):
         """Consequent restriction triangles, shape (n, p, 3)."""
         return np.stack([out.triangles[self.consequents[:, j]]

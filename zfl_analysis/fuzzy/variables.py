@@ -131,6 +131,12 @@ class OutputVariable:
         The range every command of this output is guaranteed to lie in.
     unit : str
     description : str
+    scale_name : str, optional
+        Name of the scale the triangles and the bound are multiples of
+        (a rule file's ``scale = "omega_max"``), or None.
+    scale : float, default 1
+        The value of that scale the triangles and the bound were built
+        with (e.g. 6.0 rad/s).
     """
 
     name: str
@@ -139,6 +145,8 @@ class OutputVariable:
     bound: tuple
     unit: str = ""
     description: str = ""
+    scale_name: str = None
+    scale: float = 1.0
 
     def __post_init__(self):
         tri = check_triangles(self.triangles, f"terms of {self.name!r}")
@@ -155,6 +163,26 @@ class OutputVariable:
                 f"output {self.name!r}: bound must be finite with low <= "
                 f"high, got {self.bound!r}")
         object.__setattr__(self, "bound", (lo, hi))
+        scale = float(self.scale)
+        if not (np.isfinite(scale) and scale > 0):
+            raise ValueError(f"output {self.name!r}: scale must be positive "
+                             f"and finite, got {self.scale!r}")
+        object.__setattr__(self, "scale", scale)
+
+    def rescaled(self, value):
+        """A copy built for scale `value` instead of :attr:`scale`.
+
+        Triangles and bound are multiplied by ``value / scale``; an output
+        without a scale, or `value` equal to its scale, is returned as is.
+        """
+        if self.scale_name is None or value == self.scale:
+            return self
+        factor = float(value) / self.scale
+        return OutputVariable(
+            self.name, self.term_names, self.triangles * factor,
+            tuple(factor * b for b in self.bound), unit=self.unit,
+            description=self.description, scale_name=self.scale_name,
+            scale=float(value))
 
     def term_index(self, term):
         """Index of the term named `term` (KeyError naming the output)."""

@@ -26,8 +26,8 @@ def run_task(task):
     res = run(task.controller, task.scenario, noise=task.noise,
               seed=task.seed, **task.options())
     t = res.response.time
-    x_err = res.signal("xr") - res.signal("x")
-    y_err = res.signal("yr") - res.signal("y")
+    x_err = res.signal("xr_out") - res.signal("x")
+    y_err = res.signal("yr_out") - res.signal("y")
     metrics, statistics = {}, {}
     for key, value in res.metrics.items():
         (metrics if key in UNITS else statistics)[key] = float(value)

@@ -1,10 +1,28 @@
-"""Fuzzy maps and fuzzy controllers as python-control systems."""
+"""Fuzzy maps and fuzzy controllers as python-control systems.
+
+Run-time parameters: a fuzzy controller's ``params`` are its map's
+:attr:`~zfl_analysis.maps.FuzzyMap.settings` (``omega_max`` in rad/s and,
+for ``zfl``, ``p`` and ``observation_reliability``; for ``fl2``
+``type_reducer``, ``fou_shrink`` and ``lower_height``), and a value given
+at run time (``control.input_output_response(..., params={"omega_max":
+1.0})``) selects the map built with it, once per distinct value
+(:meth:`~zfl_analysis.maps.FuzzyMap.variant`): the same numbers as a
+controller built with that option.
+"""
 import control as ct
 
 from ..signals import COMMAND, CONTROLLER_INPUTS, TRACKING_ERROR
 from .tracking_error import tracking_error_in_block
 
 __all__ = ["FuzzyController", "fuzzy_map_system", "fuzzy_controller"]
+
+
+def _variants(fmap):
+    """``params -> FuzzyMap`` for a map (the map itself if it has none)."""
+    variants = getattr(fmap, "variants", None)
+    if variants is None:
+        return lambda params: fmap
+    return variants
 
 
 class FuzzyController(ct.NonlinearIOSystem):
@@ -14,23 +32,29 @@ class FuzzyController(ct.NonlinearIOSystem):
     (m, m, m, m, rad) and outputs ``v`` (m/s) and ``omega`` (rad/s). Its
     output function is the composition of the same two functions as
     :func:`~zfl_analysis.systems.tracking_error_system` and
-    :func:`fuzzy_map_system`, evaluated once per call.
+    :func:`fuzzy_map_system`, evaluated once per call, with the map chosen
+    by the call's ``params``.
 
     Attributes
     ----------
     fuzzy_map : FuzzyMap
-        The map, for inspection (control surfaces, describing functions).
+        The map for the controller's own settings, for inspection (control
+        surfaces, describing functions).
+    params : dict
+        The map's run-time settings (see the module docstring).
     """
 
     def __init__(self, fmap, name=None, dt=None):
-        evaluate = fmap.evaluate
         block = name or fmap.name
+        variants = _variants(fmap)
 
         def outfcn(t, state, u, params):
-            return evaluate(*tracking_error_in_block(u, block, t))
+            return variants(params).evaluate(
+                *tracking_error_in_block(u, block, t))
 
         super().__init__(None, outfcn, inputs=CONTROLLER_INPUTS,
-                         outputs=COMMAND, name=name or fmap.name, dt=dt)
+                         outputs=COMMAND, name=block, dt=dt,
+                         params=getattr(fmap, "settings", None))
         self.fuzzy_map = fmap
 
     def __str__(self):
@@ -52,23 +76,27 @@ def fuzzy_map_system(fmap, name=None, dt=None):
     Returns
     -------
     control.NonlinearIOSystem
-        Inputs ``D, phi_e``; outputs ``v, omega``.
+        Inputs ``D, phi_e``; outputs ``v, omega``; ``params`` the map's
+        run-time settings, honoured per call.
     """
-    evaluate = fmap.evaluate
+    variants = _variants(fmap)
 
     def outfcn(t, state, u, params):
-        return evaluate(*u.tolist())
+        return variants(params).evaluate(*u.tolist())
 
     return ct.nlsys(None, outfcn, inputs=TRACKING_ERROR, outputs=COMMAND,
-                    name=name or f"{fmap.name}_map", dt=dt)
+                    name=name or f"{fmap.name}_map", dt=dt,
+                    params=getattr(fmap, "settings", None))
 
 
-def fuzzy_controller(fmap, name=None, dt=None, composed=False):
-    """A fuzzy tracking controller from a fuzzy map.
+def fuzzy_controller(fmap="zfl", name=None, dt=None, composed=False,
+                     **map_options):
+    """A fuzzy tracking controller from a fuzzy map or a map name.
 
     Parameters
     ----------
-    fmap : FuzzyMap
+    fmap : FuzzyMap or {"zfl", "fl1", "fl2"}, default "zfl"
+        The map, or its name for :func:`~zfl_analysis.maps.fuzzy_map`.
     name : str, optional
         System name (default the map's name).
     dt : None, 0, True or float, optional
@@ -77,14 +105,29 @@ def fuzzy_controller(fmap, name=None, dt=None, composed=False):
         If True, return the explicit ``control.interconnect`` of the DH block
         and the fuzzy-map block (the paper's Fig. 3, with ``D`` and ``phi_e``
         as internal signals) instead of the single fused-output system.
+    **map_options
+        With a map name: options of :func:`~zfl_analysis.maps.fuzzy_map`
+        (``omega_max``, ``p``, ``rule_base``, ...).
 
     Returns
     -------
     FuzzyController or control.InterconnectedSystem
-        Inputs ``xr, yr, x, y, theta``; outputs ``v, omega``.
+        Inputs ``xr, yr, x, y, theta``; outputs ``v, omega``; ``params`` the
+        map's run-time settings.
     """
+    from ..maps import fuzzy_map
     from .tracking_error import tracking_error_system
 
+    if isinstance(fmap, str):
+        fmap = fuzzy_map(fmap, **map_options)
+    elif map_options:
+        raise TypeError(
+            f"map options {sorted(map_options)} need a map name, not a "
+            "FuzzyMap")
+    elif not callable(getattr(fmap, "evaluate", None)):
+        raise TypeError(
+            "fmap must be a FuzzyMap or a map name ('zfl', 'fl1', 'fl2'), "
+            f"got {type(fmap).__name__}")
     if not composed:
         return FuzzyController(fmap, name=name, dt=dt)
     name = name or fmap.name

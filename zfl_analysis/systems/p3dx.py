@@ -43,6 +43,7 @@ Modelling choices (``docs/method.md``, "Physics plant (MuJoCo)"):
 ``mujoco`` is imported on first use, so the rest of the package works
 without it (``pip install "zfl_analysis[physics]"``).
 """
+import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
@@ -51,8 +52,9 @@ from math import isfinite
 import control as ct
 import numpy as np
 
+from .._params import RuntimeParams
 from ..signals import PLANT_INPUTS, POSE
-from .unicycle import WheelGeometry, wheel_speed_fn
+from .unicycle import WHEEL_PARAM_CHECKS, WheelGeometry, wheel_speed_fn
 
 __all__ = ["P3DX", "p3dx_mjcf", "p3dx_plant", "P3DXPhysics"]
 
@@ -411,7 +413,10 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
         Discrete-time (``dt`` = `dt`); inputs ``v, omega, dwr, dwl``;
         outputs ``x, y, theta`` computed from the state only (no direct
         feedthrough); states: the MuJoCo integration state (labels such as
-        ``qpos_root_x``, ``qvel_right``, ``qacc_warmstart_3``).  Extra
+        ``qpos_root_x``, ``qvel_right``, ``qacc_warmstart_3``).
+        ``params``: ``wheel_speed_limit`` (rad/s or None), honoured per
+        call; everything else is in the MuJoCo model, fixed when it is
+        built.  Extra
         attributes: ``physics`` (:class:`P3DXPhysics`) and
         ``state_from_pose(pose)`` (the state vector of the robot at rest at
         ``(x, y, theta)``, used by :meth:`ClosedLoop.initial_state`).
@@ -453,7 +458,13 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
     physics = P3DXPhysics(model, geometry, substeps)
     data, spec, nstate = physics.data, physics.spec, physics.nstate
     ctrl = data.ctrl
-    wheels = wheel_speed_fn(geometry)
+    defaults = {"wheel_speed_limit": geometry.wheel_speed_limit}
+    wheels_for = RuntimeParams(
+        name, defaults,
+        {"wheel_speed_limit": WHEEL_PARAM_CHECKS["wheel_speed_limit"]},
+        lambda wheel_speed_limit: wheel_speed_fn(dataclasses.replace(
+            geometry, wheel_speed_limit=wheel_speed_limit)),
+        default_settings=wheel_speed_fn(geometry))
     set_state, get_state, step = mj.mj_setState, mj.mj_getState, mj.mj_step
     q = physics.i_qpos
     labels = physics.state_labels
@@ -473,7 +484,7 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
             raise ValueError(f"{name}: state {bad} must be finite at "
                              f"t = {t} s")
         set_state(model, data, state, spec)
-        ctrl[0], ctrl[1] = wheels(v, omega, dwr, dwl)
+        ctrl[0], ctrl[1] = wheels_for(params)(v, omega, dwr, dwl)
         for w in unstable:              # see _warning_counters
             w.number = 1
         step(model, data, nstep=substeps)
@@ -490,7 +501,7 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
                 _yaw(state[q + 3], state[q + 4], state[q + 5], state[q + 6]))
 
     sys = ct.nlsys(updfcn, outfcn, inputs=PLANT_INPUTS, outputs=POSE,
-                   states=labels, dt=h, name=name)
+                   states=labels, dt=h, name=name, params=defaults)
     sys.physics = physics
     sys.state_from_pose = physics.state_from_pose
     return sys

@@ -30,7 +30,8 @@ from typing import Optional
 import control as ct
 import numpy as np
 
-from .._checks import as_finite_array
+from .._checks import as_finite_array, check_positive
+from .._params import ParamCheck, RuntimeParams
 from ..signals import PLANT_INPUTS, POSE
 
 __all__ = ["WheelGeometry", "wrap_angle", "wrap_angle_scalar",
@@ -332,6 +333,30 @@ def _plant_signals(name, t, state, u):
     return x, y, theta, v, omega, dwr, dwl
 
 
+#: Run-time checks of a plant's wheel parameters (the plants' ``params``).
+WHEEL_PARAM_CHECKS = {
+    "track": ParamCheck(lambda v: check_positive(v, "track"),
+                        "a positive, finite track width L in m"),
+    "wheel_radius": ParamCheck(lambda v: check_positive(v, "wheel_radius"),
+                               "a positive, finite wheel radius in m"),
+    "wheel_speed_limit": ParamCheck(
+        lambda v: check_positive(v, "wheel_speed_limit", allow_none=True),
+        "a positive, finite wheel-speed limit in rad/s, or None (no clip)"),
+}
+
+
+def _wheel_params(geometry, name):
+    """``params`` and ``params -> actual(v, omega, dwr, dwl)`` of a plant."""
+    defaults = {"track": geometry.track,
+                "wheel_radius": geometry.wheel_radius,
+                "wheel_speed_limit": geometry.wheel_speed_limit}
+    resolve = RuntimeParams(
+        name, defaults, WHEEL_PARAM_CHECKS,
+        lambda **g: _body_velocity_fn(WheelGeometry(**g)),
+        default_settings=_body_velocity_fn(geometry))
+    return defaults, resolve
+
+
 def unicycle(dt=0.05, geometry=None, name="unicycle"):
     """Discrete-time unicycle plant, integrated exactly under zero-order hold.
 
@@ -352,7 +377,10 @@ def unicycle(dt=0.05, geometry=None, name="unicycle"):
         ``x, y`` (m) and ``theta`` (rad).  Outputs equal the state (no
         feedthrough), so the loop through a static controller is algebraic-
         loop free.  The update is `apply_wheel_limits` followed by
-        `unicycle_step`.  No parameters.
+        `unicycle_step`.  ``params``: the geometry's ``track`` (m),
+        ``wheel_radius`` (m) and ``wheel_speed_limit`` (rad/s or None),
+        honoured per call (e.g. ``input_output_response(...,
+        params={"wheel_speed_limit": 8.0})``).
 
     Raises
     ------
@@ -372,16 +400,16 @@ def unicycle(dt=0.05, geometry=None, name="unicycle"):
             f"unicycle dt must be a positive, finite sample time in s, "
             f"got {dt!r}")
     h = float(dt)
-    actual = _body_velocity_fn(_check_geometry(geometry))
+    defaults, actual_for = _wheel_params(_check_geometry(geometry), name)
 
     def updfcn(t, state, u, params):
         x, y, theta, v, omega, dwr, dwl = _plant_signals(name, t, state, u)
-        v, omega = actual(v, omega, dwr, dwl)
+        v, omega = actual_for(params)(v, omega, dwr, dwl)
         return _step(x, y, theta, v, omega, h)
 
     # outfcn=None: python-control returns the state as the output.
     return ct.nlsys(updfcn, None, inputs=PLANT_INPUTS, outputs=POSE,
-                    states=POSE, dt=h, name=name)
+                    states=POSE, dt=h, name=name, params=defaults)
 
 
 def unicycle_continuous(geometry=None, name="unicycle"):
@@ -402,7 +430,8 @@ def unicycle_continuous(geometry=None, name="unicycle"):
     control.NonlinearIOSystem
         Continuous-time system (``dt = 0``), signals as `unicycle`:
         ``d/dt (x, y, theta) = (v_a cos theta, v_a sin theta, omega_a)``
-        with ``(v_a, omega_a) = apply_wheel_limits(v, omega, dwr, dwl)``.
+        with ``(v_a, omega_a) = apply_wheel_limits(v, omega, dwr, dwl)``;
+        ``params`` as `unicycle`.
 
     Notes
     -----
@@ -411,12 +440,12 @@ def unicycle_continuous(geometry=None, name="unicycle"):
     The wheel clip makes the vector field non-smooth where a wheel command
     crosses the limit.
     """
-    actual = _body_velocity_fn(_check_geometry(geometry))
+    defaults, actual_for = _wheel_params(_check_geometry(geometry), name)
 
     def updfcn(t, state, u, params):
         x, y, theta, v, omega, dwr, dwl = _plant_signals(name, t, state, u)
-        v, omega = actual(v, omega, dwr, dwl)
+        v, omega = actual_for(params)(v, omega, dwr, dwl)
         return (v * cos(theta), v * sin(theta), omega)
 
     return ct.nlsys(updfcn, None, inputs=PLANT_INPUTS, outputs=POSE,
-                    states=POSE, dt=0, name=name)
+                    states=POSE, dt=0, name=name, params=defaults)

@@ -32,23 +32,32 @@ m/s, the fuzzy controllers' range) and ``|omega| <= omega_max`` (presets as
 the fuzzy maps: ``"rad_s"`` = 6 rad/s default, ``"rpm"``), never return a
 non-finite command, and refuse a non-finite input with an error naming the
 signal.
+
+Run-time parameters: the gains, the bounds and the look-ahead are the
+systems' ``params`` (``K_x, K_y, K_theta, v_min, v_max, omega_max`` for
+Kanayama; ``lookahead_time, v_max, omega_max`` for pure pursuit), and a
+value given at run time (``control.input_output_response(...,
+params={"omega_max": 1.0})``) is used instead, checked once per distinct
+value.
 """
 import math
 import sys
+from collections import namedtuple
 from functools import lru_cache
 from math import atan2, copysign, cos, hypot, isfinite, sin
 
 import control as ct
 
 from ..._checks import check_positive
-from ...maps import resolve_omega_max
+from ..._params import ParamCheck, RuntimeParams
+from ...maps import OMEGA_MAX_PRESETS, resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import D_MIN, _raise_nonfinite
 from ..unicycle import wrap_angle_scalar
 
 __all__ = ["KANAYAMA_GAINS", "V_MAX", "LOOKAHEAD_TIME", "ClassicController",
-           "KanayamaController", "PurePursuitController", "kanayama",
-           "purepursuit"]
+           "KanayamaController", "PurePursuitController", "KanayamaSettings",
+           "PurePursuitSettings", "kanayama", "purepursuit"]
 
 #: Default speed bound, m/s (the paper's [0, 0.5] m/s, Sec. IV-C).
 V_MAX = 0.5
@@ -99,33 +108,66 @@ def _resolve_scenario(scenario, who):
     return scenario
 
 
+def _real(value, name):
+    """`value` as a finite float (a bool or non-number is a TypeError)."""
+    if isinstance(value, bool):
+        raise TypeError(f"{name} must be a number, got {value!r}")
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number, got {value!r}") from None
+    if not isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return value
+
+
+_OMEGA_MAX_CHECK = ParamCheck(
+    resolve_omega_max, "a positive, finite yaw-rate bound in rad/s, or a "
+    "preset " + ", ".join(f"{k!r} ({v:.4g} rad/s)"
+                          for k, v in OMEGA_MAX_PRESETS.items()))
+_V_MAX_CHECK = ParamCheck(lambda v: check_positive(v, "v_max"),
+                          "a positive, finite speed bound in m/s")
+
+
 class ClassicController(ct.NonlinearIOSystem):
     """A static tracking controller defined by a scalar law.
 
-    Subclasses implement :meth:`command`; this class turns it into a
+    Subclasses implement :meth:`law`; this class turns it into a
     :class:`control.NonlinearIOSystem` with inputs ``xr, yr, x, y, theta``
     (m, m, m, m, rad) and outputs ``v`` (m/s), ``omega`` (rad/s), checks
     the inputs (a non-finite one raises ``ValueError`` naming the
     controller, the time and the signal), and guarantees a finite command
     inside ``[v_min, v_max] x [-omega_max, omega_max]``.
 
+    Parameters
+    ----------
+    scenario : Scenario
+    name : str
+    dt : None or float
+    params : dict
+        The run-time parameters and their values (the factory's options,
+        checked).
+    checks : dict of str -> ParamCheck
+        How to check each parameter given at run time.
+    settings : callable
+        ``settings(**params)`` -> the named tuple :meth:`law` reads.
+
     Attributes
     ----------
     scenario : Scenario
         Where the reference's future and derivatives come from.
-    v_min, v_max, omega_max : float
-        Command bounds, m/s and rad/s.
     params : dict
-        The options the controller was built with (for records).
+        The controller's current settings; a call's ``params`` override
+        them (python-control's ``params``).
+    v_min, v_max, omega_max : float
+        Command bounds, m/s and rad/s, of the current settings.
     """
 
-    def __init__(self, scenario, *, v_min, v_max, omega_max, name, dt,
-                 params):
+    def __init__(self, scenario, *, name, dt, params, checks, settings):
         self.scenario = scenario
-        self.v_min, self.v_max, self.omega_max = v_min, v_max, omega_max
-        self.params = dict(params, v_min=v_min, v_max=v_max,
-                           omega_max=omega_max)
-        law = self.command
+        resolve = RuntimeParams(name, params, checks, settings)
+        self._resolve = resolve
+        law = self.law
         prefix = f"{name}: "
 
         def outfcn(t, state, u, params):
@@ -134,10 +176,32 @@ class ClassicController(ct.NonlinearIOSystem):
                     and isfinite(y) and isfinite(theta)):
                 _raise_nonfinite((xr, yr, x, y, theta),
                                  context=f"{prefix}at t = {t} s, ")
-            return law(t, xr, yr, x, y, theta)
+            return law(resolve(params), t, xr, yr, x, y, theta)
 
         super().__init__(None, outfcn, inputs=CONTROLLER_INPUTS,
-                         outputs=COMMAND, name=name, dt=dt)
+                         outputs=COMMAND, name=name, dt=dt, params=params)
+
+    def settings(self, params=None):
+        """The checked settings for `params` (default: :attr:`params`).
+
+        Parameters
+        ----------
+        params : dict, optional
+            Overrides of the controller's params, as in a simulation call.
+
+        Returns
+        -------
+        namedtuple
+            The values :meth:`law` uses (bounds resolved to m/s, rad/s).
+        """
+        return self._resolve(dict(self.params, **(params or {})))
+
+    v_min = property(lambda self: self.settings().v_min,
+                     doc="Lower speed bound of the current settings, m/s.")
+    v_max = property(lambda self: self.settings().v_max,
+                     doc="Speed bound of the current settings, m/s.")
+    omega_max = property(lambda self: self.settings().omega_max,
+                         doc="Yaw-rate bound of the current settings, rad/s.")
 
     def _check_time(self, t):
         t = float(t)
@@ -145,32 +209,81 @@ class ClassicController(ct.NonlinearIOSystem):
             raise ValueError(f"{self.name}: time t must be finite, got {t!r}")
         return t
 
-    def _bounded(self, v, omega, t):
+    def _bounded(self, s, v, omega, t):
         if v != v or omega != omega:    # NaN; infinities saturate below
             raise FloatingPointError(
                 f"{self.name}: non-finite command (v={v!r}, omega={omega!r})"
                 f" at t = {t} s")
-        w = self.omega_max
-        return (min(max(v, self.v_min), self.v_max), min(max(omega, -w), w))
+        w = s.omega_max
+        return (min(max(v, s.v_min), s.v_max), min(max(omega, -w), w))
 
-    def command(self, t, xr, yr, x, y, theta):
-        """Command ``(v, omega)`` for one observation at time `t` (s)."""
+    def law(self, s, t, xr, yr, x, y, theta):
+        """Command ``(v, omega)`` for settings `s` and one observation."""
         raise NotImplementedError
+
+    def command(self, t, xr, yr, x, y, theta, params=None):
+        """Command ``(v, omega)`` for one observation at time `t` (s).
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        xr, yr, x, y : float
+            Reference and robot positions, m.
+        theta : float
+            Robot heading, rad.
+        params : dict, optional
+            Overrides of the controller's params (as in a simulation).
+
+        Returns
+        -------
+        (float, float)
+            ``v`` (m/s) in ``[v_min, v_max]``, ``omega`` (rad/s) in
+            ``[-omega_max, omega_max]``.
+        """
+        return self.law(self.settings(params), t, xr, yr, x, y, theta)
 
     def __str__(self):
         opts = ", ".join(f"{k}={v}" for k, v in self.params.items())
         return super().__str__() + f"\nLaw: {type(self).__name__}({opts})"
 
 
+#: Settings of a Kanayama controller: gains (1/s, 1/m^2, 1/m) and bounds
+#: (m/s, m/s, rad/s).
+KanayamaSettings = namedtuple(
+    "KanayamaSettings", "K_x K_y K_theta v_min v_max omega_max")
+
+
+def _kanayama_settings(K_x, K_y, K_theta, v_min, v_max, omega_max):
+    if not -v_max <= v_min <= 0.0:
+        raise ValueError(
+            f"v_min must be in [-v_max, 0] = [{-v_max}, 0], got {v_min!r}")
+    return KanayamaSettings(K_x, K_y, K_theta, v_min, v_max, omega_max)
+
+
+_KANAYAMA_CHECKS = {
+    "K_x": ParamCheck(lambda v: check_positive(v, "K_x"),
+                      "a positive, finite gain in 1/s"),
+    "K_y": ParamCheck(lambda v: check_positive(v, "K_y"),
+                      "a positive, finite gain in 1/m^2"),
+    "K_theta": ParamCheck(lambda v: check_positive(v, "K_theta"),
+                          "a positive, finite gain in 1/m"),
+    "v_min": ParamCheck(lambda v: _real(v, "v_min"),
+                        "a finite speed in m/s with -v_max <= v_min <= 0"),
+    "v_max": _V_MAX_CHECK,
+    "omega_max": _OMEGA_MAX_CHECK,
+}
+
+
 class KanayamaController(ClassicController):
     """Kanayama et al. (1990) tracking law as a static system.
 
-    See :func:`kanayama` for the parameters.
+    See :func:`kanayama` for the parameters; ``K_x, K_y, K_theta``,
+    ``v_min``, ``v_max``, ``omega_max`` are its run-time ``params``.
     """
 
     def __init__(self, scenario, *, K_x, K_y, K_theta, v_min, v_max,
                  omega_max, name, dt):
-        self.K_x, self.K_y, self.K_theta = K_x, K_y, K_theta
         sc = scenario
 
         # Memoised pure function of t (not of call order): inside an
@@ -182,9 +295,18 @@ class KanayamaController(ClassicController):
                     float(sc.reference_turn_rate(t)))
 
         self.reference_state = reference_state
-        super().__init__(scenario, v_min=v_min, v_max=v_max,
-                         omega_max=omega_max, name=name, dt=dt,
-                         params={"K_x": K_x, "K_y": K_y, "K_theta": K_theta})
+        super().__init__(
+            scenario, name=name, dt=dt,
+            params={"K_x": K_x, "K_y": K_y, "K_theta": K_theta,
+                    "v_min": v_min, "v_max": v_max, "omega_max": omega_max},
+            checks=_KANAYAMA_CHECKS, settings=_kanayama_settings)
+
+    K_x = property(lambda self: self.settings().K_x,
+                   doc="Along-track gain of the current settings, 1/s.")
+    K_y = property(lambda self: self.settings().K_y,
+                   doc="Cross-track gain of the current settings, 1/m^2.")
+    K_theta = property(lambda self: self.settings().K_theta,
+                       doc="Heading gain of the current settings, 1/m.")
 
     def errors(self, t, xr, yr, x, y, theta):
         """Robot-frame errors ``(e_x, e_y, e_theta)`` (m, m, rad) at `t`.
@@ -199,72 +321,95 @@ class KanayamaController(ClassicController):
         return (c * dx + s * dy, c * dy - s * dx,
                 wrap_angle_scalar(theta_r - theta))
 
-    def command(self, t, xr, yr, x, y, theta):
-        """Kanayama's ``(v, omega)`` at time `t` (s), clipped to the bounds.
+    def law(self, s, t, xr, yr, x, y, theta):
+        """Kanayama's ``(v, omega)`` for settings `s` at time `t` (s).
 
-        Parameters
-        ----------
-        t : float
-            Time, s (where the scenario's heading, speed and turn rate are
-            evaluated).
-        xr, yr, x, y : float
-            Reference and robot positions, m.
-        theta : float
-            Robot heading, rad.
-
-        Returns
-        -------
-        (float, float)
-            ``v`` (m/s) in ``[v_min, v_max]``, ``omega`` (rad/s) in
-            ``[-omega_max, omega_max]``.
+        ``v = v_r cos e_theta + K_x e_x``, ``omega = omega_r + v_r (K_y e_y
+        + K_theta sin e_theta)``, clipped to the bounds of `s` (a
+        :class:`KanayamaSettings`); see :meth:`command`.
         """
         t = self._check_time(t)
         e_x, e_y, e_theta = self.errors(t, xr, yr, x, y, theta)
         _, v_r, omega_r = self.reference_state(t)
-        v = v_r * cos(e_theta) + self.K_x * e_x
-        omega = omega_r + v_r * (self.K_y * e_y + self.K_theta * sin(e_theta))
-        return self._bounded(v, omega, t)
+        v = v_r * cos(e_theta) + s.K_x * e_x
+        omega = omega_r + v_r * (s.K_y * e_y + s.K_theta * sin(e_theta))
+        return self._bounded(s, v, omega, t)
 
-    def lyapunov(self, t, xr, yr, x, y, theta):
+    def lyapunov(self, t, xr, yr, x, y, theta, params=None):
         """Kanayama's ``V = (e_x^2 + e_y^2)/2 + (1 - cos e_theta)/K_y``.
 
         Without saturation ``dV/dt = -K_x e_x^2 - v_r K_theta sin^2
-        e_theta / K_y <= 0`` (continuous time).
+        e_theta / K_y <= 0`` (continuous time). `params` as in
+        :meth:`command`.
         """
         e_x, e_y, e_theta = self.errors(t, xr, yr, x, y, theta)
-        return 0.5 * (e_x * e_x + e_y * e_y) + (1.0 - cos(e_theta)) / self.K_y
+        K_y = self.settings(params).K_y
+        return 0.5 * (e_x * e_x + e_y * e_y) + (1.0 - cos(e_theta)) / K_y
+
+
+#: Settings of a pure-pursuit controller: look-ahead time (s) and bounds
+#: (m/s, m/s, rad/s; ``v_min`` is always 0).
+PurePursuitSettings = namedtuple(
+    "PurePursuitSettings", "lookahead_time v_min v_max omega_max")
+
+
+def _purepursuit_settings(lookahead_time, v_max, omega_max):
+    return PurePursuitSettings(lookahead_time, 0.0, v_max, omega_max)
+
+
+_PUREPURSUIT_CHECKS = {
+    "lookahead_time": ParamCheck(
+        lambda v: check_positive(v, "lookahead_time"),
+        "a positive, finite look-ahead time in s"),
+    "v_max": _V_MAX_CHECK,
+    "omega_max": _OMEGA_MAX_CHECK,
+}
 
 
 class PurePursuitController(ClassicController):
     """Pure pursuit of the reference `lookahead_time` ahead, static system.
 
-    See :func:`purepursuit` for the law and the parameters.
+    See :func:`purepursuit` for the law and the parameters;
+    ``lookahead_time``, ``v_max`` and ``omega_max`` are its run-time
+    ``params``.
     """
 
     def __init__(self, scenario, *, lookahead_time, v_max, omega_max, name,
                  dt):
-        self.lookahead_time = tau = lookahead_time
         sc = scenario
 
         @lru_cache(maxsize=16)
-        def preview(t):
+        def preview(t, tau):
             # displacement of the reference over the look-ahead, m
             x0, y0 = sc.reference(t)
             x1, y1 = sc.reference(t + tau)
             return float(x1) - float(x0), float(y1) - float(y0)
 
-        self.preview = preview
-        super().__init__(scenario, v_min=0.0, v_max=v_max,
-                         omega_max=omega_max, name=name, dt=dt,
-                         params={"lookahead_time": tau})
+        self._preview = preview
+        super().__init__(
+            scenario, name=name, dt=dt,
+            params={"lookahead_time": lookahead_time, "v_max": v_max,
+                    "omega_max": omega_max},
+            checks=_PUREPURSUIT_CHECKS, settings=_purepursuit_settings)
 
-    def goal(self, t, xr, yr):
+    lookahead_time = property(
+        lambda self: self.settings().lookahead_time,
+        doc="Look-ahead time tau of the current settings, s.")
+
+    def preview(self, t, params=None):
+        """Displacement ``p_r(t + tau) - p_r(t)`` of the reference, m."""
+        return self._preview(t, self.settings(params).lookahead_time)
+
+    def goal(self, t, xr, yr, params=None):
         """Look-ahead point ``(xr, yr) + p_r(t + tau) - p_r(t)``, m."""
+        return self._goal(self.settings(params), t, xr, yr)
+
+    def _goal(self, s, t, xr, yr):
         t = self._check_time(t)
-        ddx, ddy = self.preview(t)
+        ddx, ddy = self._preview(t, s.lookahead_time)
         return xr + ddx, yr + ddy
 
-    def geometry(self, t, xr, yr, x, y, theta):
+    def geometry(self, t, xr, yr, x, y, theta, params=None):
         """``(L_d, alpha, kappa, s)`` of the pursuit arc at `t`.
 
         ``L_d`` (m) distance and ``alpha`` (rad, ``(-pi, pi]``) bearing of
@@ -273,8 +418,12 @@ class PurePursuitController(ClassicController):
         L_d`` for ``|alpha| <= pi/2`` and ``2 sgn(alpha) / L_d`` when the
         goal is behind; ``s`` (m) the arc length ``L_d a / sin a`` with
         ``a = min(|alpha|, pi/2)``. ``L_d < D_MIN`` gives all zeros.
+        `params` as in :meth:`command`.
         """
-        gx, gy = self.goal(t, xr, yr)
+        return self._geometry(self.settings(params), t, xr, yr, x, y, theta)
+
+    def _geometry(self, settings, t, xr, yr, x, y, theta):
+        gx, gy = self._goal(settings, t, xr, yr)
         dx, dy = _capped(gx - x, gy - y)
         L = hypot(dx, dy)
         if not L >= D_MIN:
@@ -289,18 +438,18 @@ class PurePursuitController(ClassicController):
             s = L * _HALF_PI
         return L, alpha, kappa, s
 
-    def command(self, t, xr, yr, x, y, theta):
-        """Pure-pursuit ``(v, omega)`` at time `t` (s), inside the bounds.
+    def law(self, s, t, xr, yr, x, y, theta):
+        """Pure-pursuit ``(v, omega)`` for settings `s` at time `t` (s).
 
         ``v = min(s / tau, v_max, omega_max / |kappa|)``, ``omega = kappa
         v``: the speed is lowered, not the curvature, when ``omega`` would
         exceed its bound, so the commanded arc is the pursuit arc.
         """
-        L, alpha, kappa, s = self.geometry(t, xr, yr, x, y, theta)
-        v = min(s / self.lookahead_time, self.v_max)
-        if abs(kappa) * v > self.omega_max:
-            v = self.omega_max / abs(kappa)
-        return self._bounded(v, kappa * v, t)
+        L, alpha, kappa, arc = self._geometry(s, t, xr, yr, x, y, theta)
+        v = min(arc / s.lookahead_time, s.v_max)
+        if abs(kappa) * v > s.omega_max:
+            v = s.omega_max / abs(kappa)
+        return self._bounded(s, v, kappa * v, t)
 
 
 def kanayama(*, scenario=None, dt=None, K_x=KANAYAMA_GAINS["K_x"],

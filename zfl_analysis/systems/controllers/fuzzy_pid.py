@@ -40,6 +40,13 @@ and reference; with the flag, the all-zero state *is* the reset state
 initial state is correct, and a warm start is just a state with
 ``started = 1``.
 
+Run-time parameters: the gain ranges and normalisation constants
+(``kp_v, kd_v, e_scale_v, de_scale_v, kp_omega, kd_omega, e_scale_omega,
+de_scale_omega``) are the system's ``params``; a value given at run time
+(``control.input_output_response(..., params={"kp_omega": (1.0, 3.0)})``)
+is used instead, checked once per distinct value. The sample time and the
+rule tables are fixed when the controller is built.
+
 No bound is applied to (v, omega) (the paper: "no explicit mechanism");
 the plant's wheel-speed clip (``WheelGeometry.wheel_speed_limit``, 12 rad/s)
 keeps the robot physical.  A non-finite command is an error, never an
@@ -54,6 +61,7 @@ import control as ct
 import numpy as np
 
 from ..._checks import check_positive
+from ..._params import ParamCheck, RuntimeParams
 from ...fuzzy.mamdani import DEFUZZIFICATIONS, MamdaniInference, load_mamdani
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import tracking_error_in_block
@@ -119,6 +127,36 @@ class _Loop:
                 "e_scale": self.e_scale, "de_scale": self.de_scale,
                 "wrap_de": self.wrap}
 
+    def as_params(self):
+        """The loop's run-time parameters, keys suffixed by the loop name."""
+        n = self.name
+        return {f"kp_{n}": (self.kp_min, self.kp_max),
+                f"kd_{n}": (self.kd_min, self.kd_max),
+                f"e_scale_{n}": self.e_scale, f"de_scale_{n}": self.de_scale}
+
+
+def _param_checks():
+    """Run-time checks of the FL-PID parameters, by key."""
+    checks = {}
+    for n, e_unit, de_unit, kp_unit in (("v", "m", "m/s", "1/s"),
+                                        ("omega", "rad", "rad/s", "1/s")):
+        checks[f"kp_{n}"] = ParamCheck(
+            lambda v, k=f"kp_{n}": _gain_range(v, k, positive_min=False),
+            f"a pair (kp_min, kp_max) with 0 <= kp_min <= kp_max, {kp_unit}")
+        checks[f"kd_{n}"] = ParamCheck(
+            lambda v, k=f"kd_{n}": _gain_range(v, k, positive_min=True),
+            "a pair (kd_min, kd_max) with 0 < kd_min <= kd_max")
+        checks[f"e_scale_{n}"] = ParamCheck(
+            lambda v, k=f"e_scale_{n}": check_positive(v, k),
+            f"a positive, finite error scale in {e_unit}")
+        checks[f"de_scale_{n}"] = ParamCheck(
+            lambda v, k=f"de_scale_{n}": check_positive(v, k),
+            f"a positive, finite error-rate scale in {de_unit}")
+    return checks
+
+
+_PARAM_CHECKS = _param_checks()
+
 
 class FuzzyPIDController(ct.NonlinearIOSystem):
     """FL-PID tracking controller (see the module docstring).
@@ -144,11 +182,22 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
 
     def __init__(self, engine, loops, h, name):
         self.engine = engine
-        self._loops = loops
         self.h = h
         evaluate = engine.evaluate_one
-        lin, ang = loops
         prefix = f"{name}: "
+        wraps = {lp.name: lp.wrap for lp in loops}
+
+        def settings(kp_v, kd_v, e_scale_v, de_scale_v, kp_omega, kd_omega,
+                     e_scale_omega, de_scale_omega):
+            return (_Loop("v", kp_v, kd_v, e_scale_v, de_scale_v, h,
+                          wraps["v"]),
+                    _Loop("omega", kp_omega, kd_omega, e_scale_omega,
+                          de_scale_omega, h, wraps["omega"]))
+
+        defaults = {**loops[0].as_params(), **loops[1].as_params()}
+        resolve = RuntimeParams(name, defaults, _PARAM_CHECKS, settings,
+                                default_settings=tuple(loops))
+        self._resolve = resolve
 
         def errors(t, u):
             D, phi_e = tracking_error_in_block(u, name, t)
@@ -173,7 +222,8 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
             return kp * e + ki * integral + kd * de / h, (
                 e, de, e_hat, de_hat, kp_s, kd_s, alpha, kp, ki, kd, integral)
 
-        def step_terms(t, state, u):
+        def step_terms(t, state, u, loops):
+            lin, ang = loops
             I_v, I_w, prev_v, prev_w, started = state_of(t, state)
             e_v, e_w = errors(t, u)
             if started > 0.5:
@@ -192,7 +242,7 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
             return v, w, terms_v, terms_w
 
         def outfcn(t, state, u, params):
-            v, w, terms_v, terms_w = step_terms(t, state, u)
+            v, w, terms_v, terms_w = step_terms(t, state, u, resolve(params))
             if not (isfinite(v) and isfinite(w)):
                 raise ValueError(
                     f"{prefix}non-finite command (v, omega) = ({v!r}, {w!r}) "
@@ -208,18 +258,22 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
 
         super().__init__(updfcn, outfcn, inputs=CONTROLLER_INPUTS,
                          outputs=COMMAND, states=FUZZY_PID_STATES,
-                         name=name, dt=h)
+                         name=name, dt=h, params=defaults)
         self._step_terms = step_terms
         initial = np.zeros(len(FUZZY_PID_STATES))
         initial.setflags(write=False)
         self.initial_state = initial
 
+    def _loops(self, params=None):
+        return self._resolve(dict(self.params, **(params or {})))
+
     @property
     def loops(self):
-        """Gain ranges and normalisation constants per loop."""
-        return {loop.name: loop.as_dict() for loop in self._loops}
+        """Gain ranges and normalisation constants per loop (current
+        params)."""
+        return {loop.name: loop.as_dict() for loop in self._loops()}
 
-    def gains(self, e_hat, de_hat, loop="v"):
+    def gains(self, e_hat, de_hat, loop="v", params=None):
         """Scheduled ``(Kp, Ki, Kd)`` of a loop at normalised inputs.
 
         Parameters
@@ -227,13 +281,15 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
         e_hat, de_hat : float
             Normalised error and error change, in [-1, 1] (clipped).
         loop : {"v", "omega"}
+        params : dict, optional
+            Overrides of the controller's params (as in a simulation).
 
         Returns
         -------
         tuple of float
             ``Kp`` (1/s), ``Ki`` (1/s^2), ``Kd`` (dimensionless).
         """
-        spec = {lp.name: lp for lp in self._loops}
+        spec = {lp.name: lp for lp in self._loops(params)}
         if loop not in spec:
             raise ValueError(f"unknown loop {loop!r}; choose 'v' or 'omega'")
         lp = spec[loop]
@@ -244,7 +300,7 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
         kd = lp.kd_min + kd_s * (lp.kd_max - lp.kd_min)
         return kp, kp * kp / (alpha * kd), kd
 
-    def step_terms(self, state, u, t=0.0):
+    def step_terms(self, state, u, t=0.0, params=None):
         """Every intermediate of one output evaluation, for inspection.
 
         Parameters
@@ -252,6 +308,10 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
         state : array_like, shape (5,)
         u : array_like, shape (5,)
             ``xr, yr, x, y, theta``.
+        t : float, default 0
+            Time, s (for messages).
+        params : dict, optional
+            Overrides of the controller's params (as in a simulation).
 
         Returns
         -------
@@ -263,7 +323,8 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
         keys = ("e", "de", "e_hat", "de_hat", "Kp_prime", "Kd_prime",
                 "alpha", "Kp", "Ki", "Kd", "I")
         v, w, tv, tw = self._step_terms(t, np.asarray(state, dtype=float),
-                                        np.asarray(u, dtype=float))
+                                        np.asarray(u, dtype=float),
+                                        self._loops(params))
         return {"v": v, "omega": w, "loop_v": dict(zip(keys, tv)),
                 "loop_omega": dict(zip(keys, tw))}
 

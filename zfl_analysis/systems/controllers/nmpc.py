@@ -29,6 +29,13 @@ the previous plan's next control is applied, the plan shifted again, and
 side record keyed by time, state and input, so repeated calls of one step
 are not counted twice); :meth:`NMPCController.run_statistics` reads them
 back for a response.
+
+Run-time parameters: the command bounds ``v_max`` (m/s) and ``omega_max``
+(rad/s) are the system's ``params`` (they are arguments of every solve,
+not part of the NLP); a value given at run time is used instead, checked
+once per distinct value. The horizon, solver, model, weights and wheel
+limits shape the NLP and are fixed when the controller is built
+(:attr:`NMPCController.options`).
 """
 import math
 import time
@@ -37,8 +44,9 @@ from math import isfinite
 import control as ct
 import numpy as np
 
-from ..._checks import as_finite_array, check_choice
-from ...maps import resolve_omega_max
+from ..._checks import as_finite_array, check_choice, check_positive
+from ..._params import ParamCheck, RuntimeParams
+from ...maps import OMEGA_MAX_PRESETS, resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import _raise_nonfinite
 from ..unicycle import WheelGeometry
@@ -56,34 +64,20 @@ _REFERENCE_TOL = 1e-9                # m, input vs previewed reference
 _RECORD_LIMIT = 200_000              # side-record entries kept
 
 
-class NMPCController(ct.NonlinearIOSystem):
-    """Discrete-time NMPC tracker: inputs ``xr, yr, x, y, theta``, outputs ``v, omega``.
+class _Bounds:
+    """Command bounds of one setting: the solver's box and the projection."""
 
-    Build it with :func:`nmpc`.
+    __slots__ = ("v_max", "omega_max", "box", "project")
 
-    Attributes
-    ----------
-    problem : NMPCProblem
-        The NLP and its solver, built once.
-    scenario : Scenario
-        The previewed reference.
-    params : dict
-        The options the controller was built with.
-    """
-
-    def __init__(self, scenario, problem, *, name, params):
-        self.scenario, self.problem = scenario, problem
-        self.params = dict(params)
-        self._records = {}
+    def __init__(self, problem, v_max, omega_max):
         pb = problem
-        nw, N = pb.nw, pb.N
-        self._window = self._reference_table(scenario, pb.h, N)
-        v_max, w_max = pb.v_max, pb.omega_max
         half_track, rim = pb.wheel if pb.wheel is not None else (0.0, math.inf)
-        prefix = f"{name}: "
-        h = pb.h
-        n_ref = scenario.H
-        xs, ys = self._window[:n_ref, 0], self._window[:n_ref, 1]
+        if not rim > v_max:
+            raise ValueError(f"v_max = {v_max} m/s must be below the wheel "
+                             f"rim-speed limit {rim} m/s")
+        self.v_max, self.omega_max = v_max, omega_max
+        self.box = pb.control_box(v_max, omega_max)
+        w_max = omega_max
 
         def project(v, omega):
             # Box, then the wheel polytope by lowering |omega| (v <= v_max
@@ -96,7 +90,54 @@ class NMPCController(ct.NonlinearIOSystem):
                 omega = math.copysign((rim - v) / half_track, omega)
             return v, omega
 
-        self._project = project
+        self.project = project
+
+
+_NMPC_CHECKS = {
+    "v_max": ParamCheck(lambda v: check_positive(v, "v_max"),
+                        "a positive, finite speed bound in m/s, below the "
+                        "wheel rim-speed limit"),
+    "omega_max": ParamCheck(
+        resolve_omega_max, "a positive, finite yaw-rate bound in rad/s, or a "
+        "preset " + ", ".join(f"{k!r} ({v:.4g} rad/s)"
+                              for k, v in OMEGA_MAX_PRESETS.items())),
+}
+
+
+class NMPCController(ct.NonlinearIOSystem):
+    """Discrete-time NMPC tracker: inputs ``xr, yr, x, y, theta``, outputs ``v, omega``.
+
+    Build it with :func:`nmpc`.
+
+    Attributes
+    ----------
+    problem : NMPCProblem
+        The NLP and its solver, built once.
+    scenario : Scenario
+        The previewed reference.
+    params : dict
+        The run-time parameters ``v_max`` (m/s) and ``omega_max`` (rad/s).
+    options : dict
+        The options that shape the NLP (horizon, solver, model, weights,
+        wheel limits), fixed when it was built.
+    """
+
+    def __init__(self, scenario, problem, *, name, options):
+        self.scenario, self.problem = scenario, problem
+        self.options = dict(options)
+        self._records = {}
+        pb = problem
+        nw, N = pb.nw, pb.N
+        self._window = self._reference_table(scenario, pb.h, N)
+        prefix = f"{name}: "
+        h = pb.h
+        n_ref = scenario.H
+        xs, ys = self._window[:n_ref, 0], self._window[:n_ref, 1]
+        defaults = {"v_max": pb.v_max, "omega_max": pb.omega_max}
+        resolve = RuntimeParams(
+            name, defaults, _NMPC_CHECKS,
+            lambda v_max, omega_max: _Bounds(pb, v_max, omega_max))
+        self._resolve = resolve
 
         def outfcn(t, state, u, params):
             v, omega = state[0], state[1]
@@ -127,7 +168,7 @@ class NMPCController(ct.NonlinearIOSystem):
                     f"t = {t} s differs from scenario {scenario.name!r} "
                     f"({xs[k]}, {ys[k]}) that the controller previews; "
                     "build it with the scenario being run")
-            new, res = self._step(k, state, (x, y, theta))
+            new, res = self._step(k, state, (x, y, theta), resolve(params))
             self._record(t, state, u, (res.seconds, res.cpu_seconds,
                                        time.perf_counter() - start,
                                        res.status))
@@ -136,7 +177,14 @@ class NMPCController(ct.NonlinearIOSystem):
         labels = (["v_held", "omega_held", "solver_failures", "warm_started"]
                   + [f"w[{i}]" for i in range(nw)])
         super().__init__(updfcn, outfcn, inputs=CONTROLLER_INPUTS,
-                         outputs=COMMAND, states=labels, name=name, dt=h)
+                         outputs=COMMAND, states=labels, name=name, dt=h,
+                         params=defaults)
+
+    def bounds(self, params=None):
+        """The command bounds for `params` (overrides of :attr:`params`):
+        an object with ``v_max``, ``omega_max``, the solver's ``box`` and
+        ``project(v, omega)``."""
+        return self._resolve(dict(self.params, **(params or {})))
 
     # -- the step ----------------------------------------------------------
     @staticmethod
@@ -147,8 +195,9 @@ class NMPCController(ct.NonlinearIOSystem):
         heading = sc.reference_heading(t)
         return np.column_stack([x, y, np.cos(heading), np.sin(heading)])
 
-    def _step(self, k, state, pose):
-        """Next state from the state and measured pose at sample k."""
+    def _step(self, k, state, pose, bounds):
+        """Next state from the state and measured pose at sample k, with
+        the command bounds `bounds` (a :class:`_Bounds`)."""
         pb = self.problem
         u_held = state[0:2]
         failures, warm = state[2], state[3] > 0.5
@@ -159,7 +208,7 @@ class NMPCController(ct.NonlinearIOSystem):
             guess = pb.cold_guess(pose, u_held)
         j = np.minimum(np.arange(k + 2, k + 2 + pb.N), len(self._window) - 1)
         p = pb.parameters(pose, u_held, self._window[j])
-        res = pb.solve(p, guess, cold=not warm)
+        res = pb.solve(p, guess, cold=not warm, box=bounds.box)
         if res.ok:
             command = pb.first_control(res.w)
             nxt = pb.shift(res.w)
@@ -170,7 +219,7 @@ class NMPCController(ct.NonlinearIOSystem):
                 nxt = pb.shift(guess)
             else:                   # nothing to fall back on: stand still
                 command, nxt = (0.0, 0.0), guess
-        v, omega = self._project(float(command[0]), float(command[1]))
+        v, omega = bounds.project(float(command[0]), float(command[1]))
         new = np.empty(self.nstates)
         new[0:4] = v, omega, failures, 1.0 if (res.ok or warm) else 0.0
         new[_HEADER:] = nxt
@@ -194,9 +243,9 @@ class NMPCController(ct.NonlinearIOSystem):
         Parameters
         ----------
         response : control.TimeResponseData
-            A closed-loop response (outputs ``xr, yr, x, y, theta``; the
-            controller's states prefixed ``<name>_``) or the controller's
-            own response.
+            A closed-loop response (inputs ``xr, yr``, outputs ``x, y,
+            theta``; the controller's states prefixed ``<name>_``) or the
+            controller's own response.
 
         Returns
         -------
@@ -255,12 +304,16 @@ class NMPCController(ct.NonlinearIOSystem):
                 f"response {response.sysname!r} has no states of controller "
                 f"{self.name!r}") from None
         X = response.states[first:first + self.nstates]
-        out = list(response.output_labels)
-        missing = [s for s in CONTROLLER_INPUTS if s not in out]
+        # each controller input is a loop output (the pose) or a loop
+        # input (the reference)
+        out, ins = list(response.output_labels), list(response.input_labels)
+        missing = [s for s in CONTROLLER_INPUTS if s not in out + ins]
         if missing:
-            raise ValueError(f"response {response.sysname!r} lacks outputs "
-                             f"{missing} (the controller's inputs)")
-        U = np.vstack([response.outputs[out.index(s)]
+            raise ValueError(f"response {response.sysname!r} lacks signals "
+                             f"{missing} (the controller's inputs) among its "
+                             "outputs and inputs")
+        U = np.vstack([response.outputs[out.index(s)] if s in out
+                       else response.inputs[ins.index(s)]
                        for s in CONTROLLER_INPUTS])
         return X, U
 
@@ -273,7 +326,7 @@ class NMPCController(ct.NonlinearIOSystem):
         """
         return np.zeros(self.nstates)
 
-    def initial_state_at(self, pose):
+    def initial_state_at(self, pose, params=None):
         """State of a controller switched on one sample before t = 0.
 
         Solves (cold) at ``t = -h`` with the robot at rest at `pose`, so
@@ -286,22 +339,26 @@ class NMPCController(ct.NonlinearIOSystem):
         ----------
         pose : array_like
             ``(x, y, theta)`` at t = 0, m, m, rad.
+        params : dict, optional
+            Overrides of :attr:`params` (the bounds of the run).
         """
         pb = self.problem
+        bounds = self.bounds(params)
         pose = as_finite_array(pose, "initial pose (x, y, theta)", shape=(3,))
         rest = np.zeros(2)
         j = np.minimum(np.arange(1, 1 + pb.N), len(self._window) - 1)
         res = pb.solve(pb.parameters(pose, rest, self._window[j]),
-                       pb.cold_guess(pose, rest), cold=True)
+                       pb.cold_guess(pose, rest), cold=True, box=bounds.box)
         state = self.initial_state
         if res.ok:
-            state[0:2] = self._project(*map(float, pb.first_control(res.w)))
+            state[0:2] = bounds.project(*map(float, pb.first_control(res.w)))
             state[3] = 1.0
             state[_HEADER:] = pb.shift(res.w)
         return state
 
     def __str__(self):
-        opts = ", ".join(f"{k}={v}" for k, v in self.params.items())
+        opts = ", ".join(f"{k}={v}" for k, v in {**self.options,
+                                                  **self.params}.items())
         return super().__str__() + f"\nNMPC({opts})"
 
 
@@ -371,6 +428,8 @@ def nmpc(*, scenario=None, dt=None, horizon=20, solver="ipopt",
     Returns
     -------
     NMPCController
+        ``params`` ``v_max``, ``omega_max`` (honoured per call);
+        ``options`` the rest.
     """
     from .nmpc_problem import DEFAULT_WEIGHTS, NMPCProblem
 
@@ -403,7 +462,7 @@ def nmpc(*, scenario=None, dt=None, horizon=20, solver="ipopt",
             wheel = (0.5 * geometry.track, rim)
     problem = NMPCProblem(int(horizon), sc.h, v_max, w_max, wheel, w,
                           dynamics, solver)
-    params = {"horizon": int(horizon), "solver": solver, "dynamics": dynamics,
-              "v_max": v_max, "omega_max": w_max, "wheel_limits": wheel,
-              **{f"w_{k}": v for k, v in w.items()}}
-    return NMPCController(sc, problem, name=name, params=params)
+    options = {"horizon": int(horizon), "solver": solver,
+               "dynamics": dynamics, "wheel_limits": wheel,
+               **{f"w_{k}": v for k, v in w.items()}}
+    return NMPCController(sc, problem, name=name, options=options)

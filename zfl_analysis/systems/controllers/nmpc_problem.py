@@ -207,6 +207,7 @@ class NMPCProblem:
             lbx[i * _STAGE + NX: i * _STAGE + _STAGE] = (0.0, -omega_max)
             ubx[i * _STAGE + NX: i * _STAGE + _STAGE] = (v_max, omega_max)
         self.lbx, self.ubx = lbx, ubx
+        self.box = (lbx, ubx)
         nlp = {"x": w, "p": P, "f": ca.dot(res, res), "g": g}
         self._solvers = self._build(nlp, w, P, res, g, solver)
         self.cold_solver = self._solvers[1]
@@ -251,6 +252,21 @@ class NMPCProblem:
         return ca.nlpsol(f"nmpc_{solver.replace('-', '_')}", "sqpmethod",
                          nlp, sqp), ipopt
 
+    def control_box(self, v_max, omega_max):
+        """Variable bounds ``(lbx, ubx)`` for other command bounds.
+
+        The bounds are arguments of every solve, not part of the NLP, so
+        the same solver serves any ``0 <= v <= v_max`` (m/s), ``|omega|
+        <= omega_max`` (rad/s).
+        """
+        if v_max == self.v_max and omega_max == self.omega_max:
+            return self.box
+        lbx, ubx = self.lbx.copy(), self.ubx.copy()
+        for i in range(self.N):
+            lbx[i * _STAGE + NX: i * _STAGE + _STAGE] = (0.0, -omega_max)
+            ubx[i * _STAGE + NX: i * _STAGE + _STAGE] = (v_max, omega_max)
+        return lbx, ubx
+
     # -- per step ------------------------------------------------------------
     def parameters(self, pose, u_held, ref):
         """Parameter vector: pose (3), held command (2), window (N, 4)."""
@@ -265,8 +281,11 @@ class NMPCProblem:
         s0 = self.predict(np.concatenate([pose, u_held]), u_held)
         return np.tile(np.concatenate([s0, np.zeros(NU)]), self.N + 1)[:self.nw]
 
-    def solve(self, p, w0, cold=False):
+    def solve(self, p, w0, cold=False, box=None):
         """One solve from the primal guess `w0`; never raises for a failure.
+
+        `box` is ``(lbx, ubx)`` from :meth:`control_box` (default the
+        problem's own bounds).
 
         Multipliers start at zero: warm-starting them from the shifted
         previous solution gains nothing measurable for IPOPT and FATROP,
@@ -278,10 +297,11 @@ class NMPCProblem:
         SolveResult
         """
         solver = self.cold_solver if cold else self._solvers[0]
+        lbx, ubx = self.box if box is None else box
         start, cpu = time.perf_counter(), time.thread_time()
         try:
-            out = solver.call({"x0": w0, "p": p, "lbx": self.lbx,
-                               "ubx": self.ubx, "lbg": self.lbg,
+            out = solver.call({"x0": w0, "p": p, "lbx": lbx,
+                               "ubx": ubx, "lbg": self.lbg,
                                "ubg": self.ubg})
             seconds = time.perf_counter() - start
             cpu = time.thread_time() - cpu
