@@ -256,6 +256,28 @@ def test_outputs_are_pure_whatever_the_call_order():
         a, zfl.controller("zfl", omega_max=1.0).output(0.0, [], u))
 
 
+def test_an_override_builds_its_map_once_not_per_step(sc, monkeypatch):
+    # ~6 output calls per step through the interconnect: the engine for the
+    # overridden value must be built once and reused, never per call
+    import zfl_analysis.maps as maps
+    built = []
+
+    class Counting(maps.ZFLInference):
+        def __init__(self, *args, **kwargs):
+            built.append(kwargs.get("p"))
+            super().__init__(*args, **kwargs)
+
+    monkeypatch.setattr(maps, "ZFLInference", Counting)
+    loop = _loop(zfl.controller("zfl"), sc)
+    assert built == [4.0]
+    U = _inputs(sc, "none")
+    X0 = loop.initial_state(sc.initial_pose)
+    for method in ("interconnect", "fused", "interconnect"):
+        zfl.simulate(loop, sc.timepts, U, X0, method=method,
+                     params={"p": 2.0})
+    assert built == [4.0, 2.0]
+
+
 # --- bad params --------------------------------------------------------------
 
 @pytest.mark.parametrize("name, params, error, match", [
