@@ -14,13 +14,13 @@ FL1_SLOPE = 3.0 / math.radians(5.0)        # SP = 0.5 * 6 rad/s over 5 deg
 def test_surface_is_one_batch_call_and_matches_point_evaluation(monkeypatch):
     fmap = zfl.fuzzy_map("zfl")
     calls = []
-    original = type(fmap).__call__
+    original = type(fmap)._batch        # under __call__ and on_universe
 
-    def counting(self, X):
+    def counting(self, X, wrap):
         calls.append(len(X))
-        return original(self, X)
+        return original(self, X, wrap)
 
-    monkeypatch.setattr(type(fmap), "__call__", counting)
+    monkeypatch.setattr(type(fmap), "_batch", counting)
     D = np.array([0.0, 0.07, 0.4, 1.3])
     phi = np.radians([-40.0, -3.0, 0.0, 2.5, 17.0])
     s = an.control_surface(fmap, D=D, phi_e=phi, output="omega")

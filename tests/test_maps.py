@@ -5,11 +5,13 @@ Truths asserted here come from the method spec, not from the code:
   finite observation (spec §2.3, §3.6); Z-FL's are inside the P(U)-scaled
   box [0, 0.425] x [-0.85 omega_max, 0.85 omega_max] (spec §3.6), which the
   map's final clip to the stated bound cannot produce by itself;
-- phi_e outside [-pi, pi] and D beyond 2.5 m are clipped to the universes
-  (spec §2), so such inputs give the command of the universe's edge;
+- phi_e is an angle: the map is periodic in it with period 2 pi and takes
+  it in (-pi, pi] as the DH block does (method.md §2), so -pi is +pi; D
+  beyond 2.5 m is clipped to the universe (spec §2) and a negative D, which
+  no distance can be, is an error;
 - Table 1 is antisymmetric in phi_e for omega and symmetric for v, and the
   heading partition mirrors (spec §1.1, §2.2): v(D, -phi) = v(D, phi),
-  omega(D, -phi) = -omega(D, phi);
+  omega(D, -phi) = -omega(D, phi) for -pi < phi < pi;
 - non-finite or wrongly shaped observations raise ValueError / TypeError
   naming the problem; nothing non-finite is ever returned.
 """
@@ -99,7 +101,8 @@ def test_batches_are_bounded_and_match_evaluate(cfg, X):
 
 
 @SETTINGS
-@given(configs, st.floats(0.0, 5.0), st.floats(-math.pi, math.pi))
+@given(configs, st.floats(0.0, 5.0),
+       st.floats(-math.pi, math.pi, exclude_min=True, exclude_max=True))
 def test_heading_symmetry(cfg, D, phi):
     fmap = get_map(*cfg)
     v1, w1 = fmap.evaluate(D, phi)
@@ -108,15 +111,35 @@ def test_heading_symmetry(cfg, D, phi):
     assert w1 == pytest.approx(-w2, abs=1e-12)
 
 
+def _principal(phi):
+    """phi reduced to (-pi, pi] by the IEEE remainder (exact), not by the
+    code under test."""
+    r = math.remainder(phi, 2 * math.pi)
+    return math.pi if r == -math.pi else r
+
+
 @SETTINGS
 @given(configs, st.floats(0.0, 10.0),
-       st.floats(math.pi, 1e300, allow_infinity=False))
-def test_heading_beyond_pi_is_clipped(cfg, D, phi):
+       st.floats(-1e300, 1e300, allow_infinity=False))
+def test_heading_is_periodic(cfg, D, phi):
     fmap = get_map(*cfg)
-    assert fmap.evaluate(D, phi) == pytest.approx(fmap.evaluate(D, math.pi),
-                                                  abs=1e-12)
-    assert fmap.evaluate(D, -phi) == pytest.approx(
-        fmap.evaluate(D, -math.pi), abs=1e-12)
+    want = fmap.evaluate(D, _principal(phi))
+    assert fmap.evaluate(D, phi) == pytest.approx(want, abs=1e-12)
+    np.testing.assert_allclose(fmap(np.array([[D, phi]]))[0], want,
+                               rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("cfg", CONFIGS)
+def test_heading_wraps_not_clips(cfg):
+    """2 pi + 0.1 rad is 0.1 rad (a clip would give the command of pi), and
+    -pi is pi, the DH block's choice for a target exactly behind."""
+    fmap = get_map(*cfg)
+    for D in (0.05, 0.6):
+        assert fmap.evaluate(D, 2 * math.pi + 0.1) == pytest.approx(
+            fmap.evaluate(D, 0.1), abs=1e-12)
+        assert fmap.evaluate(D, -math.pi) == fmap.evaluate(D, math.pi)
+        assert fmap.evaluate(D, -3 * math.pi / 2) == pytest.approx(
+            fmap.evaluate(D, math.pi / 2), abs=1e-12)
 
 
 @SETTINGS
@@ -128,11 +151,17 @@ def test_distance_beyond_universe_is_clipped(cfg, D, phi):
 
 
 @pytest.mark.parametrize("cfg", CONFIGS)
-def test_negative_distance_is_clipped_to_zero(cfg):
+def test_negative_distance_is_an_error(cfg):
     fmap = get_map(*cfg)
-    for phi in (0.0, 0.3, -2.0):
-        assert fmap.evaluate(-1.0, phi) == pytest.approx(
-            fmap.evaluate(0.0, phi), abs=1e-12)
+    for D in (-1.0, -1e-300, -1e300):
+        with pytest.raises(ValueError, match=r"observation D is a distance "
+                           r"and must be >= 0, got -"):
+            fmap.evaluate(D, 0.3)
+        with pytest.raises(ValueError, match=r"D is a distance and must be "
+                           r">= 0, got .* at index \(1, 0\)"):
+            fmap(np.array([[0.5, 0.1], [D, 0.3]]))
+    # -0.0 is zero, not negative
+    assert fmap.evaluate(-0.0, 0.3) == fmap.evaluate(0.0, 0.3)
 
 
 @pytest.mark.parametrize("preset", ["rad_s", "rpm"])
@@ -142,8 +171,11 @@ def test_fl1_omega_is_nondecreasing_in_heading(preset):
     fmap = get_map("fl1", None, preset)
     phi = np.linspace(-math.pi, math.pi, 721)
     for D in (0.0, 0.03, 0.3, 2.0):
-        Y = fmap(np.column_stack([np.full_like(phi, D), phi]))
+        # on the universe [-pi, pi]: as a signal, -pi is +pi (wrapped)
+        Y = fmap.on_universe(np.column_stack([np.full_like(phi, D), phi]))
         assert np.all(np.diff(Y[:, 1]) >= -1e-12)
+        np.testing.assert_array_equal(
+            fmap(np.column_stack([np.full_like(phi, D), phi]))[1:], Y[1:])
 
 
 @pytest.mark.parametrize("cfg", CONFIGS)

@@ -5,40 +5,73 @@ with everything the robot side needs: conversion of signals to the rule
 base's units (phi_e is in degrees in the paper's rule base), validation of
 observations, and the guarantee that every command is finite and inside the
 stated bounds.
+
+The input domain (docs/method.md §2): an input in an angle unit (``deg`` or
+``rad`` in the rule file; the signal is always in rad) is wrapped into
+``(-pi, pi]``, because angles are periodic; the distance ``D`` must be
+``>= 0``; every observation must be a finite real number (booleans,
+strings, complex numbers, datetimes and masked arrays are refused).
 """
 import math
 
 import numpy as np
 
-from ._checks import as_finite_array, check_choice, check_positive
+from ._angles import wrap_angle_array, wrap_angle_scalar
+from ._checks import (YAW_RATE_LIMIT, as_finite_array, as_real, check_choice,
+                      check_positive, check_range)
 from ._params import ParamCheck, RuntimeParams
 from .fuzzy import SugenoInference, ZFLInference, load_rule_base
-from .fuzzy.type2 import IntervalType2Inference, check_fou
+from .fuzzy.type2 import IntervalType2Inference
 from .fuzzy.type_reduction import TYPE_REDUCERS
 
 #: Angular-velocity bound presets, rad/s (docs/method.md, "omega_max").
 OMEGA_MAX_PRESETS = {"rad_s": 6.0, "rpm": 6.0 * 2.0 * math.pi / 60.0}
+#: Largest angular-velocity bound accepted, rad/s: a sanity bound
+#: (:data:`zfl_analysis._checks.YAW_RATE_LIMIT`, 16 turns a second); the
+#: arithmetic itself would hold far beyond it (docs/method.md §3).
+OMEGA_MAX_LIMIT = YAW_RATE_LIMIT
 #: Named Z-FL weight exponents (docs/method.md, "weight exponent").
 P_PRESETS = {"default": 4.0, "paper-literal": 1.0, "kh-stabilised": 2.0}
+#: Largest Z-FL weight exponent accepted. Derived, not guessed (method.md
+#: §5): the weights ``delta**-p`` of a non-matching observation are below
+#: ``EXACT_MATCH_TOL**-p = 1e12**p``, and their sums with the consequents
+#: stay finite while ``n_rules * M * 1e12**p <= DBL_MAX``
+#: (:func:`~zfl_analysis.fuzzy.zfl.max_weight_exponent`): 25.44 for Table 1
+#: at omega_max = 6 rad/s, 25.34 at :data:`OMEGA_MAX_LIMIT`. 25 is that
+#: bound rounded down; a rule base whose own bound is lower is refused by
+#: the engine with its bound.
+P_MAX = 25.0
 #: Fuzzy maps known to :func:`fuzzy_map`.
 FUZZY_MAPS = ("zfl", "fl1", "fl2")
 _UNIT_FACTORS = {"deg": 180.0 / math.pi, "rad": 1.0, "m": 1.0, "": 1.0}
+#: Rule-file units of an angle input: wrapped into (-pi, pi] (in rad).
+_ANGLE_UNITS = ("deg", "rad")
+#: The signal that is a distance, m: never negative.
+_DISTANCE = "D"
 
 
 def resolve_omega_max(omega_max):
-    """Angular-velocity bound in rad/s from a preset name or a number."""
+    """Angular-velocity bound in rad/s from a preset name or a number.
+
+    Raises
+    ------
+    ValueError, TypeError
+        Unless a preset or a number in ``(0, OMEGA_MAX_LIMIT]`` rad/s.
+    """
     if isinstance(omega_max, str):
         check_choice(omega_max, "omega_max preset", tuple(OMEGA_MAX_PRESETS))
         return OMEGA_MAX_PRESETS[omega_max]
-    return check_positive(omega_max, "omega_max")
+    return check_positive(omega_max, "omega_max", high=OMEGA_MAX_LIMIT,
+                          unit="rad/s")
 
 
 def resolve_p(p):
-    """Z-FL weight exponent from a preset name or a positive number."""
+    """Z-FL weight exponent from a preset name or a number in
+    ``(0, P_MAX]``."""
     if isinstance(p, str):
         check_choice(p, "weight exponent preset", tuple(P_PRESETS))
         return P_PRESETS[p]
-    return check_positive(p, "weight exponent p")
+    return check_positive(p, "weight exponent p", high=P_MAX)
 
 
 class FuzzyMap:
@@ -87,6 +120,15 @@ class FuzzyMap:
                 f"of {sorted(_UNIT_FACTORS)}") from None
         self._scale = np.array(scale)
         self._scale_list = scale
+        # per input: "angle" (wrapped), "distance" (>= 0) or None
+        self._kinds = tuple(
+            "angle" if v.unit in _ANGLE_UNITS
+            else "distance" if v.name == _DISTANCE else None
+            for v in rule_base.inputs)
+        self._angle_cols = [j for j, k in enumerate(self._kinds)
+                            if k == "angle"]
+        self._distance_cols = [j for j, k in enumerate(self._kinds)
+                               if k == "distance"]
         self._identity_scale = all(s == 1.0 for s in scale)
         self.bounds = np.array([o.bound for o in rule_base.outputs])  # (p, 2)
         self._lo, self._hi = self.bounds[:, 0], self.bounds[:, 1]
@@ -146,17 +188,45 @@ class FuzzyMap:
         Parameters
         ----------
         X : array_like, shape (N, m)
-            Observations in signal units (``D`` in m, ``phi_e`` in rad).
+            Observations in signal units (``D`` in m, >= 0; ``phi_e`` in
+            rad, wrapped into ``(-pi, pi]``).
 
         Returns
         -------
         ndarray, shape (N, p)
             Commands, each inside its output's bound.
         """
-        X = as_finite_array(X, "observations (" + ", ".join(self.input_names)
-                            + ")", shape=(None, len(self.input_names)))
-        # a huge finite value may overflow to +-inf in the unit conversion;
-        # every engine clips it to the universe edge, which is its meaning
+        return self._batch(X, wrap=True)
+
+    def on_universe(self, X):
+        """The rule base's function on its closed universe, for analysis.
+
+        As :meth:`__call__` but angle inputs are not wrapped: ``-pi`` is
+        the left edge of the ``phi_e`` universe (the command of the
+        ``-180 deg`` terms), not ``+pi``. Control surfaces and slope
+        profiles describe the interpolation between the rules this way;
+        a controller never sees ``-pi`` (the DH block gives ``(-pi,
+        pi]``). Values beyond the universe are clipped to its edge.
+        """
+        return self._batch(X, wrap=False)
+
+    def _batch(self, X, wrap):
+        what = "observations (" + ", ".join(self.input_names) + ")"
+        X = as_finite_array(X, what, shape=(None, len(self.input_names)))
+        for j in self._distance_cols:
+            negative = np.flatnonzero(X[:, j] < 0.0)
+            if negative.size:
+                i = int(negative[0])
+                raise ValueError(
+                    f"{what}: {self.input_names[j]} is a distance and must "
+                    f"be >= 0, got {X[i, j]!r} at index ({i}, {j})")
+        if wrap and self._angle_cols:
+            cols = X[:, self._angle_cols]
+            if np.any((cols <= -math.pi) | (cols > math.pi)):
+                X = X.copy()            # never modify the caller's array
+                X[:, self._angle_cols] = wrap_angle_array(cols)
+        # a huge finite D may overflow to +inf in a unit conversion; every
+        # engine clips it to the universe edge, which is its meaning
         with np.errstate(over="ignore"):
             Xr = X if self._identity_scale else X * self._scale
         return self._checked(self.engine(Xr), X)
@@ -164,21 +234,41 @@ class FuzzyMap:
     def evaluate(self, *x):
         """Commands for one observation, e.g. ``evaluate(D, phi_e)``.
 
+        Parameters
+        ----------
+        *x : float
+            One real number per input, in signal units (``D`` in m, >= 0;
+            ``phi_e`` in rad, wrapped into ``(-pi, pi]``).
+
         Returns
         -------
         tuple of float
             One command per output (``(v, omega)``), inside the bounds.
+
+        Raises
+        ------
+        TypeError
+            For a value that is not a real number (None, bool, str,
+            complex, an array, ...); the message names the observation.
+        ValueError
+            For a wrong number of values, a non-finite value or a negative
+            distance (naming the observation).
         """
         if len(x) != len(self._scale_list):
             raise ValueError(
                 f"evaluate() takes {len(self._scale_list)} values ("
                 + ", ".join(self.input_names) + f"), got {len(x)}")
         xs = []
-        for value, scale, name in zip(x, self._scale_list, self.input_names):
-            value = float(value)
-            if not math.isfinite(value):
-                raise ValueError(f"observation {name} must be finite, "
-                                 f"got {value!r}")
+        for value, scale, name, kind in zip(x, self._scale_list,
+                                            self.input_names, self._kinds):
+            # as_real: a float passes on its fast path; anything float()
+            # would reinterpret (True, "0.5", 1+0j, 10**400) is refused
+            value = as_real(value, f"observation {name}")
+            if kind == "angle":
+                value = wrap_angle_scalar(value)
+            elif kind == "distance" and value < 0.0:
+                raise ValueError(f"observation {name} is a distance and must"
+                                 f" be >= 0, got {value!r}")
             xs.append(value * scale)
         y = self.engine.evaluate_one(xs)
         out = []
@@ -257,6 +347,9 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
         params.update(p=p, observation_reliability=observation_reliability)
         settings.update(p=p, observation_reliability=observation_reliability)
     elif name == "fl2":
+        check_choice(type_reducer, "type reducer", TYPE_REDUCERS)
+        fou_shrink = _check_fou_shrink(fou_shrink)
+        lower_height = _check_lower_height(lower_height)
         engine = IntervalType2Inference(rule_base, type_reducer=type_reducer,
                                         fou_shrink=fou_shrink,
                                         lower_height=lower_height)
@@ -290,6 +383,14 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
     return fmap
 
 
+def _check_fou_shrink(value):
+    return check_range(value, "fou_shrink (rho)", 0.0, 1.0, open_high=True)
+
+
+def _check_lower_height(value):
+    return check_range(value, "lower_height (h_L)", 0.0, 1.0, open_low=True)
+
+
 def _check_reliability_term(rule_base):
     terms = tuple(rule_base.reliability)
 
@@ -302,18 +403,18 @@ def _check_reliability_term(rule_base):
 #: Run-time checks of the settings of a fuzzy map, given its rule base.
 _SETTING_CHECKS = {
     "omega_max": lambda rb: ParamCheck(
-        resolve_omega_max, "a positive, finite angular-velocity bound in "
-        "rad/s, or a preset " + ", ".join(
+        resolve_omega_max, f"an angular-velocity bound in (0, "
+        f"{OMEGA_MAX_LIMIT:g}] rad/s, or a preset " + ", ".join(
             f"{k!r} ({v:.4g} rad/s)" for k, v in OMEGA_MAX_PRESETS.items())),
     "p": lambda rb: ParamCheck(
-        resolve_p, "a positive, finite weight exponent, or a preset "
+        resolve_p, f"a weight exponent in (0, {P_MAX:g}], or a preset "
         + ", ".join(f"{k!r} ({v:g})" for k, v in P_PRESETS.items())),
     "observation_reliability": _check_reliability_term,
     "type_reducer": lambda rb: ParamCheck(
         lambda v: check_choice(v, "type reducer", TYPE_REDUCERS),
         "one of " + ", ".join(repr(t) for t in TYPE_REDUCERS)),
     "fou_shrink": lambda rb: ParamCheck(
-        lambda v: check_fou(v, 1.0)[0], "a number rho with 0 <= rho < 1"),
+        _check_fou_shrink, "a number rho with 0 <= rho < 1"),
     "lower_height": lambda rb: ParamCheck(
-        lambda v: check_fou(0.0, v)[1], "a number h_L with 0 < h_L <= 1"),
+        _check_lower_height, "a number h_L with 0 < h_L <= 1"),
 }

@@ -14,6 +14,8 @@ kink, when the engine is built; evaluation is then a table lookup that
 reproduces the direct formula to rounding (tested against
 :func:`alpha_cut_distance`).
 """
+import math
+import sys
 from bisect import bisect_right
 
 import numpy as np
@@ -23,6 +25,40 @@ from .sets import ALPHA_LEVELS, alpha_cuts, gmir
 #: Distance (index units) below which an observation matches a rule exactly.
 EXACT_MATCH_TOL = 1e-12
 _CHUNK = 1024
+
+
+def max_weight_exponent(rule_base):
+    """Largest weight exponent p for which no weight sum can overflow.
+
+    An observation that matches no rule exactly has every rule distance
+    ``delta_i > EXACT_MATCH_TOL`` (else the exact-match rule applies), so
+    every weight ``f_i = delta_i**-p < EXACT_MATCH_TOL**-p``. The engine
+    sums ``f_i m_ij`` over the ``n`` rules for each column j of the
+    consequent moments (GMIR of the consequents, of their reliabilities,
+    and 1), all of magnitude at most ``M``; no partial sum can overflow
+    while ``n M EXACT_MATCH_TOL**-p <= DBL_MAX``, i.e.
+
+        p <= log(DBL_MAX / (n M)) / log(1 / EXACT_MATCH_TOL).
+
+    An observation within ``EXACT_MATCH_TOL * (1 + 1e-6)`` of a rule
+    reaches ``f_i`` within a factor ``1e-6 p`` of the bound, so the bound
+    is tight to ``log10(n) / 12`` (0.18 for 153 rules).
+
+    Parameters
+    ----------
+    rule_base : RuleBase
+
+    Returns
+    -------
+    float
+        The bound (25.44 for the paper's Table 1 at omega_max = 6 rad/s).
+    """
+    moments = np.abs(np.hstack([
+        rule_base.consequent_values(),
+        gmir(rule_base.consequent_reliability_triangles())]))
+    largest = max(1.0, float(moments.max()))
+    return (math.log(sys.float_info.max / (rule_base.n_rules * largest))
+            / math.log(1.0 / EXACT_MATCH_TOL))
 
 
 def alpha_cut_distance(a, b, alphas=ALPHA_LEVELS):
@@ -175,6 +211,12 @@ class ZFLInference:
         p = float(p)
         if not (np.isfinite(p) and p > 0):
             raise ValueError(f"weight exponent p must be positive, got {p!r}")
+        p_max = max_weight_exponent(rule_base)
+        if p > p_max:
+            raise ValueError(
+                f"weight exponent p must be in (0, {p_max:.4g}] for rule base"
+                f" {rule_base.source} (beyond it the weights delta**-p of an "
+                f"observation near a rule overflow), got {p!r}")
         if observation_reliability not in rule_base.reliability:
             raise ValueError(
                 f"observation reliability {observation_reliability!r} is not"

@@ -24,6 +24,20 @@ digits.  The degenerate cases follow the design (``zfl-method.md`` section 5):
 Angles are in radians here; the rule base converts to degrees at its own
 boundary.
 
+The distance is ``sqrt(X_e**2 + Y_e**2)`` wherever that sum is a normal,
+finite float (every robot-scale input), and an overflow- and
+underflow-free scaled hypot elsewhere, with the differences halved when
+they could overflow; so ``D`` is right for any finite input (``D =
+1e200`` for a robot 1e200 m from its target, not inf). Why not
+``math.hypot`` everywhere: it rounds differently from the sum of squares
+on 15 % of the paper runs' samples, so every loop result would change in
+its last bits, and NumPy's ``hypot`` rounds differently again.
+
+Inside a loop (:func:`tracking_error_in_block`) the signals must also be
+physically meaningful: positions within ``POSITION_LIMIT`` and the heading
+within ``HEADING_LIMIT`` (:mod:`zfl_analysis._checks`); the error names the
+block, the time and the signal that is out of range.
+
 Three evaluations are offered: `tracking_error` (NumPy, broadcasting),
 `tracking_error_scalar` (``math``, for the once-per-step simulation path)
 and `tracking_error_paper` (the literal eq. 10, for tests and docs).  The
@@ -37,21 +51,28 @@ from math import atan2, cos, isfinite, sin, sqrt
 import control as ct
 import numpy as np
 
-from .._checks import as_finite_array
+from .._checks import HEADING_LIMIT, POSITION_LIMIT, as_finite_array
 from ..signals import CONTROLLER_INPUTS, TRACKING_ERROR
 
 __all__ = ["D_MIN", "tracking_error", "tracking_error_scalar",
            "tracking_error_in_block", "tracking_error_paper",
-           "tracking_error_system"]
+           "tracking_error_system", "check_controller_inputs"]
 
 #: Distance (m) below which the heading error is undefined and set to 0.
 D_MIN = 1e-9
 
 _PI = math.pi
 
-# How each argument is named in error messages, in call order.
+# How each argument is named in error messages, in call order, and the
+# largest magnitude it may have inside a loop.
 _SIGNAL_NAMES = ("reference xr", "reference yr", "pose x", "pose y",
                  "pose theta")
+_LIMITS = (POSITION_LIMIT,) * 4 + (HEADING_LIMIT,)
+_UNITS = ("m", "m", "m", "m", "rad")
+# Sums of squares in [_TINY, inf) give sqrt to full precision; below, the
+# squares may have lost bits to underflow; at inf they overflowed.
+_TINY = 2.0 ** -960
+_INF = math.inf
 
 # Elementwise C-library atan2.  NumPy's arctan2 dispatches to a SIMD
 # implementation on AVX-512 machines that differs from libm by one ulp on
@@ -84,8 +105,9 @@ def tracking_error(xr, yr, x, y, theta):
     -------
     D : ndarray or float
         Distance to the reference, m (eq. 9), broadcast to the common shape;
-        computed as ``sqrt(X_e**2 + Y_e**2)``, which underflows to 0 below
-        ~1e-154 m (harmless: far below `D_MIN`).
+        computed as ``sqrt(X_e**2 + Y_e**2)`` where that cannot overflow or
+        underflow, and by a scaled hypot elsewhere (right for any finite
+        input; inf only for a distance beyond the largest float).
     phi_e : ndarray or float
         Signed line-of-sight heading error, rad, in ``(-pi, pi]``; positive
         when the target lies counter-clockwise of the heading (eq. 10 with
@@ -113,26 +135,70 @@ def tracking_error(xr, yr, x, y, theta):
     xr, yr, x, y, theta = _checked((xr, yr, x, y, theta))
     shape = np.broadcast_shapes(xr.shape, yr.shape, x.shape, y.shape,
                                 theta.shape)
-    xe = xr - x
-    ye = yr - y
-    cos_t = np.cos(theta)
-    sin_t = np.sin(theta)
-    along = cos_t * xe + sin_t * ye           # u . p_e
-    q_z = cos_t * ye - sin_t * xe             # (u x p_e)_z
-    # sqrt of the sum of squares rather than hypot: math.hypot and np.hypot
-    # round differently, and robot-scale coordinates cannot overflow.
-    dist = np.broadcast_to(np.sqrt(xe * xe + ye * ye), shape)
+    with np.errstate(over="ignore", invalid="ignore"):
+        xe = xr - x
+        ye = yr - y
+        cos_t = np.cos(theta)
+        sin_t = np.sin(theta)
+        along = cos_t * xe + sin_t * ye           # u . p_e
+        q_z = cos_t * ye - sin_t * xe             # (u x p_e)_z
+        # the sum of squares, not hypot (module docstring); the scaled
+        # form only where the sum overflowed or underflowed
+        squares = xe * xe + ye * ye
+    dist = np.sqrt(squares)
+    scaled = ~((squares >= _TINY) & (squares < math.inf))
+    if np.any(scaled):
+        xr, yr, x, y, cos_t, sin_t, dist, along, q_z, scaled = (
+            np.array(a, dtype=a.dtype) for a in np.broadcast_arrays(
+                xr, yr, x, y, cos_t, sin_t, dist, along, q_z, scaled))
+        k = np.where(squares[()] < math.inf, 1.0, 0.5) * np.ones(shape)
+        i = scaled
+        dist[i], along[i], q_z[i] = _scaled_error(
+            xr[i], yr[i], x[i], y[i], cos_t[i], sin_t[i], k[i], np)
+    dist = np.broadcast_to(dist, shape)
     phi = np.asarray(_atan2_libm(q_z, along), dtype=float)
     phi = np.where(phi == -_PI, _PI, phi)
     phi = np.where(dist < D_MIN, 0.0, phi)
     return np.array(dist)[()], phi[()]
 
 
+def _scaled_error(xr, yr, x, y, cos_t, sin_t, k, xp):
+    """``(D, along, q_z)`` without overflow or underflow (arrays or floats).
+
+    The differences are taken of ``k``-scaled coordinates (``k = 0.5``
+    where they could overflow, an exact scaling) and the distance is the
+    scaled hypot ``m sqrt(1 + (n/m)**2) / k``; ``atan2(q_z, along)`` does
+    not depend on the scale. `xp` is ``math``-like (``np`` or ``math``), so
+    both paths do the same IEEE operations.
+    """
+    xe = k * xr - k * x
+    ye = k * yr - k * y
+    ax, ay = abs(xe), abs(ye)
+    if xp is math:
+        m, n = max(ax, ay), min(ax, ay)
+        dist = 0.0 if m == 0.0 else (m * sqrt(1.0 + (n / m) * (n / m))) / k
+    else:
+        m, n = np.maximum(ax, ay), np.minimum(ax, ay)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            r = np.where(m > 0.0, n / np.where(m > 0.0, m, 1.0), 0.0)
+            dist = (m * np.sqrt(1.0 + r * r)) / k
+    return dist, cos_t * xe + sin_t * ye, cos_t * ye - sin_t * xe
+
+
 def _raise_nonfinite(values, context=""):
-    for value, name in zip(values, _SIGNAL_NAMES):
+    """Raise ValueError naming the first non-finite or out-of-range signal
+    of ``(xr, yr, x, y, theta)`` (the loop's limits)."""
+    for value, name, limit, unit in zip(values, _SIGNAL_NAMES, _LIMITS,
+                                        _UNITS):
         if not isfinite(value):
             raise ValueError(
                 f"{context}{name} must be finite, got {float(value)!r}")
+        if not -limit < value < limit:
+            raise ValueError(
+                f"{context}{name} = {float(value)!r} {unit} is out of range:"
+                f" |{name.split()[-1]}| must be below {limit:.7g} {unit} "
+                "(zfl_analysis._checks: beyond it a float cannot resolve "
+                "1e-9 of the unit)")
 
 
 def tracking_error_scalar(xr, yr, x, y, theta):
@@ -164,7 +230,15 @@ def tracking_error_scalar(xr, yr, x, y, theta):
     """
     if not (isfinite(xr) and isfinite(yr) and isfinite(x) and isfinite(y)
             and isfinite(theta)):
-        _raise_nonfinite((xr, yr, x, y, theta))
+        for value, name in zip((xr, yr, x, y, theta), _SIGNAL_NAMES):
+            if not isfinite(value):
+                raise ValueError(
+                    f"{name} must be finite, got {float(value)!r}")
+    return _error(xr, yr, x, y, theta)
+
+
+def _error(xr, yr, x, y, theta):
+    """`tracking_error_scalar` of finite floats (no checks)."""
     # Same operation order as tracking_error: this is what makes the two
     # bit-identical.
     xe = xr - x
@@ -173,13 +247,31 @@ def tracking_error_scalar(xr, yr, x, y, theta):
     sin_t = sin(theta)
     along = cos_t * xe + sin_t * ye
     q_z = cos_t * ye - sin_t * xe
-    dist = sqrt(xe * xe + ye * ye)
+    squares = xe * xe + ye * ye
+    if _TINY <= squares < _INF:
+        dist = sqrt(squares)
+    else:                           # overflowed or underflowed: rescale
+        k = 1.0 if squares < _INF else 0.5
+        dist, along, q_z = _scaled_error(xr, yr, x, y, cos_t, sin_t, k,
+                                         math)
     if dist < D_MIN:
         return dist, 0.0
     phi = atan2(q_z, along)
     if phi == -_PI:
         phi = _PI
     return dist, phi
+
+
+def check_controller_inputs(xr, yr, x, y, theta, block, t):
+    """Refuse controller inputs (floats) that are non-finite or out of the
+    loop's range, with an error naming `block`, the time `t` (s) and the
+    signal. Cheap when they are fine: one chained comparison each.
+    """
+    P, H = POSITION_LIMIT, HEADING_LIMIT
+    if not (-P < xr < P and -P < yr < P and -P < x < P and -P < y < P
+            and -H < theta < H):
+        _raise_nonfinite((xr, yr, x, y, theta),
+                         context=f"{block}: at t = {t} s, ")
 
 
 def tracking_error_in_block(u, block, t):
@@ -202,16 +294,19 @@ def tracking_error_in_block(u, block, t):
     Raises
     ------
     ValueError
-        Naming the block, the time and the non-finite signal, e.g.
-        ``"zfl: at t = 0.1 s, pose theta must be finite, got nan"``.
+        Naming the block, the time and the signal that is non-finite or
+        out of the loop's range (positions within ``POSITION_LIMIT`` m, the
+        heading within ``HEADING_LIMIT`` rad), e.g. ``"zfl: at t = 0.1 s,
+        pose theta must be finite, got nan"``.
     """
     xr, yr, x, y, theta = u.tolist()
-    try:
-        return tracking_error_scalar(xr, yr, x, y, theta)
-    except ValueError:
+    # one chained comparison per signal: False for NaN and +-inf too
+    P, H = POSITION_LIMIT, HEADING_LIMIT
+    if not (-P < xr < P and -P < yr < P and -P < x < P and -P < y < P
+            and -H < theta < H):
         _raise_nonfinite((xr, yr, x, y, theta),
                          context=f"{block}: at t = {t} s, ")
-        raise
+    return _error(xr, yr, x, y, theta)
 
 
 def tracking_error_paper(xr, yr, x, y, theta):

@@ -24,12 +24,14 @@ platforms where NumPy's float64 ``sin``/``cos`` are the C library's (NumPy
 import math
 import numbers
 from dataclasses import dataclass
-from math import cos, fmod, isfinite, sin
+from math import cos, isfinite, sin
 from typing import Optional
 
 import control as ct
 import numpy as np
 
+from .._angles import wrap_angle_array as _wrap_array
+from .._angles import wrap_angle_scalar
 from .._checks import as_finite_array, check_positive
 from .._params import ParamCheck, RuntimeParams
 from ..signals import PLANT_INPUTS, POSE
@@ -39,8 +41,6 @@ __all__ = ["WheelGeometry", "wrap_angle", "wrap_angle_scalar",
            "wheel_speed_fn",
            "unicycle", "unicycle_continuous"]
 
-_PI = math.pi
-_TWO_PI = 2.0 * math.pi
 # Below this |a|, sinc(a) = 1 - a^2/6 with truncation error a^4/120 < 1e-26,
 # far below one ulp of 1; above it sin(a)/a is accurate to an ulp.  The
 # branch exists only to avoid 0/0 at a = 0.
@@ -198,15 +198,6 @@ def apply_wheel_limits(v, omega, dwr, dwl, geometry=None):
     return geometry.to_body(wr + dwr, wl + dwl)
 
 
-def _wrap_array(angle):
-    # fmod is exact and leaves |angle| < 2 pi untouched; the shifts by
-    # 2 pi are exact too (Sterbenz), so an angle already in (-pi, pi] is
-    # returned bit for bit and nothing drifts over many steps.
-    angle = np.fmod(angle, _TWO_PI)
-    angle = np.where(angle > _PI, angle - _TWO_PI, angle)
-    return np.where(angle <= -_PI, angle + _TWO_PI, angle)
-
-
 def wrap_angle(angle):
     """Wrap angles (rad, array_like) to ``(-pi, pi]``; ``-pi`` -> ``+pi``.
 
@@ -214,18 +205,6 @@ def wrap_angle(angle):
     integer k, so an angle already in range comes back unchanged.
     """
     return _wrap_array(as_finite_array(angle, "angle"))[()]
-
-
-def wrap_angle_scalar(angle):
-    """Scalar `wrap_angle` (``math`` only, same bits); `angle` in rad."""
-    if -_PI < angle <= _PI:
-        return angle
-    angle = fmod(angle, _TWO_PI)
-    if angle > _PI:
-        return angle - _TWO_PI
-    if angle <= -_PI:
-        return angle + _TWO_PI
-    return angle
 
 
 _STEP_NAMES = ("pose x", "pose y", "pose theta", "command v",

@@ -152,7 +152,8 @@ def plot_slices(maps, D=(0.1, 0.15), output="omega", phi_e_deg=(-25, 25),
         fmap = as_fuzzy_map(m, **map_options)
         col = fmap.output_names.index(output)
         for j, d in enumerate(np.atleast_1d(D)):
-            y = fmap(np.column_stack([np.full(n, d), phi]))[:, col]
+            y = fmap.on_universe(
+                np.column_stack([np.full(n, d), phi]))[:, col]
             ax.plot(np.degrees(phi), y, color=colors[k % len(colors)],
                     linestyle=styles[j % len(styles)], linewidth=1.3,
                     label=f"{fmap.name}, D = {d:g} m")

@@ -181,7 +181,8 @@ def control_surface(map_or_name="zfl", D=None, phi_e=None, output="omega",
     D = _grid_axis(D, "D", dD)
     phi_e = _grid_axis(phi_e, "phi_e", dphi)
     DD, PP = np.meshgrid(D, phi_e, indexing="ij")
-    Y = fmap(np.column_stack([DD.ravel(), PP.ravel()]))
+    # on the universe: -pi is the left edge of the rule table, not +pi
+    Y = fmap.on_universe(np.column_stack([DD.ravel(), PP.ravel()]))
     values = Y[:, fmap.output_names.index(output)].reshape(DD.shape)
     return ControlSurface(_map_label(fmap), output, D, phi_e, values,
                           OUTPUT_UNITS.get(output, ""), dict(fmap.params))

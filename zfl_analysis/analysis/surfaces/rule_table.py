@@ -59,8 +59,9 @@ def terraces(map_or_name="zfl", along="phi_e", at=None, output=None,
     if fmap.input_names != ("D", "phi_e"):
         raise ValueError("terraces() expects a map with inputs (D, phi_e)")
     col = fmap.output_names.index(output)
-    y = fmap(X)[:, col].reshape(pts.shape)
-    table = _table_map(fmap)(X)[:, col].reshape(pts.shape)
+    # on the universe: -pi is the left edge of the rule table, not +pi
+    y = fmap.on_universe(X)[:, col].reshape(pts.shape)
+    table = _table_map(fmap).on_universe(X)[:, col].reshape(pts.shape)
     rows = []
     for k in range(pts.shape[0]):
         rise = y[k, -1] - y[k, 0]

@@ -23,7 +23,8 @@ def _phi_grid(fmap, n_per_cell):
 def _slices(fmap, D, phi_e, output):
     """Output on the (D, phi_e) grid, shape (len(D), len(phi_e))."""
     DD, PP = np.meshgrid(D, phi_e, indexing="ij")
-    Y = fmap(np.column_stack([DD.ravel(), PP.ravel()]))
+    # on the universe: -pi is the left edge of the rule table, not +pi
+    Y = fmap.on_universe(np.column_stack([DD.ravel(), PP.ravel()]))
     return Y[:, fmap.output_names.index(output)].reshape(DD.shape)
 
 

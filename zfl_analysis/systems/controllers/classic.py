@@ -52,7 +52,7 @@ from ..._checks import check_positive
 from ..._params import ParamCheck, RuntimeParams
 from ...maps import OMEGA_MAX_PRESETS, resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
-from ..tracking_error import D_MIN, _raise_nonfinite
+from ..tracking_error import D_MIN, check_controller_inputs
 from ..unicycle import wrap_angle_scalar
 from .spec import ControllerSpec, Option, Tunable
 
@@ -169,14 +169,10 @@ class ClassicController(ct.NonlinearIOSystem):
         resolve = RuntimeParams(name, params, checks, settings)
         self._resolve = resolve
         law = self.law
-        prefix = f"{name}: "
 
         def outfcn(t, state, u, params):
             xr, yr, x, y, theta = u.tolist()
-            if not (isfinite(xr) and isfinite(yr) and isfinite(x)
-                    and isfinite(y) and isfinite(theta)):
-                _raise_nonfinite((xr, yr, x, y, theta),
-                                 context=f"{prefix}at t = {t} s, ")
+            check_controller_inputs(xr, yr, x, y, theta, name, t)
             return law(resolve(params), t, xr, yr, x, y, theta)
 
         super().__init__(None, outfcn, inputs=CONTROLLER_INPUTS,

@@ -48,7 +48,7 @@ from ..._checks import as_finite_array, check_choice, check_positive
 from ..._params import ParamCheck, RuntimeParams
 from ...maps import OMEGA_MAX_PRESETS, resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
-from ..tracking_error import _raise_nonfinite
+from ..tracking_error import check_controller_inputs
 from ..unicycle import WheelGeometry
 from .spec import ControllerSpec, Option, Tunable
 
@@ -151,10 +151,7 @@ class NMPCController(ct.NonlinearIOSystem):
         def updfcn(t, state, u, params):
             start = time.perf_counter()
             xr, yr, x, y, theta = u.tolist()
-            if not (isfinite(xr) and isfinite(yr) and isfinite(x)
-                    and isfinite(y) and isfinite(theta)):
-                _raise_nonfinite((xr, yr, x, y, theta),
-                                 context=f"{prefix}at t = {t} s, ")
+            check_controller_inputs(xr, yr, x, y, theta, name, t)
             if not np.all(np.isfinite(state)):
                 raise ValueError(f"{prefix}state at t = {t} s is not finite; "
                                  "start from initial_state")
