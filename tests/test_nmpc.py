@@ -278,15 +278,15 @@ def test_reference_mismatch_is_an_error(nmpc_h5):
 
 @pytest.mark.parametrize("options,error,match", [
     ({"solver": "acados"}, ValueError, r"solver must be .*'ipopt'.*got 'acados'"),
-    ({"horizon": 0}, ValueError, r"horizon must be an integer in \[1, inf\]"),
-    ({"horizon": -3}, ValueError, r"horizon must be an integer in \[1, inf\]"),
-    ({"horizon": 2.5}, ValueError, r"horizon must be an integer in \[1, inf\], got 2.5"),
+    ({"horizon": 0}, ValueError, r"horizon must be an integer in \[1, 200\]"),
+    ({"horizon": -3}, ValueError, r"horizon must be an integer in \[1, 200\]"),
+    ({"horizon": 2.5}, ValueError, r"horizon must be an integer in \[1, 200\], got 2.5"),
     ({"horizon": True}, TypeError, "horizon must be an integer"),
     ({"dynamics": "euler"}, ValueError, r"dynamics must be one of 'exact', 'rk4'"),
     ({"weights": {"speed": 1.0}}, ValueError, "unknown NMPC weight"),
     ({"weights": {"heading": -1.0}}, ValueError, "must be non-negative"),
     ({"weights": {"position": 0.0}}, ValueError, "must be positive"),
-    ({"v_max": math.nan}, ValueError, r"v_max must be a number in \(0, inf\], got nan"),
+    ({"v_max": math.nan}, ValueError, r"v_max must be a number in \(0, 100\], got nan"),
     ({"omega_max": "rps"}, ValueError, r"omega_max must be .* or one of 'rad_s', 'rpm', got 'rps'"),
     ({"dt": 0.1}, ValueError, "differs from the scenario's sample time"),
 ])

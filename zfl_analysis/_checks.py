@@ -287,3 +287,23 @@ def short_repr(value, limit=60):
     """``repr(value)``, shortened to `limit` characters for messages."""
     text = repr(value)
     return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def check_timebase(dt, name="dt"):
+    """A python-control time base: None (adopt the loop's), 0
+    (continuous), True (discrete, unspecified) or a positive, finite
+    sample time in s.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming `name` and the valid values.
+    """
+    if dt is None or dt is True:
+        return dt
+    if isinstance(dt, (bool, np.bool_)):
+        raise TypeError(f"{name} must be None, True, 0 or a sample time in "
+                        f"s, got {dt!r}")
+    x = check_positive(dt, f"{name} (None, True, 0 or a sample time)",
+                       allow_zero=True, unit="s")
+    return 0 if x == 0.0 else x

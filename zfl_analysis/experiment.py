@@ -1,6 +1,8 @@
 """One tracking run: controller x scenario x noise x seed -> response + metrics."""
+import numbers
 from dataclasses import dataclass, field
 
+import control as ct
 import numpy as np
 
 from .metrics import tracking_metrics
@@ -39,6 +41,10 @@ class RunResult:
     info : dict
         The options the run was built with (with the run-time ``params``
         it was given, where they override the controller's).
+    statistics : dict
+        Everything the controller's ``run_statistics(response)`` reported
+        (e.g. an NMPC's per-step solver statuses); its numbers are also in
+        :attr:`metrics`. Empty for a controller without the hook.
     """
 
     controller: str
@@ -48,6 +54,7 @@ class RunResult:
     response: object
     metrics: dict
     info: dict = field(default_factory=dict)
+    statistics: dict = field(default_factory=dict)
 
     def signal(self, name):
         """One output signal of the response as a 1-D array."""
@@ -96,26 +103,56 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
     Returns
     -------
     RunResult
+
+    Raises
+    ------
+    TypeError
+        For a controller that is neither a name nor a python-control
+        system (None included), a scenario that is neither a name nor a
+        :class:`~zfl_analysis.Scenario`, or a plant that is not a system.
+    ValueError
+        Before simulating, for a reference that is not finite or not
+        physical on the time grid (positions; for a controller that reads
+        the scenario, its velocity and acceleration too), naming the
+        signal, the value and the time (:meth:`Scenario.check_reference`);
+        during the run, for a pose out of range (naming the block, the
+        signal and the time).
     """
+    if not isinstance(scenario, (str, Scenario)):
+        raise TypeError(f"scenario must be a scenario name or a "
+                        f"zfl_analysis.Scenario, got {scenario!r}")
     sc = (scenario if isinstance(scenario, Scenario)
           else make_scenario(scenario, real_robot=real_robot, h=h))
     seed = DEFAULT_SEED if seed is None else seed
     if isinstance(controller, str):
         name = controller
-        extra = ({"scenario": sc, "dt": sc.h} if needs_scenario(controller)
-                 else {})
+        reads_scenario = needs_scenario(controller)
+        extra = {"scenario": sc, "dt": sc.h} if reads_scenario else {}
         ctrl = make_controller(controller, **extra, **controller_options)
-    else:
+    elif isinstance(controller, ct.InputOutputSystem):
         if controller_options:
             raise TypeError(
                 "controller options "
                 f"{sorted(controller_options)} need a controller name, not a "
                 "system")
         ctrl, name = controller, controller.name
+        reads_scenario = getattr(controller, "scenario", None) is not None
+    else:
+        raise TypeError(
+            "controller must be a controller name (see "
+            "zfl_analysis.available_controllers()) or a python-control "
+            "system with inputs xr, yr, x, y, theta and outputs v, omega, "
+            f"got {controller!r}")
+    # the reference and, for a controller that reads them, its
+    # derivatives, on the whole time grid before the first step
+    sc.check_reference(derivatives=reads_scenario)
     if isinstance(plant, str):
         plant = named_plant(plant, dt=sc.h, geometry=geometry)
     if plant is None:
         plant = unicycle(dt=sc.h, geometry=geometry or WheelGeometry())
+    elif not isinstance(plant, ct.InputOutputSystem):
+        raise TypeError(f"plant must be 'unicycle', 'p3dx' or a "
+                        f"python-control system, got {plant!r}")
     elif plant.dt != sc.h:
         raise ValueError(
             f"plant {plant.name!r} has dt = {plant.dt} s but scenario "
@@ -130,10 +167,13 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
     metrics = tracking_metrics(t, out["x"], out["y"], xr, yr,
                                v=out["v"], omega=out["omega"])
     # controllers with internal records (e.g. solver statistics of an MPC)
-    # report them from the response through this hook
-    statistics = getattr(ctrl, "run_statistics", None)
-    if callable(statistics):
-        metrics.update(statistics(resp))
+    # report them from the response through this hook; metrics hold
+    # numbers only (tables, grids and the CLI print them as floats)
+    hook = getattr(ctrl, "run_statistics", None)
+    statistics = dict(hook(resp)) if callable(hook) else {}
+    metrics.update({k: v for k, v in statistics.items()
+                    if isinstance(v, numbers.Real)
+                    and not isinstance(v, bool)})
     info = {"method": method, "h": sc.h, "T": sc.T,
             "real_robot": sc.real_robot, "plant": plant.name,
             **getattr(getattr(ctrl, "fuzzy_map", None), "params", {}),
@@ -141,7 +181,7 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
                if isinstance(v, (str, int, float))},
             **{k: v for k, v in (params or {}).items()
                if isinstance(v, (str, int, float))}}
-    return RunResult(name, sc, noise, seed, resp, metrics, info)
+    return RunResult(name, sc, noise, seed, resp, metrics, info, statistics)
 
 
 __all__ = ["RunResult", "run", "DEFAULT_SEED", "NOISE_LEVELS"]

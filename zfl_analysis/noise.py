@@ -114,8 +114,13 @@ def wheel_noise(timepts, level, seed=None, rng=None):
     delta, held over the sample step by the discrete plant. A full
     ``(2, H)`` block of standard normals is always drawn and the
     unaffected entries are set to zero, so the random stream does not
-    depend on `level`: with the same seed, ``"high"`` is exactly 10 times
-    ``"low"``, and ``"none"`` is all zeros.
+    depend on `level`: with the same seed every level scales the very same
+    draws (``"high"``, delta = 1 rad/s, *is* the draws; ``"low"`` is 0.1
+    times them), and ``"none"`` is all zeros. So ``"high"`` is 10 times
+    ``"low"`` to within one rounding of the product (at most 4.4e-16 rad/s
+    here), not bit for bit: 0.1 is not a binary fraction, and
+    ``10 * (0.1 * p)`` differs from ``p`` in the last bit for about a fifth
+    of the draws.
 
     Raises
     ------

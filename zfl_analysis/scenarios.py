@@ -18,9 +18,10 @@ from functools import partial
 
 import numpy as np
 
-from ._checks import as_finite_array, check_choice
+from ._checks import (POSITION_LIMIT, SPEED_LIMIT, as_finite_array,
+                      check_choice)
 
-__all__ = ["SCENARIOS", "Scenario", "ScenarioSpec", "scenario",
+__all__ = ["SCENARIOS", "MAX_SAMPLES", "Scenario", "ScenarioSpec", "scenario",
            "scenario_spec", "register_scenario", "available_scenarios",
            "ensure_scenario_registered",
            "LineReference", "CircleReference", "LemniscateReference",
@@ -44,6 +45,10 @@ _REAL_ROBOT_H = 1.0     # s, paper Sec. V
 # Below this speed (m/s) a reference counts as at rest: its heading is
 # undefined there and its turn rate is reported as zero.
 _REST_SPEED = 1e-12
+#: Most samples a scenario may have (1 + T/h): a sanity bound that keeps a
+#: run's arrays below ~100 MB (10**6 samples = 14 h at h = 0.05 s); a T or
+#: h that asks for more is a unit error, and would otherwise exhaust memory.
+MAX_SAMPLES = 10 ** 6
 
 
 @dataclass(frozen=True)
@@ -289,6 +294,10 @@ class Scenario:
             raise ValueError(f"{where} needs T > 0 and h > 0, "
                              f"got T={T!r}, h={h!r}")
         steps = T / h
+        if not steps < MAX_SAMPLES:
+            raise ValueError(f"{where}: T / h = {T} s / {h} s = {steps:.4g} "
+                             f"steps is more than MAX_SAMPLES = "
+                             f"{MAX_SAMPLES:.0e} samples")
         # python-control's discrete simulation needs timepts = k*h exactly,
         # so a T that is not a whole number of steps cannot be honoured.
         if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
@@ -361,6 +370,57 @@ class Scenario:
         moving = speed2 >= _REST_SPEED ** 2
         rate = (dx * ddy - dy * ddx) / np.where(moving, speed2, 1.0)
         return np.where(moving, rate, 0.0)[()]
+
+    def check_reference(self, derivatives=True):
+        """Refuse a reference that is not finite or not physical on the
+        time grid, before a run starts.
+
+        Parameters
+        ----------
+        derivatives : bool, default True
+            Also check the velocity (finite, speed at most ``SPEED_LIMIT``
+            m/s) and the acceleration (finite), which the classic
+            controllers and the NMPC read (through the heading, the speed
+            and the turn rate).
+
+        Raises
+        ------
+        ValueError
+            Naming the scenario, the signal, its value and the first time
+            (s) where it is bad: a position that is not finite or not within
+            ``POSITION_LIMIT`` m (:mod:`zfl_analysis._checks`), a
+            non-finite velocity or acceleration, or a speed above
+            ``SPEED_LIMIT``.
+        """
+        t = self.timepts
+        where = f"scenario {self.name!r}"
+        checks = [("position", ("xr", "yr"), "m", POSITION_LIMIT)]
+        if derivatives:
+            checks += [("velocity", ("dxr", "dyr"), "m/s", None),
+                       ("acceleration", ("ddxr", "ddyr"), "m/s^2", None)]
+        for method, names, unit, limit in checks:
+            values = getattr(self.path, method)(t)
+            for name, v in zip(names, values):
+                v = np.broadcast_to(np.asarray(v, dtype=float), t.shape)
+                bad = ~np.isfinite(v)
+                if limit is not None:
+                    bad |= ~(np.abs(v) < limit)
+                if np.any(bad):
+                    k = int(np.argmax(bad))
+                    what = ("not finite" if not np.isfinite(v[k]) else
+                            f"out of range (|{name}| must be below "
+                            f"{limit:.7g} {unit})")
+                    raise ValueError(
+                        f"{where}: reference {method} {name} = {v[k]!r} "
+                        f"{unit} at t = {t[k]} s is {what}")
+            if method == "velocity":
+                speed = np.hypot(*values)
+                if np.any(speed > SPEED_LIMIT):
+                    k = int(np.argmax(speed > SPEED_LIMIT))
+                    raise ValueError(
+                        f"{where}: reference speed {speed[k]!r} m/s at t = "
+                        f"{t[k]} s is above SPEED_LIMIT = {SPEED_LIMIT:g} "
+                        "m/s (zfl_analysis._checks), no wheeled robot's")
 
     def reference_inputs(self):
         """Reference signals ``(xr, yr)`` at :attr:`timepts`, shape (2, H).

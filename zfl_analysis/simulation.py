@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ._checks import as_finite_array, check_choice
+from ._checks import (HEADING_LIMIT, POSITION_LIMIT, as_finite_array,
+                      check_choice)
 from .signals import (COMMAND, CONTROLLER_INPUTS, LOOP_INPUTS, LOOP_OUTPUTS,
                       POSE, REFERENCE, REFERENCE_OUTPUT, TRACKING_ERROR,
                       WHEEL_DISTURBANCE)
@@ -95,8 +96,24 @@ class ClosedLoop:
 
         A plant whose state is not the pose (e.g. the MuJoCo plant) provides
         ``state_from_pose(pose)``.
+
+        Raises
+        ------
+        ValueError
+            If the pose is not finite, or ``|x|``, ``|y|`` reach
+            ``POSITION_LIMIT`` m or ``|theta|`` reaches ``HEADING_LIMIT``
+            rad (:mod:`zfl_analysis._checks`), naming the coordinate.
         """
         pose = as_finite_array(pose, "initial pose (x, y, theta)", shape=(3,))
+        for value, name, limit, unit in zip(
+                pose.tolist(), POSE, (POSITION_LIMIT, POSITION_LIMIT,
+                                      HEADING_LIMIT), ("m", "m", "rad")):
+            if not abs(value) < limit:
+                raise ValueError(
+                    f"initial pose {name} = {value!r} {unit} is out of "
+                    f"range: |{name}| must be below {limit:.7g} {unit} "
+                    "(zfl_analysis._checks: beyond it a float cannot resolve"
+                    " 1e-9 of the unit)")
         ctrl = np.asarray(getattr(self.controller, "initial_state",
                                   np.zeros(self.controller.nstates)),
                           dtype=float).reshape(-1)

@@ -11,6 +11,7 @@ controller built with that option.
 """
 import control as ct
 
+from .._checks import check_timebase
 from ..signals import COMMAND, CONTROLLER_INPUTS, TRACKING_ERROR
 from .tracking_error import tracking_error_in_block
 
@@ -118,6 +119,9 @@ def fuzzy_controller(fmap="zfl", name=None, dt=None, composed=False,
     from ..maps import fuzzy_map
     from .tracking_error import tracking_error_system
 
+    dt = check_timebase(dt)
+    if name is not None and not isinstance(name, str):
+        raise TypeError(f"name must be a string or None, got {name!r}")
     if isinstance(fmap, str):
         fmap = fuzzy_map(fmap, **map_options)
     elif map_options:

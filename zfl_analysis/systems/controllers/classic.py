@@ -48,9 +48,10 @@ from math import atan2, copysign, cos, hypot, isfinite, sin
 
 import control as ct
 
-from ..._checks import check_positive
+from ..._checks import (SPEED_LIMIT, as_real, check_positive, check_range,
+                        check_timebase)
 from ..._params import ParamCheck, RuntimeParams
-from ...maps import OMEGA_MAX_PRESETS, resolve_omega_max
+from ...maps import OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS, resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import D_MIN, check_controller_inputs
 from ..unicycle import wrap_angle_scalar
@@ -67,6 +68,14 @@ V_MAX = 0.5
 KANAYAMA_GAINS = {"K_x": 2.0, "K_y": 25.0, "K_theta": 10.0}
 #: Default pure-pursuit look-ahead time tau, s.
 LOOKAHEAD_TIME = 0.5
+#: Largest gain accepted (in the gain's unit): a sanity bound. With errors
+#: below 2 POSITION_LIMIT and speeds below SPEED_LIMIT every product of the
+#: laws stays many decades inside float range; a larger gain is a unit
+#: error (the tunable ranges end at 100).
+GAIN_LIMIT = 1e6
+#: Largest look-ahead time accepted, s (a sanity bound: 200 times the
+#: default, beyond any run of the paper).
+LOOKAHEAD_LIMIT = 100.0
 
 # Position errors beyond this (m) are capped, direction kept: no effect on
 # any physical pose (the commands are saturated long before), but it keeps
@@ -109,25 +118,38 @@ def _resolve_scenario(scenario, who):
     return scenario
 
 
-def _real(value, name):
-    """`value` as a finite float (a bool or non-number is a TypeError)."""
-    if isinstance(value, bool):
-        raise TypeError(f"{name} must be a number, got {value!r}")
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a number, got {value!r}") from None
-    if not isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return value
+def _gain(value, name, unit):
+    return check_positive(value, name, high=GAIN_LIMIT, unit=unit)
+
+
+def _v_max(value):
+    return check_positive(value, "v_max", high=SPEED_LIMIT, unit="m/s")
+
+
+def _v_min(value):
+    return check_range(value, "v_min", -SPEED_LIMIT, 0.0, unit="m/s")
+
+
+def _lookahead(value):
+    return check_positive(value, "lookahead_time", high=LOOKAHEAD_LIMIT,
+                          unit="s")
+
+
+def _finite_reference(values, what, who, t):
+    """`values` (floats) if finite, else a ValueError naming the scenario's
+    signal and the time: a NaN reference must never become a silent 0."""
+    if not all(isfinite(v) for v in values):
+        raise ValueError(f"{who}: scenario {what} at t = {t} s is not "
+                         f"finite: {values}")
+    return values
 
 
 _OMEGA_MAX_CHECK = ParamCheck(
-    resolve_omega_max, "a positive, finite yaw-rate bound in rad/s, or a "
-    "preset " + ", ".join(f"{k!r} ({v:.4g} rad/s)"
-                          for k, v in OMEGA_MAX_PRESETS.items()))
-_V_MAX_CHECK = ParamCheck(lambda v: check_positive(v, "v_max"),
-                          "a positive, finite speed bound in m/s")
+    resolve_omega_max, f"a yaw-rate bound in (0, {OMEGA_MAX_LIMIT:g}] rad/s,"
+    " or a preset " + ", ".join(f"{k!r} ({v:.4g} rad/s)"
+                                for k, v in OMEGA_MAX_PRESETS.items()))
+_V_MAX_CHECK = ParamCheck(_v_max, f"a speed bound in (0, {SPEED_LIMIT:g}] "
+                          "m/s")
 
 
 class ClassicController(ct.NonlinearIOSystem):
@@ -259,13 +281,13 @@ def _kanayama_settings(K_x, K_y, K_theta, v_min, v_max, omega_max):
 
 
 _KANAYAMA_CHECKS = {
-    "K_x": ParamCheck(lambda v: check_positive(v, "K_x"),
-                      "a positive, finite gain in 1/s"),
-    "K_y": ParamCheck(lambda v: check_positive(v, "K_y"),
-                      "a positive, finite gain in 1/m^2"),
-    "K_theta": ParamCheck(lambda v: check_positive(v, "K_theta"),
-                          "a positive, finite gain in 1/m"),
-    "v_min": ParamCheck(lambda v: _real(v, "v_min"),
+    "K_x": ParamCheck(lambda v: _gain(v, "K_x", "1/s"),
+                      f"a gain in (0, {GAIN_LIMIT:g}] 1/s"),
+    "K_y": ParamCheck(lambda v: _gain(v, "K_y", "1/m^2"),
+                      f"a gain in (0, {GAIN_LIMIT:g}] 1/m^2"),
+    "K_theta": ParamCheck(lambda v: _gain(v, "K_theta", "1/m"),
+                          f"a gain in (0, {GAIN_LIMIT:g}] 1/m"),
+    "v_min": ParamCheck(_v_min,
                         "a finite speed in m/s with -v_max <= v_min <= 0"),
     "v_max": _V_MAX_CHECK,
     "omega_max": _OMEGA_MAX_CHECK,
@@ -287,9 +309,10 @@ class KanayamaController(ClassicController):
         # interconnect the output function runs ~6x per step at the same t.
         @lru_cache(maxsize=16)
         def reference_state(t):
-            return (float(sc.reference_heading(t)),
-                    float(sc.reference_speed(t)),
-                    float(sc.reference_turn_rate(t)))
+            return _finite_reference(
+                (float(sc.reference_heading(t)), float(sc.reference_speed(t)),
+                 float(sc.reference_turn_rate(t))),
+                "reference (heading, speed, turn rate)", name, t)
 
         self.reference_state = reference_state
         super().__init__(
@@ -356,8 +379,7 @@ def _purepursuit_settings(lookahead_time, v_max, omega_max):
 
 _PUREPURSUIT_CHECKS = {
     "lookahead_time": ParamCheck(
-        lambda v: check_positive(v, "lookahead_time"),
-        "a positive, finite look-ahead time in s"),
+        _lookahead, f"a look-ahead time in (0, {LOOKAHEAD_LIMIT:g}] s"),
     "v_max": _V_MAX_CHECK,
     "omega_max": _OMEGA_MAX_CHECK,
 }
@@ -379,8 +401,10 @@ class PurePursuitController(ClassicController):
         def preview(t, tau):
             # displacement of the reference over the look-ahead, m
             x0, y0 = sc.reference(t)
-            x1, y1 = sc.reference(t + tau)
-            return float(x1) - float(x0), float(y1) - float(y0)
+            x1, y1 = _finite_reference(
+                tuple(map(float, sc.reference(t + tau))),
+                f"reference position {tau} s ahead", name, t)
+            return x1 - float(x0), y1 - float(y0)
 
         self._preview = preview
         super().__init__(
@@ -487,20 +511,17 @@ def kanayama(*, scenario=None, dt=None, K_x=KANAYAMA_GAINS["K_x"],
     KanayamaController
     """
     sc = _resolve_scenario(scenario, "kanayama")
-    K_x, K_y, K_theta = (check_positive(K_x, "K_x"), check_positive(K_y, "K_y"),
-                         check_positive(K_theta, "K_theta"))
-    v_max = check_positive(v_max, "v_max")
-    try:
-        v_min = float(v_min)
-    except (TypeError, ValueError):
-        raise TypeError(f"v_min must be a number, got {v_min!r}") from None
-    if not (isfinite(v_min) and -v_max <= v_min <= 0.0):
+    K_x, K_y, K_theta = (_gain(K_x, "K_x", "1/s"), _gain(K_y, "K_y", "1/m^2"),
+                         _gain(K_theta, "K_theta", "1/m"))
+    v_max = _v_max(v_max)
+    v_min = as_real(v_min, "v_min")
+    if not -v_max <= v_min <= 0.0:
         raise ValueError(
             f"v_min must be in [-v_max, 0] = [{-v_max}, 0], got {v_min!r}")
     return KanayamaController(sc, K_x=K_x, K_y=K_y, K_theta=K_theta,
                               v_min=v_min, v_max=v_max,
                               omega_max=resolve_omega_max(omega_max),
-                              name=name, dt=dt)
+                              name=name, dt=check_timebase(dt))
 
 
 def purepursuit(*, scenario=None, dt=None, lookahead_time=LOOKAHEAD_TIME,
@@ -534,19 +555,27 @@ def purepursuit(*, scenario=None, dt=None, lookahead_time=LOOKAHEAD_TIME,
     """
     sc = _resolve_scenario(scenario, "purepursuit")
     return PurePursuitController(
-        sc, lookahead_time=check_positive(lookahead_time, "lookahead_time"),
-        v_max=check_positive(v_max, "v_max"),
-        omega_max=resolve_omega_max(omega_max), name=name, dt=dt)
+        sc, lookahead_time=_lookahead(lookahead_time), v_max=_v_max(v_max),
+        omega_max=resolve_omega_max(omega_max), name=name,
+        dt=check_timebase(dt))
 
 
 # ------------------------------------------------------------------- specs
 _OMEGA = Option("omega_max", "yaw-rate bound, rad/s, or a preset",
-                kind="float", low=0.0, open_low=True, presets=("rad_s", "rpm"))
+                kind="float", low=0.0, high=OMEGA_MAX_LIMIT, open_low=True,
+                presets=("rad_s", "rpm"))
 _CONTEXT = (Option("scenario", "the reference (zfl.run passes it)"),
-            Option("dt", "time base, s (None: the loop's)"),
+            Option("dt", "time base, s (None: the loop's)", kind="float",
+                   low=0.0, allow_none=True),
             Option("name", "system name", kind="str"))
 _V_MAX = Option("v_max", "speed bound, m/s", kind="float", low=0.0,
-                open_low=True)
+                high=SPEED_LIMIT, open_low=True)
+
+
+def _gain_option(name, doc):
+    return Option(name, doc, kind="float", low=0.0, high=GAIN_LIMIT,
+                  open_low=True)
+
 
 SPECS = (
     ControllerSpec(
@@ -555,11 +584,12 @@ SPECS = (
         "turn rate)",
         group="rival", order=10, needs_scenario=True,
         options=_CONTEXT + (
-            Option("K_x", "along-track gain, 1/s", kind="float", low=0.0),
-            Option("K_y", "cross-track gain, 1/m^2", kind="float", low=0.0),
-            Option("K_theta", "heading gain, 1/m", kind="float", low=0.0),
+            _gain_option("K_x", "along-track gain, 1/s"),
+            _gain_option("K_y", "cross-track gain, 1/m^2"),
+            _gain_option("K_theta", "heading gain, 1/m"),
             _V_MAX,
-            Option("v_min", "lower speed bound, m/s", kind="float"),
+            Option("v_min", "lower speed bound, m/s (>= -v_max)",
+                   kind="float", low=-SPEED_LIMIT, high=0.0),
             _OMEGA),
         # docs/method.md §11: gains for the 1 s sample time of Sec. V
         presets={"real_robot": {"omega_max": "rpm", "K_x": 0.5, "K_y": 4.0,
@@ -573,7 +603,7 @@ SPECS = (
         group="rival", order=11, needs_scenario=True,
         options=_CONTEXT + (
             Option("lookahead_time", "look-ahead time tau, s", kind="float",
-                   low=0.0, open_low=True),
+                   low=0.0, high=LOOKAHEAD_LIMIT, open_low=True),
             _V_MAX, _OMEGA),
         presets={"real_robot": {"omega_max": "rpm"}},
         tunable=(Tunable("lookahead_time", 0.1, 5.0, "log",

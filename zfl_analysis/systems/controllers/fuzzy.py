@@ -5,7 +5,8 @@ Each is a static fuzzy map of ``(D, phi_e)`` behind the DH block
 differ only in the map (:func:`zfl_analysis.fuzzy_map`). Their specs are
 declared here and registered by :mod:`zfl_analysis.systems.controllers`.
 """
-from ...maps import OMEGA_MAX_PRESETS, P_PRESETS, fuzzy_map
+from ...maps import (OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS, P_MAX, P_PRESETS,
+                     fuzzy_map)
 from ..fuzzy_map import fuzzy_controller
 from .spec import ControllerSpec, Option, Tunable
 
@@ -67,14 +68,18 @@ def fl2_controller(*, omega_max="rad_s", rule_base=None, composed=False,
     return _build("fl2", omega_max, rule_base, composed, name, dt, map_options)
 
 
+# The ranges are the maps' own (maps.OMEGA_MAX_LIMIT, maps.P_MAX, the FOU
+# parameters), so zfl.controller refuses what fuzzy_map would, before
+# building anything.
 _COMMON = (
     Option("omega_max", "angular-velocity bound, rad/s, or a preset",
-           kind="float", low=0.0, open_low=True,
+           kind="float", low=0.0, high=OMEGA_MAX_LIMIT, open_low=True,
            presets=tuple(OMEGA_MAX_PRESETS)),
     Option("rule_base", "TOML rule-base file or RuleBase (default Table 1)"),
     Option("composed", "explicit DH + map interconnect", kind="bool"),
     Option("name", "system name", kind="str"),
-    Option("dt", "sample time, s (None: the loop's)"),
+    Option("dt", "sample time, s (None: the loop's; 0: continuous)",
+           kind="float", low=0.0, allow_none=True),
 )
 #: The real robot's wheel-speed reading of the paper (6 rpm, docs/method.md §3).
 _SEC_V = {"real_robot": {"omega_max": "rpm"}}
@@ -85,8 +90,9 @@ SPECS = (
         "Z-number fuzzy logic: alpha-cut interpolation + GMIR (the paper)",
         group="paper", order=0, cost=1.5, presets=_SEC_V,
         options=_COMMON + (
-            Option("p", "weight exponent of the interpolation, or a preset",
-                   kind="float", low=0.0, open_low=True,
+            Option("p", "weight exponent of the interpolation, or a preset "
+                   "(at most P_MAX: beyond, the weights overflow)",
+                   kind="float", low=0.0, high=P_MAX, open_low=True,
                    presets=tuple(P_PRESETS)),
             Option("observation_reliability",
                    "reliability term of the observation", kind="str")),
@@ -104,7 +110,7 @@ SPECS = (
             Option("type_reducer", "km, ekm or exhaustive", kind="str",
                    presets=("km", "ekm", "exhaustive")),
             Option("fou_shrink", "inward shift of the lower feet (rho)",
-                   kind="float", low=0.0, high=1.0),
+                   kind="float", low=0.0, high=1.0, open_high=True),
             Option("lower_height", "height of the lower membership (h_L)",
                    kind="float", low=0.0, high=1.0, open_low=True)),
         tunable=(Tunable("fou_shrink", 0.0, 0.9, doc="FOU width"),

@@ -60,7 +60,7 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
-from ..._checks import check_positive
+from ..._checks import as_real, check_positive, check_range
 from ..._params import ParamCheck, RuntimeParams
 from ...fuzzy.mamdani import DEFUZZIFICATIONS, MamdaniInference
 from ...fuzzy.mamdani_file import load_mamdani
@@ -79,6 +79,13 @@ FUZZY_PID_STATES = ("I_v", "I_omega", "e_v_prev", "e_omega_prev", "started")
 
 # The engine's outputs, in the order the tables file must define them.
 _GAIN_OUTPUTS = ("Kp_prime", "Kd_prime", "alpha")
+# Sanity ranges of the gains and scales. Ki = Kp^2 / (alpha Kd) and the
+# command Kp e + Ki I + Kd de / h stay finite for any error the loop
+# accepts with Kp <= 1e6 and Kd >= 1e-6 (Ki <= 1e18 / alpha); a scale
+# below 1e-6 makes de_hat = de / (scale h) a division by (nearly) zero.
+_GAIN_MAX = 1e6
+_KD_MIN = 1e-6
+_SCALE_MIN, _SCALE_MAX = 1e-6, 1e6
 
 
 def default_fuzzy_pid_tables_path():
@@ -89,24 +96,32 @@ def default_fuzzy_pid_tables_path():
 
 def _gain_range(value, name, *, positive_min):
     """Check a ``(min, max)`` gain range and return it as two floats."""
-    try:
-        lo, hi = (float(v) for v in value)
-    except (TypeError, ValueError):
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") \
+            or len(value) != 2:
         raise TypeError(f"{name} must be a pair (min, max) of numbers, got "
-                        f"{value!r}") from None
+                        f"{value!r}")
+    try:
+        lo, hi = (as_real(v, f"{name}[{i}]") for i, v in enumerate(value))
+    except ValueError:
+        raise ValueError(f"{name} must be finite, got {value!r}") from None
     short = name.split("_")[0]
-    if not (isfinite(lo) and isfinite(hi)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    if positive_min and not lo > 0.0:
+    if positive_min and not lo >= _KD_MIN:
         raise ValueError(
-            f"{name}: {short}_min must be > 0 (Ki = Kp^2 / (alpha Kd) "
-            f"divides by it), got {lo!r}")
+            f"{name}: {short}_min must be >= {_KD_MIN:g} (Ki = Kp^2 / "
+            f"(alpha Kd) divides by it), got {lo!r}")
     if lo < 0.0:
         raise ValueError(f"{name}: {short}_min must be >= 0, got {lo!r}")
+    if hi > _GAIN_MAX:
+        raise ValueError(f"{name}: {short}_max must be <= {_GAIN_MAX:g}, "
+                         f"got {hi!r}")
     if lo > hi:
         raise ValueError(f"{name}: {short}_min ({lo!r}) must be <= "
                          f"{short}_max ({hi!r})")
     return lo, hi
+
+
+def _scale(value, name):
+    return check_range(value, name, _SCALE_MIN, _SCALE_MAX)
 
 
 class _Loop:
@@ -118,8 +133,8 @@ class _Loop:
                                                positive_min=False)
         self.kd_min, self.kd_max = _gain_range(kd, f"kd_{name}",
                                                positive_min=True)
-        self.e_scale = check_positive(e_scale, f"e_scale_{name}")
-        self.de_scale = check_positive(de_scale, f"de_scale_{name}")
+        self.e_scale = _scale(e_scale, f"e_scale_{name}")
+        self.de_scale = _scale(de_scale, f"de_scale_{name}")
         self.de_full = self.de_scale * h    # de at which de_hat saturates
         self.wrap = wrap
 
@@ -144,16 +159,19 @@ def _param_checks():
                                         ("omega", "rad", "rad/s", "1/s")):
         checks[f"kp_{n}"] = ParamCheck(
             lambda v, k=f"kp_{n}": _gain_range(v, k, positive_min=False),
-            f"a pair (kp_min, kp_max) with 0 <= kp_min <= kp_max, {kp_unit}")
+            f"a pair (kp_min, kp_max) with 0 <= kp_min <= kp_max <= "
+            f"{_GAIN_MAX:g}, {kp_unit}")
         checks[f"kd_{n}"] = ParamCheck(
             lambda v, k=f"kd_{n}": _gain_range(v, k, positive_min=True),
-            "a pair (kd_min, kd_max) with 0 < kd_min <= kd_max")
+            f"a pair (kd_min, kd_max) with {_KD_MIN:g} <= kd_min <= kd_max "
+            f"<= {_GAIN_MAX:g}")
         checks[f"e_scale_{n}"] = ParamCheck(
-            lambda v, k=f"e_scale_{n}": check_positive(v, k),
-            f"a positive, finite error scale in {e_unit}")
+            lambda v, k=f"e_scale_{n}": _scale(v, k),
+            f"an error scale in [{_SCALE_MIN:g}, {_SCALE_MAX:g}] {e_unit}")
         checks[f"de_scale_{n}"] = ParamCheck(
-            lambda v, k=f"de_scale_{n}": check_positive(v, k),
-            f"a positive, finite error-rate scale in {de_unit}")
+            lambda v, k=f"de_scale_{n}": _scale(v, k),
+            f"an error-rate scale in [{_SCALE_MIN:g}, {_SCALE_MAX:g}] "
+            f"{de_unit}")
     return checks
 
 
@@ -428,17 +446,19 @@ SPECS = (
             Option("kp_v", "(min, max) proportional gain of the speed loop, 1/s"),
             Option("kd_v", "(min, max) derivative gain of the speed loop"),
             Option("e_scale_v", "error normalisation of the speed loop, m",
-                   kind="float", low=0.0, open_low=True),
+                   kind="float", low=_SCALE_MIN, high=_SCALE_MAX),
             Option("de_scale_v", "error-rate normalisation of the speed "
-                   "loop, m/s", kind="float", low=0.0, open_low=True),
+                   "loop, m/s", kind="float", low=_SCALE_MIN,
+                   high=_SCALE_MAX),
             Option("kp_omega", "(min, max) proportional gain of the heading "
                    "loop, 1/s"),
             Option("kd_omega", "(min, max) derivative gain of the heading loop"),
             Option("e_scale_omega", "error normalisation of the heading "
-                   "loop, rad", kind="float", low=0.0, open_low=True),
+                   "loop, rad", kind="float", low=_SCALE_MIN,
+                   high=_SCALE_MAX),
             Option("de_scale_omega", "error-rate normalisation of the "
-                   "heading loop, rad/s", kind="float", low=0.0,
-                   open_low=True),
+                   "heading loop, rad/s", kind="float", low=_SCALE_MIN,
+                   high=_SCALE_MAX),
             Option("defuzzification", "exact or grid centroid", kind="str",
                    presets=DEFUZZIFICATIONS),
             Option("tables", "TOML file of the gain-scheduling rule tables"),

@@ -30,6 +30,8 @@ import time
 import casadi as ca
 import numpy as np
 
+from .nmpc_limits import DEFAULT_MAX_ITER, TimeLimit, status_name
+
 __all__ = ["SOLVERS", "DYNAMICS", "DEFAULT_WEIGHTS", "NMPCProblem",
            "SolveResult"]
 
@@ -44,8 +46,8 @@ DEFAULT_WEIGHTS = {"position": 1.0, "heading": 0.01, "dv": 0.05,
 
 NX, NU = 5, 2                     # stage state, control
 _STAGE = NX + NU
-_IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "max_iter": 200,
-                  "tol": 1e-8}
+_IPOPT_OPTIONS = {"print_level": 0, "sb": "yes",
+                  "max_iter": DEFAULT_MAX_ITER["ipopt"], "tol": 1e-8}
 # From the shifted previous solution a small initial barrier parameter cuts
 # IPOPT's iterations by a third (circle: 7.4 -> 4.5 per solve, same
 # solutions); the cold start keeps IPOPT's default 0.1.
@@ -55,7 +57,7 @@ _IPOPT_WARM_OPTIONS = dict(_IPOPT_OPTIONS, mu_init=1e-3)
 # 259 iterations); with 1e-6 it takes 3-6 iterations a step and the same
 # solutions as IPOPT (measured on four scenarios, with and without noise).
 _FATROP_OPTIONS = {"print_level": 0, "tol": 1e-6, "mu_init": 1e-3,
-                   "max_iter": 300}
+                   "max_iter": DEFAULT_MAX_ITER["fatrop"]}
 # A cycling QP (qrqp's active-set loop on a degenerate set) then fails in
 # ~3 ms instead of spinning 1000 iterations (~30 ms); the step falls back.
 _QRQP_OPTIONS = {"print_iter": False, "print_header": False,
@@ -65,7 +67,7 @@ _QRQP_OPTIONS = {"print_iter": False, "print_header": False,
 # residuals are large (metres, in the start-up transient), and CasADi's
 # default of 3 line-search steps then ends most solves early; 10 steps and
 # 100 iterations cut the line scenario's failures from 28 to 1.
-_SQP_ITERATIONS = 100
+_SQP_ITERATIONS = DEFAULT_MAX_ITER["sqp"]
 _SQP_LINE_SEARCH = 10
 # Added to the Gauss-Newton Hessian, which is singular in the last stage's
 # carried control (no cost acts on it); keeps qrqp's KKT systems regular at
@@ -120,7 +122,10 @@ class SolveResult:
         The solver converged (or, for ``"sqp-rti"``, took its one step) and
         the solution is finite.
     status : str
-        The solver's return status, or the exception text.
+        The solver's return status as a readable name
+        (:func:`~.nmpc_limits.status_name`: FATROP's codes mapped, a stop
+        on time named ``Maximum_CpuTime_Exceeded`` or
+        ``Maximum_WallTime_Exceeded``), or the exception text.
     w : ndarray
         Primal solution (the guess when not `ok`).
     seconds, cpu_seconds : float
@@ -152,16 +157,36 @@ class NMPCProblem:
         Keys of :data:`DEFAULT_WEIGHTS`.
     dynamics : {"exact", "rk4"}
     solver : {"ipopt", "fatrop", "sqp-rti", "sqp"}
+    max_iter : int, optional
+        Iteration cap of each solve (default
+        :data:`~.nmpc_limits.DEFAULT_MAX_ITER` of the solver; ``"sqp-rti"``
+        keeps its one iteration and `max_iter` caps its IPOPT cold start).
+    max_cpu_time, max_wall_time : float, optional
+        CPU-time (solving thread) and wall-time caps of each solve, s
+        (default `h` and ``20 h``); see :mod:`.nmpc_limits`.
 
     Attributes
     ----------
     nw, ng, npar : int
         Numbers of decision variables, constraints and parameters.
+    limits : dict
+        The caps in force: ``max_iter`` (warm solver), ``max_iter_cold``,
+        ``max_cpu_time``, ``max_wall_time`` (s).
     """
 
     def __init__(self, horizon, h, v_max, omega_max, wheel, weights,
-                 dynamics, solver):
+                 dynamics, solver, max_iter=None, max_cpu_time=None,
+                 max_wall_time=None):
         self.N, self.h = N, h = int(horizon), float(h)
+        self.limits = {
+            "max_iter": (DEFAULT_MAX_ITER[solver] if solver == "sqp-rti"
+                         or max_iter is None else int(max_iter)),
+            "max_iter_cold": (DEFAULT_MAX_ITER["ipopt"] if max_iter is None
+                              else int(max_iter)),
+            "max_cpu_time": h if max_cpu_time is None else float(max_cpu_time),
+            "max_wall_time": (20.0 * h if max_wall_time is None
+                              else float(max_wall_time))}
+        self._time_limit = None
         self.v_max, self.omega_max, self.wheel = v_max, omega_max, wheel
         self.weights, self.dynamics, self.solver = weights, dynamics, solver
         self.model = F = _model(h, dynamics)
@@ -221,16 +246,23 @@ class NMPCProblem:
         metres away fails its line search (measured on the line).
         """
         common = {"print_time": False, "error_on_fail": False}
-        ipopt = ca.nlpsol("nmpc_ipopt_cold", "ipopt", nlp,
-                          dict(common, ipopt=dict(_IPOPT_OPTIONS)))
+        lim = self.limits
+        # IPOPT checks both clocks itself (CPU time of the process, which
+        # runs one solver thread, and wall time since the call)
+        clocks = {"max_cpu_time": lim["max_cpu_time"],
+                  "max_wall_time": lim["max_wall_time"]}
+        ipopt = ca.nlpsol("nmpc_ipopt_cold", "ipopt", nlp, dict(
+            common, ipopt=dict(_IPOPT_OPTIONS, max_iter=lim["max_iter_cold"],
+                               **clocks)))
         if solver == "ipopt":
             return ca.nlpsol("nmpc_ipopt", "ipopt", nlp, dict(
-                common, ipopt=dict(_IPOPT_WARM_OPTIONS))), ipopt
+                common, ipopt=dict(_IPOPT_WARM_OPTIONS,
+                                   max_iter=lim["max_iter"], **clocks))), ipopt
         if solver == "fatrop":
             eq = [bool(lo == hi) for lo, hi in zip(self.lbg, self.ubg)]
             s = ca.nlpsol("nmpc_fatrop", "fatrop", nlp, dict(
                 common, structure_detection="auto", equality=eq,
-                fatrop=dict(_FATROP_OPTIONS)))
+                fatrop=dict(_FATROP_OPTIONS, max_iter=lim["max_iter"])))
             return s, ipopt
         # Gauss-Newton Hessian of f = |res|^2: 2 J^T J (exact-Hessian SQP
         # would need convexification, which misbehaves in CasADi 3.8.2).
@@ -247,8 +279,14 @@ class NMPCProblem:
         if solver == "sqp-rti":
             sqp = dict(sqp, max_iter=1)
         else:
-            sqp = dict(sqp, max_iter=_SQP_ITERATIONS,
-                       max_iter_ls=_SQP_LINE_SEARCH)
+            # sqpmethod has no time option: a callback checks the clocks
+            # after every iteration
+            self._time_limit = TimeLimit(self.nw, self.ng, self.npar,
+                                         lim["max_cpu_time"],
+                                         lim["max_wall_time"])
+            sqp = dict(sqp, max_iter=lim["max_iter"],
+                       max_iter_ls=_SQP_LINE_SEARCH,
+                       iteration_callback=self._time_limit)
         return ca.nlpsol(f"nmpc_{solver.replace('-', '_')}", "sqpmethod",
                          nlp, sqp), ipopt
 
@@ -298,6 +336,9 @@ class NMPCProblem:
         """
         solver = self.cold_solver if cold else self._solvers[0]
         lbx, ubx = self.box if box is None else box
+        limit = None if cold else self._time_limit
+        if limit is not None:
+            limit.arm()
         start, cpu = time.perf_counter(), time.thread_time()
         try:
             out = solver.call({"x0": w0, "p": p, "lbx": lbx,
@@ -310,7 +351,10 @@ class NMPCProblem:
             return SolveResult(False, f"exception: {exc}".splitlines()[0],
                                w0, time.perf_counter() - start,
                                time.thread_time() - cpu)
-        status = str(stats.get("return_status", stats.get("success")))
+        name = "ipopt" if cold else self.solver
+        status = status_name(
+            name, stats, self.limits["max_iter_cold" if cold else "max_iter"],
+            None if limit is None else limit.stopped_by)
         ok = bool(stats.get("success", False))
         if not cold and self.solver == "sqp-rti":
             ok = ok or status in _RTI_OK

@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 import math
 import numbers
 
+import numpy as np
+
 __all__ = ["Option", "Tunable", "ControllerSpec", "GROUPS", "CONFIGURATIONS"]
 
 #: Groups of controllers: the paper's four, and what a user would pick
@@ -39,11 +41,15 @@ class Option:
     kind : {"float", "int", "bool", "str", "any"}, default "any"
         Type checked by :meth:`validate` (``"any"``: left to the factory).
     low, high : float, optional
-        Bounds of a number (inclusive unless `open_low`).
+        Bounds of a number (inclusive unless `open_low` / `open_high`).
     open_low : bool, default False
         `low` itself is excluded (e.g. a gain that must be positive).
     presets : tuple of str
         Names accepted besides a number (e.g. ``("rad_s", "rpm")``).
+    open_high : bool, default False
+        `high` itself is excluded (e.g. a fraction that must stay below 1).
+    allow_none : bool, default False
+        None is accepted too (e.g. "the loop's time base", "the default").
     """
 
     name: str
@@ -53,6 +59,8 @@ class Option:
     high: float = None
     open_low: bool = False
     presets: tuple = ()
+    open_high: bool = False
+    allow_none: bool = False
 
     def __post_init__(self):
         if self.kind not in ("float", "int", "bool", "str", "any"):
@@ -66,11 +74,16 @@ class Option:
             lo = "-inf" if self.low is None else f"{self.low:g}"
             hi = "inf" if self.high is None else f"{self.high:g}"
             parts.append(f"a{'n integer' if self.kind == 'int' else ' number'}"
-                         f" in {'(' if self.open_low else '['}{lo}, {hi}]")
+                         f" in {'(' if self.open_low else '['}{lo}, {hi}"
+                         f"{')' if self.open_high else ']'}")
         elif self.kind == "bool":
             parts.append("True or False")
+        elif self.kind == "str" and not self.presets:
+            parts.append("a string")
         if self.presets:
             parts.append("one of " + ", ".join(repr(p) for p in self.presets))
+        if self.allow_none:
+            parts.append("None")
         return " or ".join(parts) or "any value"
 
     def validate(self, value, controller):
@@ -83,34 +96,45 @@ class Option:
         ValueError
             If it is out of range or not one of the presets.
         """
+        if value is None and self.allow_none:
+            return value
         if isinstance(value, str) and value in self.presets:
             return value
         if self.kind == "any":
             return value
         numeric = self.kind in ("float", "int")
         if self.kind == "bool":
-            typed = isinstance(value, bool)
+            typed = isinstance(value, (bool, np.bool_))
         elif self.kind == "str":
             typed = isinstance(value, str)
         else:
+            # numbers.Real excludes complex and strings; bool is an int
+            # but True is not 1 of anything
             typed = (isinstance(value, numbers.Real)
-                     and not isinstance(value, bool))
+                     and not isinstance(value, (bool, np.bool_)))
+        shown = repr(value) if len(repr(value)) <= 60 \
+            else repr(value)[:57] + "..."
         if not typed and not (numeric and isinstance(value, str)
                               and self.presets):
             raise TypeError(f"controller {controller!r}: option {self.name}"
-                            f" must be {self.range_text}, got {value!r}")
+                            f" must be {self.range_text}, got {shown}")
         ok = typed
         if ok and self.kind == "str":
             ok = not self.presets or value in self.presets
         elif ok and numeric:
-            integral = self.kind != "int" or float(value).is_integer()
-            ok = (math.isfinite(value) and integral
-                  and (self.low is None or value > self.low
-                       or (value == self.low and not self.open_low))
-                  and (self.high is None or value <= self.high))
+            try:
+                x = float(value)
+            except OverflowError:           # an int beyond any float
+                x = math.inf
+            integral = self.kind != "int" or x.is_integer()
+            ok = (math.isfinite(x) and integral
+                  and (self.low is None or x > self.low
+                       or (x == self.low and not self.open_low))
+                  and (self.high is None or x < self.high
+                       or (x == self.high and not self.open_high)))
         if not ok:
             raise ValueError(f"controller {controller!r}: option {self.name}"
-                             f" must be {self.range_text}, got {value!r}")
+                             f" must be {self.range_text}, got {shown}")
         return value
 
 

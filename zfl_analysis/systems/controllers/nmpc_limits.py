@@ -1,0 +1,140 @@
+"""Caps on each NMPC solve, and the solvers' statuses as readable names.
+
+Every solve of :class:`~.nmpc_problem.NMPCProblem` is capped three ways
+(docs/method.md §14, "Solver caps"):
+
+- **iterations**, ``max_iter``: IPOPT's and FATROP's ``max_iter``,
+  ``sqpmethod``'s ``max_iter`` (the real-time iteration keeps its one);
+- **CPU time of the solving thread**, ``max_cpu_time`` (default the
+  control period ``h``: the computation of a step fits in the step on a
+  dedicated core): IPOPT's ``max_cpu_time``; for ``sqpmethod`` an
+  iteration callback (:class:`TimeLimit`) that stops the solve after the
+  iteration that crossed it;
+- **wall time**, ``max_wall_time`` (default ``20 h``): IPOPT's
+  ``max_wall_time``, the same callback for ``sqpmethod``. A backstop
+  against a stalled machine, set far above any solve the paper's runs
+  need, because a wall-time cap that binds makes results depend on the
+  machine's load (measured: a 12 ms-CPU IPOPT solve took 111 ms of wall
+  time on the shared 2-core machine).
+
+FATROP (CasADi 3.8.2) has no time option and does not call iteration
+callbacks: its iteration cap bounds it (300 iterations at ~0.1-0.3 ms).
+
+A capped solve is a failed solve: the controller falls back on the
+previous plan, and the run's statistics say why
+(:func:`status_name`).
+"""
+import time
+
+import casadi as ca
+
+__all__ = ["DEFAULT_MAX_ITER", "MAX_ITER_LIMIT", "TimeLimit", "status_name",
+           "FATROP_STATUS"]
+
+#: Iteration cap of each solver when ``max_iter`` is not given: the values
+#: the controller was tuned with (method.md §14), so default runs do not
+#: change. ``"sqp-rti"`` is one iteration by definition; its cold start
+#: (IPOPT) uses IPOPT's cap.
+DEFAULT_MAX_ITER = {"ipopt": 200, "fatrop": 300, "sqp": 100, "sqp-rti": 1}
+#: Largest ``max_iter`` accepted (a sanity bound: 50 times the defaults).
+MAX_ITER_LIMIT = 10_000
+
+#: FATROP's return codes (``stats()["return_status"]`` is the code as a
+#: string): 0 converged (to ``tol``, to ``acceptable_tol`` for
+#: ``acceptable_iter`` iterations, or on a tiny step), 1 stopped (the
+#: iteration cap, or a failed line search: FATROP has no restoration
+#: phase), -1 an exception in FATROP. Code 1 is told apart by the
+#: iteration count.
+FATROP_STATUS = {"0": "Solve_Succeeded", "-1": "FATROP_Exception"}
+
+
+def status_name(solver, stats, max_iter, stopped_by=None):
+    """A readable status of one solve.
+
+    Parameters
+    ----------
+    solver : {"ipopt", "fatrop", "sqp", "sqp-rti"}
+        The solver that ran (the cold start is always IPOPT).
+    stats : dict
+        ``casadi.Function.stats()`` of the call.
+    max_iter : int
+        The iteration cap it ran with.
+    stopped_by : str, optional
+        The :class:`TimeLimit` reason, if the callback stopped the solve.
+
+    Returns
+    -------
+    str
+        IPOPT's and ``sqpmethod``'s own names (``"Solve_Succeeded"``,
+        ``"Maximum_Iterations_Exceeded"``, ``"Maximum_CpuTime_Exceeded"``,
+        ...); FATROP's codes mapped to names (:data:`FATROP_STATUS`,
+        ``"Maximum_Iterations_Exceeded"``, ``"Line_Search_Failed"``).
+    """
+    status = str(stats.get("return_status", stats.get("success")))
+    if stopped_by is not None and status == "User_Requested_Stop":
+        return stopped_by
+    if solver != "fatrop":
+        return status
+    if status == "1":
+        iterations = stats.get("iter_count", 0)
+        return ("Maximum_Iterations_Exceeded" if iterations >= max_iter
+                else "Line_Search_Failed")
+    return FATROP_STATUS.get(status, f"FATROP_Return_Code_{status}")
+
+
+class TimeLimit(ca.Callback):
+    """``sqpmethod`` iteration callback that stops a solve on time.
+
+    Parameters
+    ----------
+    nx, ng, np_ : int
+        Numbers of variables, constraints and parameters of the NLP (the
+        sizes of the callback's inputs, the NLP solver's outputs).
+    max_cpu_time, max_wall_time : float
+        Caps, s, from :meth:`arm` to the end of an iteration.
+
+    Notes
+    -----
+    Checked once per SQP iteration, so a solve overruns its cap by at most
+    one iteration. :attr:`stopped_by` is the reason of the last stop
+    (``"Maximum_CpuTime_Exceeded"`` or ``"Maximum_WallTime_Exceeded"``)
+    or None.
+    """
+
+    def __init__(self, nx, ng, np_, max_cpu_time, max_wall_time):
+        ca.Callback.__init__(self)
+        self._sizes = {"x": nx, "lam_x": nx, "g": ng, "lam_g": ng,
+                       "lam_p": np_, "f": 1}
+        self.max_cpu_time, self.max_wall_time = max_cpu_time, max_wall_time
+        self.stopped_by = None
+        self._cpu0 = self._wall0 = 0.0
+        self.construct("nmpc_time_limit", {})
+
+    def arm(self):
+        """Start the clocks of the next solve."""
+        self.stopped_by = None
+        self._cpu0, self._wall0 = time.thread_time(), time.perf_counter()
+
+    # -- casadi.Callback interface -------------------------------------
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        n = self._sizes.get(ca.nlpsol_out(i), 0)
+        return ca.Sparsity.dense(n, 1) if n else ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        if time.thread_time() - self._cpu0 > self.max_cpu_time:
+            self.stopped_by = "Maximum_CpuTime_Exceeded"
+        elif time.perf_counter() - self._wall0 > self.max_wall_time:
+            self.stopped_by = "Maximum_WallTime_Exceeded"
+        return [1 if self.stopped_by else 0]
