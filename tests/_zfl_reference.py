@@ -123,9 +123,14 @@ def hand_zfl(D, phi_deg, p, w_max=W6, p_u=P_U, obs_rel=TRI_U,
 
 
 def random_points(rng, n):
-    """(D [m], phi_e [rad]) over and a little beyond the universes."""
-    D = rng.uniform(-0.1, 2.7, n)
-    phi = rng.uniform(-math.pi - 0.2, math.pi + 0.2, n)
+    """(D [m], phi_e [rad]) over the universes and a little beyond in D.
+
+    D >= 0 (a negative distance is an error) and phi_e inside (-pi, pi)
+    (beyond, the map wraps it: tests/test_maps.py), so that the hand
+    implementation, which clips, sees what the map sees.
+    """
+    D = rng.uniform(0.0, 2.7, n)
+    phi = rng.uniform(-math.pi, math.pi, n)
     near = rng.uniform(0, 0.3, n // 4), rng.uniform(-0.4, 0.4, n // 4)
     return np.column_stack([np.concatenate([D, near[0]]),
                             np.concatenate([phi, near[1]])])

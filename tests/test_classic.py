@@ -282,17 +282,36 @@ _REVERSE = kanayama(scenario="bspline1", v_min=-0.5, omega_max="rpm")
 finite = st.floats(allow_nan=False, allow_infinity=False)
 
 
+# the loop's range of a position or a heading (zfl_analysis._checks)
+LIMIT = 2.0 ** 23
+in_range = st.floats(-LIMIT, LIMIT, exclude_min=True, exclude_max=True)
+
+
 @settings(max_examples=300, deadline=None)
 @given(which=st.sampled_from(sorted(_BUILT) + [("reverse", "bspline1")]),
        frac=st.floats(0.0, 1.0),
-       u=st.tuples(finite, finite, finite, finite, finite))
-def test_any_finite_input_gives_bounded_finite_command(which, frac, u):
+       u=st.tuples(in_range, in_range, in_range, in_range, in_range))
+def test_any_input_in_range_gives_bounded_finite_command(which, frac, u):
     ctrl = _REVERSE if which[0] == "reverse" else _BUILT[which]
     t = frac * ctrl.scenario.T
     v, omega = ctrl.output(t, [], list(u))
     assert math.isfinite(v) and math.isfinite(omega)
     assert ctrl.v_min <= v <= ctrl.v_max
     assert abs(omega) <= ctrl.omega_max
+
+
+@settings(max_examples=100, deadline=None)
+@given(which=st.sampled_from(sorted(_BUILT)), index=st.integers(0, 4),
+       big=st.floats(LIMIT, 1.7976931348623157e308), sign=st.sampled_from([-1, 1]))
+def test_finite_input_out_of_range_is_named(which, index, big, sign):
+    ctrl = _BUILT[which]
+    u = [5.0, 3.15, 5.25, 4.0, 1.0]
+    u[index] = sign * big
+    label = ["reference xr", "reference yr", "pose x", "pose y",
+             "pose theta"][index]
+    with pytest.raises(ValueError, match=f"{which[0]}: at t = 1.0 s, {label} "
+                                         r"= .* is out of range"):
+        ctrl.output(1.0, [], u)
 
 
 # --- bad input ------------------------------------------------------------

@@ -112,16 +112,17 @@ def _points(n_random, seed):
     pts = []
     # every rule core (153)
     pts += [(d, p) for p in P_CORES for d in D_CORES]
-    # universe edges and just outside (clipped by the map)
-    for d in (D_LO, D_HI, -0.3, 3.7, D_LO + 1e-9, D_HI - 1e-9):
+    # universe edges and just outside (D clipped, phi_e wrapped by the map;
+    # a negative D is an error, method.md §2)
+    for d in (D_LO, D_HI, 3.7, D_LO + 1e-9, D_HI - 1e-9):
         for p in (P_LO, P_HI, -250.0, 250.0, 0.0, P_LO + 1e-9, P_HI - 1e-9):
             pts.append((d, p))
     # cell centres
     dm = 0.5 * (D_CORES[1:] + D_CORES[:-1])
     pm = 0.5 * (P_CORES[1:] + P_CORES[:-1])
     pts += [(d, p) for d in dm[::2] for p in pm[::3]]
-    # random, a little beyond the universes on every side
-    d = rng.uniform(D_LO - 0.2, D_HI + 0.2, n_random)
+    # random, a little beyond the universes on every side (D >= 0)
+    d = rng.uniform(D_LO, D_HI + 0.2, n_random)
     p = rng.uniform(P_LO - 20.0, P_HI + 20.0, n_random)
     pts += list(zip(d, p))
     # random near zero heading, where the rules are dense
@@ -137,10 +138,23 @@ def _to_map_input(P_deg):
     return np.column_stack([P_deg[:, 0], np.radians(P_deg[:, 1])])
 
 
-def _oracle_input(X):
-    """What an oracle sees for a map input: phi back in degrees, both clipped."""
+_REMAINDER = np.frompyfunc(math.remainder, 2, 1)
+
+
+def _principal(phi):
+    """phi (rad) in (-pi, pi], by the exact IEEE remainder (method.md §2:
+    the map wraps angles; -pi is +pi, as the DH block gives it)."""
+    r = np.asarray(_REMAINDER(phi, 2 * math.pi), dtype=float)
+    return np.where(r == -math.pi, math.pi, r)
+
+
+def _oracle_input(X, wrap=True):
+    """What an oracle sees for a map input: phi wrapped (unless the rule
+    base is looked at on its universe) and back in degrees, both clipped
+    to the universes."""
     d = np.clip(X[:, 0], D_LO, D_HI)
-    p = np.clip(np.degrees(X[:, 1]), P_LO, P_HI)
+    phi = _principal(X[:, 1]) if wrap else X[:, 1]
+    p = np.clip(np.degrees(phi), P_LO, P_HI)
     return d, p
 
 
@@ -279,7 +293,7 @@ def test_table_read_independently():
 def test_fl1_equals_bilinear_interpolation(fl1, points):
     rng = np.random.default_rng(7)
     X = np.vstack([points, _to_map_input(np.column_stack([
-        rng.uniform(-0.5, 3.0, 20000), rng.uniform(-200.0, 200.0, 20000)]))])
+        rng.uniform(0.0, 3.0, 20000), rng.uniform(-200.0, 200.0, 20000)]))])
     Y = np.asarray(fl1(X), dtype=float)
     _assert_close(Y, bilinear(X), X, "fl1(X) vs bilinear")
     Ys = np.array([fl1.evaluate(float(d), float(p)) for d, p in points], dtype=float)
@@ -314,7 +328,7 @@ def test_fl1_property_bilinear(fl1):
     st = pytest.importorskip("hypothesis.strategies")
 
     @hyp.settings(max_examples=300, deadline=None, derandomize=True)
-    @hyp.given(st.floats(-1.0, 4.0, allow_nan=False), st.floats(-4.0, 4.0, allow_nan=False))
+    @hyp.given(st.floats(0.0, 4.0, allow_nan=False), st.floats(-4.0, 4.0, allow_nan=False))
     def check(d, phi):
         X = np.array([[d, phi]])
         R = bilinear(X)
@@ -330,11 +344,18 @@ def test_zfl_exact_match_at_every_rule_core(zfl):
     _, _, G = _consequents("rad_s")
     X = _to_map_input(np.array([(d, p) for p in P_CORES for d in D_CORES]))
     R = TABLE["P_U"] * G.reshape(-1, 2)
-    Y, Ys = _fmap_both(zfl, X)
     # radians -> degrees may move a core by an ulp: far inside the exact-match
-    # tolerance, and Z-FL's map is flat at its cores (p > 1)
-    _assert_close(Y, R, X, "zfl(X) at cores vs P(U) * Table 1")
-    _assert_close(Ys, R, X, "zfl.evaluate at cores vs P(U) * Table 1")
+    # tolerance, and Z-FL's map is flat at its cores (p > 1). On its
+    # universe the -180 deg cores are their own rules; as a signal -pi is
+    # +pi (wrapped), so the +180 deg rules answer there
+    _assert_close(np.asarray(zfl.on_universe(X), dtype=float), R, X,
+                  "zfl on its universe at cores vs P(U) * Table 1")
+    behind = X[:, 1] == -math.pi
+    R_signal = R.copy()
+    R_signal[behind] = R[X[:, 1] == math.pi]
+    Y, Ys = _fmap_both(zfl, X)
+    _assert_close(Y, R_signal, X, "zfl(X) at cores vs P(U) * Table 1")
+    _assert_close(Ys, R_signal, X, "zfl.evaluate at cores vs P(U) * Table 1")
 
 
 def test_zfl_outputs_inside_bounds(zfl, points):
@@ -387,10 +408,10 @@ def _input_distances(x, cores):
     return np.array([_cut_distance(obs, (i - left[i], i, i + right[i])) for i in range(n)])
 
 
-def zfl_reference(X, p=4, preset="rad_s"):
+def zfl_reference(X, p=4, preset="rad_s", wrap=True):
     """Z-FL map of sections 3.1-3.6 with R* = U and all reliabilities U."""
     _, _, G = _consequents(preset)
-    d, ph = _oracle_input(np.asarray(X, dtype=float))
+    d, ph = _oracle_input(np.asarray(X, dtype=float), wrap)
     out = np.empty((d.size, 2))
     for n_ in range(d.size):
         dD = _input_distances(d[n_], D_CORES)          # (9,)
@@ -419,7 +440,8 @@ def test_zfl_reference_self_checks():
     """The reference reproduces section 3.9 (1) and (2) on its own."""
     _, _, G = _consequents("rad_s")
     X = _to_map_input(np.array([(d, p) for p in P_CORES for d in D_CORES]))
-    np.testing.assert_allclose(zfl_reference(X), TABLE["P_U"] * G.reshape(-1, 2), atol=1e-12)
+    np.testing.assert_allclose(zfl_reference(X, wrap=False),
+                               TABLE["P_U"] * G.reshape(-1, 2), atol=1e-12)
     # interior cell, interior term: distance = |u - k|
     x = 0.5 * (P_CORES[6] + P_CORES[7])
     dist = _input_distances(x, P_CORES)

@@ -122,11 +122,11 @@ def test_options_are_validated_in_one_place():
                                         r"\['p'\].*omega_max"):
         zfl.controller("fl1", p=2)
     with pytest.raises(ValueError, match=r"omega_max must be a number in "
-                                         r"\(0, inf\] or one of 'rad_s', "
+                                         r"\(0, 100\] or one of 'rad_s', "
                                          r"'rpm', got -1"):
         zfl.controller("zfl", omega_max=-1.0)
     with pytest.raises(ValueError, match=r"horizon must be an integer in "
-                                         r"\[1, inf\], got 2.5"):
+                                         r"\[1, 200\], got 2.5"):
         zfl.controller("nmpc", scenario="line", horizon=2.5)
     with pytest.raises(ValueError, match="unknown controller 'nope'"):
         zfl.controller("nope")

@@ -61,9 +61,18 @@ def hand_product_sum(D, phi_deg, d_tris, phi_tris, w_max=W6):
     return num / den
 
 
+def principal(phi):
+    """phi (rad) in (-pi, pi] by the exact IEEE remainder: the map wraps
+    angles, -pi being +pi (method.md §2)."""
+    r = math.remainder(phi, 2 * math.pi)
+    return math.pi if r == -math.pi else r
+
+
 def random_points(rng, n):
-    D = rng.uniform(-0.2, 2.8, n)
-    phi = rng.uniform(-math.pi - 0.3, math.pi + 0.3, n)
+    # D >= 0 (a negative distance is an error); phi_e inside (-pi, pi):
+    # beyond, the map wraps it (tests/test_maps.py)
+    D = rng.uniform(0.0, 2.8, n)
+    phi = rng.uniform(-math.pi, math.pi, n)
     return np.column_stack([D, phi])
 
 
@@ -76,8 +85,9 @@ def test_fl1_is_bilinear_interpolation_of_table1(preset, w_max):
     cores = np.array([(d, math.radians(c)) for c in PHI_CORES
                       for d in D_CORES])
     X = np.vstack([X, cores, [[0.0, -math.pi], [2.5, math.pi], [5.0, 9.0],
-                              [-3.0, -9.0]]])
-    H = np.array([hand_bilinear(d, math.degrees(ph), w_max) for d, ph in X])
+                              [3.0, -9.0]]])
+    H = np.array([hand_bilinear(d, math.degrees(principal(ph)), w_max)
+                  for d, ph in X])
     np.testing.assert_allclose(fmap(X), H, rtol=0, atol=1e-12)
     one = np.array([fmap.evaluate(d, ph) for d, ph in X])
     np.testing.assert_allclose(one, H, rtol=0, atol=1e-12)
@@ -99,9 +109,13 @@ def test_fl1_hand_values():
     v, w = m.evaluate(0.0125, math.radians(1.25))
     assert v == pytest.approx(0.75 * 0.25 * 0.25, abs=1e-12)
     assert w == pytest.approx(0.25 * 3.0, abs=1e-12)
-    # beyond the universes: clipped
+    # beyond the D universe: clipped; phi_e is an angle: wrapped, so 50 rad
+    # is 50 - 16 pi = -0.265 rad, and -pi (target behind) is +pi
     assert m.evaluate(100.0, 0.0) == pytest.approx((0.5, 0.0), abs=1e-14)
-    assert m.evaluate(0.4, 50.0) == pytest.approx((0.0, 6.0), abs=1e-14)
+    assert m.evaluate(0.4, 50.0) == pytest.approx(
+        m.evaluate(0.4, 50.0 - 16 * math.pi), abs=1e-12)
+    assert m.evaluate(0.4, math.pi) == pytest.approx((0.0, 6.0), abs=1e-14)
+    assert m.evaluate(0.4, -math.pi) == pytest.approx((0.0, 6.0), abs=1e-14)
 
 
 def test_fast_path_equals_general_product_sum():
@@ -153,10 +167,13 @@ def test_non_ruspini_rule_base_uses_general_path(tmp_path):
     # it differs from the bilinear map where the widened terms overlap
     B = np.array([hand_bilinear(d, ph) for d, ph in X])
     assert np.abs(H - B).max() > 1e-3
-    # and through the public map, in signal units
+    # and through the public map, in signal units, on its universe (phi_e
+    # clipped like the hand version, not wrapped), where D >= 0
     fmap = fuzzy_map("fl1", rule_base=path)
-    Xr = np.column_stack([X[:, 0], np.radians(X[:, 1])])
-    np.testing.assert_allclose(fmap(Xr), H, rtol=0, atol=1e-12)
+    ok = X[:, 0] >= 0.0
+    Xr = np.column_stack([X[ok, 0], np.radians(X[ok, 1])])
+    np.testing.assert_allclose(fmap.on_universe(Xr), H[ok], rtol=0,
+                               atol=1e-12)
 
 
 def test_gap_in_antecedents_raises(tmp_path):
@@ -193,4 +210,7 @@ def test_fl1_bounds(preset, w_max):
     # the extremes are reached (no reliability scaling in type-1)
     assert fmap.evaluate(2.5, 0.0)[0] == pytest.approx(0.5, abs=1e-14)
     assert fmap.evaluate(0.3, math.pi)[1] == pytest.approx(w_max, abs=1e-14)
-    assert fmap.evaluate(0.3, -math.pi)[1] == pytest.approx(-w_max, abs=1e-14)
+    # -w_max at the left edge of the universe; as a signal -pi is +pi
+    assert fmap.on_universe([[0.3, -math.pi]])[0, 1] == pytest.approx(
+        -w_max, abs=1e-14)
+    assert fmap.evaluate(0.3, -math.pi)[1] == pytest.approx(w_max, abs=1e-14)

@@ -98,7 +98,7 @@ def _points(seed, n_random=150):
     """(D [m], phi_e [rad]): rule cores, edges, cell centres, FOU kinks, random."""
     rng = np.random.default_rng(seed)
     pts = [(d, p) for p in P_CORES[::2] for d in D_CORES]
-    for d in (0.0, 2.5, -0.3, 3.7):
+    for d in (0.0, 2.5, 3.7):            # a negative D is an error
         for p in (-180.0, 180.0, -250.0, 250.0, 0.0):
             pts.append((d, p))
     dm = 0.5 * (D_CORES[1:] + D_CORES[:-1])
@@ -109,16 +109,27 @@ def _points(seed, n_random=150):
         dq = D_CORES[:-1] + q * np.diff(D_CORES)
         pq = P_CORES[:-1] + q * np.diff(P_CORES)
         pts += list(zip(dq, rng.choice(pq, dq.size)))
-    pts += list(zip(rng.uniform(-0.2, 2.7, n_random), rng.uniform(-200, 200, n_random)))
+    pts += list(zip(rng.uniform(0.0, 2.7, n_random), rng.uniform(-200, 200, n_random)))
     pts += list(zip(rng.uniform(0, 0.3, n_random // 3), rng.uniform(-25, 25, n_random // 3)))
     P = np.array(pts, dtype=float)
     return np.column_stack([P[:, 0], np.radians(P[:, 1])])
 
 
+_REMAINDER = np.frompyfunc(math.remainder, 2, 1)
+
+
+def _principal(phi):
+    """phi (rad) in (-pi, pi] by the exact IEEE remainder: the map wraps
+    angles, -pi being +pi (method.md §2)."""
+    r = np.asarray(_REMAINDER(phi, 2 * math.pi), dtype=float)
+    return np.where(r == -math.pi, math.pi, r)
+
+
 def _eval_it2tsk(fls, X):
-    """Point by point, on the inputs clipped to the universes (the map's contract)."""
+    """Point by point, on the inputs as the map's contract takes them: phi_e
+    wrapped, both clipped to the universes."""
     d = np.clip(X[:, 0], D_CORES[0], D_CORES[-1])
-    p = np.clip(np.degrees(X[:, 1]), P_CORES[0], P_CORES[-1])
+    p = np.clip(np.degrees(_principal(X[:, 1])), P_CORES[0], P_CORES[-1])
     out = []
     for di, pi in zip(d, p):
         o = fls.evaluate({"D": float(di), "phi": float(pi)})
@@ -231,7 +242,7 @@ def test_fl2_reduces_to_fl1_when_the_fou_collapses(points, method):
     fl1 = zfl.fuzzy_map("fl1")
     fl2 = zfl.fuzzy_map("fl2", type_reducer=method, fou_shrink=0.0, lower_height=1.0)
     rng = np.random.default_rng(4)
-    X = np.vstack([points, np.column_stack([rng.uniform(-0.5, 3, 5000),
+    X = np.vstack([points, np.column_stack([rng.uniform(0.0, 3, 5000),
                                             rng.uniform(-4, 4, 5000)])])
     _assert_map(fl2(X), fl1(X), X, f"fl2[{method}] collapsed vs fl1")
     Ys = np.array([fl2.evaluate(d, p) for d, p in points])
@@ -246,9 +257,10 @@ def test_fl2_finite_and_in_bounds_for_any_finite_input(rule_base):
     maps = {m: zfl.fuzzy_map("fl2", type_reducer=m) for m in TYPE_REDUCERS}
     bounds = maps["km"].bounds
     finite = st.floats(allow_nan=False, allow_infinity=False)
+    distance = st.floats(min_value=0.0, allow_nan=False, allow_infinity=False)
 
     @hyp.settings(max_examples=300, deadline=None, derandomize=True)
-    @hyp.given(finite | st.floats(-1.0, 4.0), finite | st.floats(-4.0, 4.0),
+    @hyp.given(distance | st.floats(0.0, 4.0), finite | st.floats(-4.0, 4.0),
                st.floats(0.0, 0.999), st.floats(1e-3, 1.0),
                st.sampled_from(TYPE_REDUCERS))
     def check(d, phi, rho, h_low, method):

@@ -32,12 +32,14 @@ def test_map_equals_hand_implementation(p):
     rng = np.random.default_rng(100 + p)
     X = random_points(rng, 240)
     # a few special points: cores, cell edges, universe ends and beyond
+    # (phi_e -4 rad wraps to 2 pi - 4 rad, method.md §2)
     extra = np.array([[0.0, 0.0], [2.5, math.pi], [3.0, -4.0], [0.6, 0.0],
-                      [0.075, math.radians(2.5)], [-1.0, math.radians(-7.5)],
+                      [0.075, math.radians(2.5)], [0.0, math.radians(-7.5)],
                       [0.4, math.radians(1e-9)], [1e-13, 0.0]])
     X = np.vstack([X, extra])
     Y = fmap(X)
-    H = np.array([hand_zfl(d, math.degrees(ph), p) for d, ph in X])
+    H = np.array([hand_zfl(d, math.degrees(math.remainder(ph, 2 * math.pi)),
+                           p) for d, ph in X])
     np.testing.assert_allclose(Y, H, rtol=0, atol=1e-10)
 
 
@@ -184,11 +186,17 @@ def test_hand_implementation_non_ruspini(tmp_path):
                   for d, ph in X])
     np.testing.assert_allclose(engine(X), H, rtol=0, atol=1e-10)
     fmap = fuzzy_map("zfl", p=4, rule_base=path)
-    Xr = np.column_stack([X[:, 0], np.radians(X[:, 1])])
-    np.testing.assert_allclose(fmap(Xr), H, rtol=0, atol=1e-10)
+    # through the public map on its universe (phi_e clipped like the hand
+    # version, not wrapped), where D >= 0
+    ok = X[:, 0] >= 0.0
+    Xr = np.column_stack([X[ok, 0], np.radians(X[ok, 1])])
+    np.testing.assert_allclose(fmap.on_universe(Xr), H[ok], rtol=0,
+                               atol=1e-10)
     # exact match still holds at the cores
     G = table_values()
     for a in range(0, 17, 2):
         for b in range(9):
+            # -180 deg is +180 deg as a signal (wrapped): that rule answers
+            want = G[16 if PHI_CORES[a] == -180.0 else a, b]
             assert fmap.evaluate(D_CORES[b], math.radians(PHI_CORES[a])) == \
-                pytest.approx(tuple(P_U * G[a, b]), abs=1e-14)
+                pytest.approx(tuple(P_U * want), abs=1e-14)

@@ -40,8 +40,12 @@ def test_every_rule_core_gives_pu_times_table_value(p, rb):
     want = np.array([P_U * G[a, b] for a in range(17) for b in range(9)])
     # engine, rule-base units (degrees)
     np.testing.assert_allclose(engine(X_deg), want, rtol=0, atol=1e-14)
-    # map, signal units (radians) through both paths
+    # map, signal units (radians): on its universe, and as a signal through
+    # both paths, where -180 deg is +180 deg (wrapped) and that rule answers
     X = np.column_stack([X_deg[:, 0], np.radians(X_deg[:, 1])])
+    np.testing.assert_allclose(fmap.on_universe(X), want, rtol=0, atol=1e-14)
+    behind = X_deg[:, 1] == -180.0
+    want[behind] = want[X_deg[:, 1] == 180.0]
     np.testing.assert_allclose(fmap(X), want, rtol=0, atol=1e-14)
     one = np.array([fmap.evaluate(d, ph) for d, ph in X])
     np.testing.assert_allclose(one, want, rtol=0, atol=1e-14)
@@ -191,7 +195,10 @@ def test_vertex_averaging_equals_alpha_cut_averaging(rb):
 def test_pu_one_large_p_gives_nearest_rule(tmp_path):
     path = edited(tmp_path, [("U = [0.7, 0.85, 1.0]", "U = [1.0, 1.0, 1.0]")])
     rb1 = load_rule_base(path, scales={"omega_max": W6})
-    p = 60
+    # the largest p accepted (maps.P_MAX: beyond, the weights of an
+    # observation near a rule overflow); with the Voronoi margin below the
+    # other rules share at most ~4 * 2.5**-25 = 4e-10 of the weight
+    p = 25
     engine = ZFLInference(rb1, p=p)
     fmap = fuzzy_map("zfl", p=p, rule_base=path)
     G = table_values()
@@ -206,8 +213,8 @@ def test_pu_one_large_p_gives_nearest_rule(tmp_path):
         dist = np.array([[math.hypot(up - a, ud - b) for b in range(9)]
                          for a in range(17)])
         order = np.sort(dist.ravel())
-        if order[1] < 1.5 * order[0]:
-            continue      # too close to a Voronoi edge for p = 60
+        if order[1] < 2.5 * order[0]:
+            continue      # too close to a Voronoi edge for p = 25
         a, b = np.unravel_index(np.argmin(dist), dist.shape)
         got = fmap.evaluate(d, math.radians(ph))
         assert got == pytest.approx(tuple(G[a, b]), abs=1e-6), (d, ph)
@@ -224,4 +231,6 @@ def test_pu_one_exact_at_cores(tmp_path):
     for a in range(17):
         for b in range(9):
             got = fmap.evaluate(D_CORES[b], math.radians(PHI_CORES[a]))
-            assert got == pytest.approx(tuple(G[a, b]), abs=1e-14)
+            # -180 deg is +180 deg as a signal (wrapped): that rule answers
+            want = G[16 if PHI_CORES[a] == -180.0 else a, b]
+            assert got == pytest.approx(tuple(want), abs=1e-14)

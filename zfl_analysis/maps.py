@@ -18,10 +18,10 @@ import numpy as np
 
 from ._angles import wrap_angle_array, wrap_angle_scalar
 from ._checks import (YAW_RATE_LIMIT, as_finite_array, as_real, check_choice,
-                      check_positive, check_range)
+                      check_positive)
 from ._params import ParamCheck, RuntimeParams
 from .fuzzy import SugenoInference, ZFLInference, load_rule_base
-from .fuzzy.type2 import IntervalType2Inference
+from .fuzzy.type2 import IntervalType2Inference, check_fou
 from .fuzzy.type_reduction import TYPE_REDUCERS
 
 #: Angular-velocity bound presets, rad/s (docs/method.md, "omega_max").
@@ -383,12 +383,21 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
     return fmap
 
 
+def _real_or_nan(value, name):
+    """`value` as a float for check_fou: a bool or a string is a TypeError
+    here; NaN, inf and 10**400 go on to be refused with the valid range."""
+    try:
+        return as_real(value, name)
+    except ValueError:
+        return float(value) if isinstance(value, float) else math.nan
+
+
 def _check_fou_shrink(value):
-    return check_range(value, "fou_shrink (rho)", 0.0, 1.0, open_high=True)
+    return check_fou(_real_or_nan(value, "fou_shrink (rho)"), 1.0)[0]
 
 
 def _check_lower_height(value):
-    return check_range(value, "lower_height (h_L)", 0.0, 1.0, open_low=True)
+    return check_fou(0.0, _real_or_nan(value, "lower_height (h_L)"))[1]
 
 
 def _check_reliability_term(rule_base):
@@ -403,11 +412,12 @@ def _check_reliability_term(rule_base):
 #: Run-time checks of the settings of a fuzzy map, given its rule base.
 _SETTING_CHECKS = {
     "omega_max": lambda rb: ParamCheck(
-        resolve_omega_max, f"an angular-velocity bound in (0, "
-        f"{OMEGA_MAX_LIMIT:g}] rad/s, or a preset " + ", ".join(
+        resolve_omega_max, "a positive, finite angular-velocity bound in "
+        f"rad/s, at most {OMEGA_MAX_LIMIT:g}, or a preset " + ", ".join(
             f"{k!r} ({v:.4g} rad/s)" for k, v in OMEGA_MAX_PRESETS.items())),
     "p": lambda rb: ParamCheck(
-        resolve_p, f"a weight exponent in (0, {P_MAX:g}], or a preset "
+        resolve_p, f"a positive, finite weight exponent, at most {P_MAX:g},"
+        " or a preset "
         + ", ".join(f"{k!r} ({v:g})" for k, v in P_PRESETS.items())),
     "observation_reliability": _check_reliability_term,
     "type_reducer": lambda rb: ParamCheck(

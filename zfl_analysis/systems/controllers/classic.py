@@ -48,8 +48,7 @@ from math import atan2, copysign, cos, hypot, isfinite, sin
 
 import control as ct
 
-from ..._checks import (SPEED_LIMIT, as_real, check_positive, check_range,
-                        check_timebase)
+from ..._checks import SPEED_LIMIT, as_real, check_positive, check_timebase
 from ..._params import ParamCheck, RuntimeParams
 from ...maps import OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS, resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
@@ -127,7 +126,8 @@ def _v_max(value):
 
 
 def _v_min(value):
-    return check_range(value, "v_min", -SPEED_LIMIT, 0.0, unit="m/s")
+    # the range [-v_max, 0] is checked with v_max (_kanayama_settings)
+    return as_real(value, "v_min")
 
 
 def _lookahead(value):
@@ -145,11 +145,11 @@ def _finite_reference(values, what, who, t):
 
 
 _OMEGA_MAX_CHECK = ParamCheck(
-    resolve_omega_max, f"a yaw-rate bound in (0, {OMEGA_MAX_LIMIT:g}] rad/s,"
-    " or a preset " + ", ".join(f"{k!r} ({v:.4g} rad/s)"
-                                for k, v in OMEGA_MAX_PRESETS.items()))
-_V_MAX_CHECK = ParamCheck(_v_max, f"a speed bound in (0, {SPEED_LIMIT:g}] "
-                          "m/s")
+    resolve_omega_max, "a positive, finite yaw-rate bound in rad/s, at most "
+    f"{OMEGA_MAX_LIMIT:g}, or a preset " + ", ".join(
+        f"{k!r} ({v:.4g} rad/s)" for k, v in OMEGA_MAX_PRESETS.items()))
+_V_MAX_CHECK = ParamCheck(_v_max, "a positive, finite speed bound in m/s, at"
+                          f" most {SPEED_LIMIT:g}")
 
 
 class ClassicController(ct.NonlinearIOSystem):
@@ -282,11 +282,14 @@ def _kanayama_settings(K_x, K_y, K_theta, v_min, v_max, omega_max):
 
 _KANAYAMA_CHECKS = {
     "K_x": ParamCheck(lambda v: _gain(v, "K_x", "1/s"),
-                      f"a gain in (0, {GAIN_LIMIT:g}] 1/s"),
+                      f"a positive, finite gain in 1/s, at most "
+                      f"{GAIN_LIMIT:g}"),
     "K_y": ParamCheck(lambda v: _gain(v, "K_y", "1/m^2"),
-                      f"a gain in (0, {GAIN_LIMIT:g}] 1/m^2"),
+                      f"a positive, finite gain in 1/m^2, at most "
+                      f"{GAIN_LIMIT:g}"),
     "K_theta": ParamCheck(lambda v: _gain(v, "K_theta", "1/m"),
-                          f"a gain in (0, {GAIN_LIMIT:g}] 1/m"),
+                          f"a positive, finite gain in 1/m, at most "
+                          f"{GAIN_LIMIT:g}"),
     "v_min": ParamCheck(_v_min,
                         "a finite speed in m/s with -v_max <= v_min <= 0"),
     "v_max": _V_MAX_CHECK,
@@ -379,7 +382,8 @@ def _purepursuit_settings(lookahead_time, v_max, omega_max):
 
 _PUREPURSUIT_CHECKS = {
     "lookahead_time": ParamCheck(
-        _lookahead, f"a look-ahead time in (0, {LOOKAHEAD_LIMIT:g}] s"),
+        _lookahead, f"a positive, finite look-ahead time in s, at most "
+        f"{LOOKAHEAD_LIMIT:g}"),
     "v_max": _V_MAX_CHECK,
     "omega_max": _OMEGA_MAX_CHECK,
 }

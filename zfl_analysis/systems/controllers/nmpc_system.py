@@ -59,11 +59,12 @@ def check_v_max(value):
 
 
 _NMPC_CHECKS = {
-    "v_max": ParamCheck(check_v_max, f"a speed bound in (0, {SPEED_LIMIT:g}] m/s,"
-                        " below the wheel rim-speed limit"),
+    "v_max": ParamCheck(check_v_max, "a positive, finite speed bound in m/s, "
+                        f"at most {SPEED_LIMIT:g} and below the wheel "
+                        "rim-speed limit"),
     "omega_max": ParamCheck(
-        resolve_omega_max, f"a yaw-rate bound in (0, {OMEGA_MAX_LIMIT:g}] "
-        "rad/s, or a preset " + ", ".join(
+        resolve_omega_max, "a positive, finite yaw-rate bound in rad/s, at "
+        f"most {OMEGA_MAX_LIMIT:g}, or a preset " + ", ".join(
             f"{k!r} ({v:.4g} rad/s)" for k, v in OMEGA_MAX_PRESETS.items())),
 }
 
