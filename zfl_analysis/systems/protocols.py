@@ -35,12 +35,15 @@ class HasInitialState(Protocol):
 class HasRunStatistics(Protocol):
     """A controller that reports numbers besides the tracking metrics.
 
-    :func:`zfl_analysis.run` adds ``run_statistics(response)`` to the
-    run's metrics (e.g. NMPC's solver failures and solve times).
+    :func:`zfl_analysis.run` adds the numbers of
+    ``run_statistics(response)`` to the run's metrics (e.g. NMPC's solver
+    failures and solve times) and keeps all of it, per-step records
+    included, in ``RunResult.statistics``.
     """
 
     def run_statistics(self, response):
-        """``{name: float}`` read from the run's ``TimeResponseData``."""
+        """``{name: value}`` read from the run's ``TimeResponseData``:
+        numbers (metrics) and anything else (e.g. per-step statuses)."""
 
 
 @runtime_checkable
