@@ -319,3 +319,53 @@ def test_benchmark_measure_smoke():
     assert d["solve_ms"]["n"] == zfl.scenario("circle", T=5).H - 1
     assert d["margin_p99_x"] > 1 and d["solver_failures"] == 0
     assert "sqp-rti" in bench_nmpc.format_table(report)
+
+
+# --- solver caps and statuses (real CasADi solvers; no wall time asserted) --
+
+def test_status_names_are_readable():
+    """FATROP's bare return codes (0 / 1 / -1 as strings) become names; a
+    stop by the time callback is named by its clock."""
+    from zfl_analysis.systems.controllers.nmpc_limits import status_name
+    assert status_name("fatrop", {"return_status": "0"}, 300) == \
+        "Solve_Succeeded"
+    assert status_name("fatrop", {"return_status": "1", "iter_count": 301},
+                       300) == "Maximum_Iterations_Exceeded"
+    assert status_name("fatrop", {"return_status": "1", "iter_count": 12},
+                       300) == "Line_Search_Failed"
+    assert status_name("fatrop", {"return_status": "-1"}, 300) == \
+        "FATROP_Exception"
+    assert status_name("ipopt", {"return_status": "Solve_Succeeded"}, 200) \
+        == "Solve_Succeeded"
+    assert status_name("sqp", {"return_status": "User_Requested_Stop"}, 100,
+                       "Maximum_CpuTime_Exceeded") == "Maximum_CpuTime_Exceeded"
+
+
+@pytest.mark.parametrize("solver,cold", [("ipopt", True), ("ipopt", False),
+                                         ("sqp", False)])
+@pytest.mark.parametrize("clock", ["cpu", "wall"])
+def test_a_solve_stops_at_its_time_cap(solver, cold, clock):
+    sc = zfl.scenario("line", T=0.5)
+    cap = {f"max_{clock}_time": 1e-9}           # below any real solve
+    ctrl = zfl.controller("nmpc", scenario=sc, solver=solver, horizon=5,
+                          **cap)
+    pb = ctrl.problem
+    pose, rest = np.array(sc.initial_pose), np.zeros(2)
+    j = np.minimum(np.arange(2, 2 + pb.N), len(ctrl._window) - 1)
+    res = pb.solve(pb.parameters(pose, rest, ctrl._window[j]),
+                   pb.cold_guess(pose, rest), cold=cold)
+    assert not res.ok
+    assert res.status == ("Maximum_CpuTime_Exceeded" if clock == "cpu"
+                          else "Maximum_WallTime_Exceeded")
+
+
+def test_default_caps_and_their_options():
+    sc = zfl.scenario("line", T=1.0)
+    ctrl = zfl.controller("nmpc", scenario=sc, solver="fatrop")
+    assert ctrl.options["max_iter"] == 300            # FATROP's tuned cap
+    assert ctrl.options["max_iter_cold"] == 200       # IPOPT's, cold start
+    assert ctrl.options["max_cpu_time"] == sc.h       # the control period
+    assert ctrl.options["max_wall_time"] == 20 * sc.h
+    assert ctrl.options["warn_failure_share"] == 0.05
+    with pytest.raises(ValueError, match="'sqp-rti' takes one SQP iteration"):
+        zfl.controller("nmpc", scenario=sc, solver="sqp-rti", max_iter=5)

@@ -224,7 +224,7 @@ def as_finite_array(value, name, *, shape=None, ndim=None):
         bad = np.argwhere(~np.isfinite(arr))[0]
         where = "" if arr.ndim == 0 else f" at index {tuple(int(i) for i in bad)}"
         raise ValueError(
-            f"{name} must be finite, got {arr[tuple(bad)]!r}{where}")
+            f"{name} must be finite, got {float(arr[tuple(bad)])!r}{where}")
     return arr
 
 

@@ -125,17 +125,13 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
           else make_scenario(scenario, real_robot=real_robot, h=h))
     seed = DEFAULT_SEED if seed is None else seed
     if isinstance(controller, str):
-        name = controller
         reads_scenario = needs_scenario(controller)
-        extra = {"scenario": sc, "dt": sc.h} if reads_scenario else {}
-        ctrl = make_controller(controller, **extra, **controller_options)
     elif isinstance(controller, ct.InputOutputSystem):
         if controller_options:
             raise TypeError(
                 "controller options "
                 f"{sorted(controller_options)} need a controller name, not a "
                 "system")
-        ctrl, name = controller, controller.name
         reads_scenario = getattr(controller, "scenario", None) is not None
     else:
         raise TypeError(
@@ -144,8 +140,14 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
             "system with inputs xr, yr, x, y, theta and outputs v, omega, "
             f"got {controller!r}")
     # the reference and, for a controller that reads them, its
-    # derivatives, on the whole time grid before the first step
+    # derivatives, on the whole time grid: before anything is built
     sc.check_reference(derivatives=reads_scenario)
+    if isinstance(controller, str):
+        name = controller
+        extra = {"scenario": sc, "dt": sc.h} if reads_scenario else {}
+        ctrl = make_controller(controller, **extra, **controller_options)
+    else:
+        ctrl, name = controller, controller.name
     if isinstance(plant, str):
         plant = named_plant(plant, dt=sc.h, geometry=geometry)
     if plant is None:

@@ -219,7 +219,7 @@ class FuzzyMap:
                 i = int(negative[0])
                 raise ValueError(
                     f"{what}: {self.input_names[j]} is a distance and must "
-                    f"be >= 0, got {X[i, j]!r} at index ({i}, {j})")
+                    f"be >= 0, got {float(X[i, j])!r} at index ({i}, {j})")
         if wrap and self._angle_cols:
             cols = X[:, self._angle_cols]
             if np.any((cols <= -math.pi) | (cols > math.pi)):

@@ -410,17 +410,20 @@ class Scenario:
                     what = ("not finite" if not np.isfinite(v[k]) else
                             f"out of range (|{name}| must be below "
                             f"{limit:.7g} {unit})")
+                    at = round(float(t[k]), 9)
                     raise ValueError(
-                        f"{where}: reference {method} {name} = {v[k]!r} "
-                        f"{unit} at t = {t[k]} s is {what}")
+                        f"{where}: reference {method} {name} = "
+                        f"{float(v[k])!r} {unit} at t = {at!r} s is {what}")
             if method == "velocity":
                 speed = np.hypot(*values)
                 if np.any(speed > SPEED_LIMIT):
                     k = int(np.argmax(speed > SPEED_LIMIT))
+                    at = round(float(t[k]), 9)
                     raise ValueError(
-                        f"{where}: reference speed {speed[k]!r} m/s at t = "
-                        f"{t[k]} s is above SPEED_LIMIT = {SPEED_LIMIT:g} "
-                        "m/s (zfl_analysis._checks), no wheeled robot's")
+                        f"{where}: reference speed {float(speed[k])!r} m/s "
+                        f"at t = {at!r} s is above SPEED_LIMIT = "
+                        f"{SPEED_LIMIT:g} m/s (zfl_analysis._checks), no "
+                        "wheeled robot's")
 
     def reference_inputs(self):
         """Reference signals ``(xr, yr)`` at :attr:`timepts`, shape (2, H).

@@ -104,7 +104,7 @@ def available_controllers():
     return {s.name: s.description for s in _SPECS.values()}
 
 
-def controller(name="zfl", **options):
+def controller(name="zfl", /, **options):
     """Build a tracking controller by name.
 
     Parameters
@@ -112,14 +112,15 @@ def controller(name="zfl", **options):
     name : str
         ``"zfl"`` (Z-number fuzzy logic, the paper's controller) or
         ``"fl1"`` (type-1 Sugeno baseline); see
-        :func:`available_controllers` for all.
+        :func:`available_controllers` for all. Positional only, so that
+        ``name=`` is the system-name option of the controller.
     **options
         Options declared by the controller's spec
         (``controller_spec(name).options``). The fuzzy controllers take
         ``omega_max`` (``"rad_s"`` default, ``"rpm"`` or rad/s), ``p``
         (Z-FL weight exponent, default 4), ``rule_base`` (a file or
         RuleBase), ``observation_reliability``, ``composed``, ``name``
-        and ``dt``.
+        (the system's name) and ``dt``.
 
     Returns
     -------

@@ -404,11 +404,12 @@ class PurePursuitController(ClassicController):
         @lru_cache(maxsize=16)
         def preview(t, tau):
             # displacement of the reference over the look-ahead, m
-            x0, y0 = sc.reference(t)
+            x0, y0 = _finite_reference(tuple(map(float, sc.reference(t))),
+                                       "reference position", name, t)
             x1, y1 = _finite_reference(
                 tuple(map(float, sc.reference(t + tau))),
                 f"reference position {tau} s ahead", name, t)
-            return x1 - float(x0), y1 - float(y0)
+            return x1 - x0, y1 - y0
 
         self._preview = preview
         super().__init__(

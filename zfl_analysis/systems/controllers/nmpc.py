@@ -144,9 +144,11 @@ def nmpc(*, scenario=None, dt=None, horizon=20, solver="ipopt",
         For the wheel limits; default the paper's robot.
     name : str, default "nmpc"
     max_iter : int, optional
-        Iteration cap of each solve, in ``[1, 10000]``; default the
-        solver's own (IPOPT 200, FATROP 300, SQP 100; the real-time
-        iteration keeps its one and `max_iter` caps its cold start).
+        Iteration cap of each per-step solve, in ``[1, 10000]``; default
+        the solver's own (IPOPT 200, FATROP 300, SQP 100). ``"sqp-rti"``
+        is one iteration by definition (None or 1 only). The IPOPT cold
+        start keeps 200 iterations (capped lower the controller would
+        never start); the time caps apply to it too.
     max_cpu_time : float, optional
         CPU-time cap of each solve, s (default the sample time ``h``: a
         step's computation fits in the step). Not available for FATROP,
@@ -189,6 +191,10 @@ def nmpc(*, scenario=None, dt=None, horizon=20, solver="ipopt",
             raise ValueError(f"{what} must be an integer in [1, {limit}], "
                              f"got {value}")
     check_choice(solver, "NMPC solver", NMPC_SOLVERS)
+    if solver == "sqp-rti" and max_iter not in (None, 1):
+        raise ValueError(f"solver 'sqp-rti' takes one SQP iteration a step "
+                         f"by definition: max_iter must be None or 1, got "
+                         f"{max_iter!r}")
     check_choice(dynamics, "NMPC dynamics", NMPC_DYNAMICS)
     v_max = check_v_max(v_max)
     w_max = resolve_omega_max(omega_max)

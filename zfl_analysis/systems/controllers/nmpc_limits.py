@@ -4,7 +4,8 @@ Every solve of :class:`~.nmpc_problem.NMPCProblem` is capped three ways
 (docs/method.md §14, "Solver caps"):
 
 - **iterations**, ``max_iter``: IPOPT's and FATROP's ``max_iter``,
-  ``sqpmethod``'s ``max_iter`` (the real-time iteration keeps its one);
+  ``sqpmethod``'s ``max_iter`` (the real-time iteration keeps its one; the
+  IPOPT cold start from rest keeps IPOPT's 200);
 - **CPU time of the solving thread**, ``max_cpu_time`` (default the
   control period ``h``: the computation of a step fits in the step on a
   dedicated core): IPOPT's ``max_cpu_time``; for ``sqpmethod`` an
@@ -33,7 +34,7 @@ __all__ = ["DEFAULT_MAX_ITER", "MAX_ITER_LIMIT", "TimeLimit", "status_name",
 
 #: Iteration cap of each solver when ``max_iter`` is not given: the values
 #: the controller was tuned with (method.md §14), so default runs do not
-#: change. ``"sqp-rti"`` is one iteration by definition; its cold start
+#: change. ``"sqp-rti"`` is one iteration by definition; every cold start
 #: (IPOPT) uses IPOPT's cap.
 DEFAULT_MAX_ITER = {"ipopt": 200, "fatrop": 300, "sqp": 100, "sqp-rti": 1}
 #: Largest ``max_iter`` accepted (a sanity bound: 50 times the defaults).

@@ -158,9 +158,11 @@ class NMPCProblem:
     dynamics : {"exact", "rk4"}
     solver : {"ipopt", "fatrop", "sqp-rti", "sqp"}
     max_iter : int, optional
-        Iteration cap of each solve (default
+        Iteration cap of the per-step solver (default
         :data:`~.nmpc_limits.DEFAULT_MAX_ITER` of the solver; ``"sqp-rti"``
-        keeps its one iteration and `max_iter` caps its IPOPT cold start).
+        keeps its one iteration). The IPOPT cold start (the first step,
+        from rest) keeps IPOPT's 200: capped lower, the controller would
+        never start.
     max_cpu_time, max_wall_time : float, optional
         CPU-time (solving thread) and wall-time caps of each solve, s
         (default `h` and ``20 h``); see :mod:`.nmpc_limits`.
@@ -181,8 +183,7 @@ class NMPCProblem:
         self.limits = {
             "max_iter": (DEFAULT_MAX_ITER[solver] if solver == "sqp-rti"
                          or max_iter is None else int(max_iter)),
-            "max_iter_cold": (DEFAULT_MAX_ITER["ipopt"] if max_iter is None
-                              else int(max_iter)),
+            "max_iter_cold": DEFAULT_MAX_ITER["ipopt"],
             "max_cpu_time": h if max_cpu_time is None else float(max_cpu_time),
             "max_wall_time": (20.0 * h if max_wall_time is None
                               else float(max_wall_time))}

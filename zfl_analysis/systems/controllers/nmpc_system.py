@@ -167,10 +167,11 @@ class NMPCController(ct.NonlinearIOSystem):
                               "velocity)")):
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size:
+                at = round(float(t[bad[0]]), 9)
                 raise ValueError(
-                    f"nmpc: scenario {sc.name!r} {what} at t = "
-                    f"{t[bad[0]]} s is {values[bad[0]]!r}; the preview "
-                    "needs a finite reference")
+                    f"nmpc: scenario {sc.name!r} {what} at t = {at!r} s is "
+                    f"{float(values[bad[0]])!r}; the preview needs a finite "
+                    "reference")
         return np.column_stack([x, y, np.cos(heading), np.sin(heading)])
 
     def _step(self, k, state, pose, bounds):
