@@ -161,6 +161,35 @@ def _has_bool(value, depth=0):
     return False
 
 
+def _real_array(value, name):
+    """`value` as a float array, refusing what is not real-valued data."""
+    if isinstance(value, np.ma.MaskedArray) or value is np.ma.masked:
+        raise TypeError(f"{name} must be numeric, got a masked array (masks"
+                        " are not supported: the mask would be ignored; pass"
+                        " .filled(...) or .data if that is what you mean)")
+    if isinstance(value, (list, tuple)) and _has_bool(value):
+        raise TypeError(f"{name} must be numeric, got booleans in "
+                        f"{short_repr(value)}")
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be numeric, got {value!r}") from exc
+    why = _array_kind_error(raw)
+    if why is None and raw.dtype.kind == "O":
+        flat = raw.ravel()
+        why = next((w for w in map(_not_real, flat) if w is not None), None)
+    if why is not None:
+        raise TypeError(f"{name} must be numeric, got {why}: "
+                        f"{short_repr(value)}")
+    try:
+        return np.asarray(raw, dtype=float)
+    except OverflowError:
+        raise ValueError(f"{name} must be finite, got an integer too large "
+                         "for a float") from None
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be numeric, got {value!r}") from exc
+
+
 def as_finite_array(value, name, *, shape=None, ndim=None):
     """Return `value` as a float array, refusing non-finite entries.
 
@@ -185,30 +214,13 @@ def as_finite_array(value, name, *, shape=None, ndim=None):
         If the shape is wrong or an entry is NaN, infinite or too large for
         a float.
     """
-    if isinstance(value, np.ma.MaskedArray) or value is np.ma.masked:
-        raise TypeError(f"{name} must be numeric, got a masked array (masks"
-                        " are not supported: the mask would be ignored; pass"
-                        " .filled(...) or .data if that is what you mean)")
-    if isinstance(value, (list, tuple)) and _has_bool(value):
-        raise TypeError(f"{name} must be numeric, got booleans in {value!r}")
-    try:
-        raw = np.asarray(value)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be numeric, got {value!r}") from exc
-    why = _array_kind_error(raw)
-    if why is None and raw.dtype.kind == "O":
-        flat = raw.ravel()
-        why = next((w for w in map(_not_real, flat) if w is not None), None)
-    if why is not None:
-        raise TypeError(f"{name} must be numeric, got {why}: "
-                        f"{short_repr(value)}")
-    try:
-        arr = np.asarray(raw, dtype=float)
-    except OverflowError:
-        raise ValueError(f"{name} must be finite, got an integer too large "
-                         "for a float") from None
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be numeric, got {value!r}") from exc
+    # fast path: a float or a plain float64 array needs no type checks
+    # (the per-step scalar calls of a scenario's reference come here)
+    if type(value) is float or (type(value) is np.ndarray
+                                and value.dtype == np.float64):
+        arr = np.asarray(value)
+    else:
+        arr = _real_array(value, name)
     if ndim is not None and arr.ndim != ndim:
         raise ValueError(
             f"{name} must have {ndim} dimension(s), got shape {arr.shape}")
