@@ -344,9 +344,13 @@ def test_loop_signal_names_are_unique_and_the_reference_is_recorded():
 
 
 def test_to_pandas_keeps_every_signal():
+    # python-control merges same-named columns silently: every signal of
+    # the loop must come out as its own column
     pytest.importorskip("pandas")
     r = zfl.run("fl1", "line").response
     df = r.to_pandas()
+    labels = r.input_labels + r.output_labels + r.state_labels
+    assert list(df.columns) == ["time"] + labels
     assert {"xr", "yr", "xr_out", "yr_out"} <= set(df.columns)
 
 
