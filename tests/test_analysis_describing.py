@@ -10,6 +10,8 @@ import zfl_analysis as zfl
 from zfl_analysis import analysis as an
 from zfl_analysis.maps import FUZZY_MAPS
 
+from _heading_loops import analysis, share
+
 
 # ------------------------------------------------------------ wrappers
 def test_saturation_df_reproduced_through_wrapper():
@@ -93,21 +95,40 @@ def test_limit_cycle_prediction_of_an_analytic_saturation():
 
 # ------------------------------------------ prediction vs simulation
 # issue 5: every fuzzy controller at the paper's h = 0.05 s and the robot's
-# h = 1 s, at a distance core (0.1 m) and mid-cell (0.6 m), with the
-# package's loop (no computation delay) and with a one-sample delay
-# (the robot's loop also with the 6 rpm turn-rate bound of its runs)
+# h = 1 s, with the package's loop (no computation delay) and with a
+# one-sample delay (the robot's loop also with the 6 rpm turn-rate bound of
+# its runs), at a distance core (0.1 m) and mid-cell (0.6 m) -- where the
+# two distances give different slices or different cycles:
+# - type-1's omega does not depend on D (checked below), so its slice, and
+#   every number of its analysis, are the same at both: D = 0.6 m only;
+# - interval type-2's slices differ only within +-20 deg of phi_e = 0; at
+#   h = 1 s its cycles (the saturated spin, growth, the 6 rpm plateaus)
+#   came out identical at both distances: D = 0.6 m only there.
 GRID = [(name, h, D, delay, "rad_s") for name in ("zfl", "fl1", "fl2")
-        for h in (0.05, 1.0) for D in (0.1, 0.6) for delay in (0, 1)]
+        for h in (0.05, 1.0) for D in (0.1, 0.6) for delay in (0, 1)
+        if D == 0.6 or name == "zfl" or (name, h) == ("fl2", 0.05)]
 GRID += [(name, 1.0, D, delay, "rpm") for name in ("zfl", "fl1", "fl2")
-         for D in (0.1, 0.6) for delay in (0, 1)]
+         for D in (0.1, 0.6) for delay in (0, 1)
+         if D == 0.6 or name == "zfl"]
 
 
-@pytest.mark.parametrize("name,h,D,delay,omega_max", GRID)
+def test_type1_slice_does_not_depend_on_distance():
+    # why the grid runs type-1 at one distance only
+    x = np.linspace(-math.pi, math.pi, 2001)
+    for omega_max in ("rad_s", "rpm"):
+        at = [an.FuzzySlice("fl1", D=D, omega_max=omega_max)(x)
+              for D in (0.1, 0.6, 2.5)]
+        np.testing.assert_array_equal(at[0], at[1])
+        np.testing.assert_array_equal(at[0], at[2])
+
+
+@pytest.mark.parametrize("name,h,D,delay,omega_max", [
+    pytest.param(*case, marks=share(*case[:4], omega_max=case[4]))
+    for case in GRID])
 def test_prediction_agrees_with_simulation(name, h, D, delay, omega_max):
     if name not in FUZZY_MAPS:
         pytest.skip(f"fuzzy map {name!r} not available")
-    res = an.analyse_heading_loop(name, h=h, D=D, delay=delay,
-                                  omega_max=omega_max)
+    res = analysis(name, h, D, delay, omega_max=omega_max)
     rows = res.comparison()
     assert res.agrees, res.summary()
     for r in rows:
@@ -120,10 +141,11 @@ def test_prediction_agrees_with_simulation(name, h, D, delay, omega_max):
             assert any(c.passes_half_turn for c in res.attractors)
 
 
+@share("fl1", 0.05, 0.6, 1)
 def test_two_coexisting_type1_cycles_are_both_predicted():
     # one-sample delay: the crest and the straddling sampling patterns
     # each balance; the classical describing function sees one cycle
-    res = an.analyse_heading_loop("fl1", h=0.05, D=0.6, delay=1)
+    res = analysis("fl1", 0.05, 0.6, delay=1)
     stable = res.prediction.stable_cycles
     assert sorted(c.pattern for c in stable) == ["crest", "straddle"]
     sustained = [c for c in res.attractors if c.sustained]
@@ -191,8 +213,9 @@ def test_lag_makes_the_cycle_slower_and_the_df_still_agrees():
     assert res.agrees, res.summary()
 
 
+@share("zfl", 1.0, 0.6)
 def test_summary_and_figure():
-    res = an.analyse_heading_loop("zfl", h=1.0, D=0.6)
+    res = analysis("zfl", 1.0, 0.6)
     text = res.summary()
     for word in ("describing function", "exact period-2", "simulated",
                  "check"):

@@ -17,6 +17,8 @@ from zfl_analysis.analysis.describing import (SampledNonlinearity,
                                               sampled_harmonic,
                                               sampling_patterns)
 
+from _heading_loops import analysis, prediction, share
+
 
 def relay(M=1.0):
     return an.StaticNonlinearity(lambda x: M * np.sign(x), "relay",
@@ -135,14 +137,18 @@ def test_saturation_cycle_with_one_sample_delay_worked_by_hand():
     del sat
 
 
-@pytest.mark.parametrize("name,D", [("zfl", 0.1), ("zfl", 2.5),
-                                    ("fl2", 0.1), ("fl2", 0.6)])
-def test_period_two_sampled_df_is_the_exact_chord_condition(name, D):
+@pytest.mark.parametrize("name,D,shared", [
+    pytest.param("zfl", 0.1, True, marks=share("zfl", 0.05, 0.1)),
+    ("zfl", 2.5, False),
+    pytest.param("fl2", 0.1, True, marks=share("fl2", 0.05, 0.1)),
+    pytest.param("fl2", 0.6, True, marks=share("fl2", 0.05, 0.6))])
+def test_period_two_sampled_df_is_the_exact_chord_condition(name, D, shared):
     # no delay: the only branch is the crest pattern +-a, whose balance
     # F(a) / a = 1 / |G| = 2 / h is the exact period-2 condition
     h = 0.05
     sl = an.FuzzySlice(name, D=D)
-    pred = an.predict_limit_cycles(sl, an.heading_loop(h))
+    pred = (prediction(name, h, D) if shared   # the same call, made once
+            else an.predict_limit_cycles(sl, an.heading_loop(h)))
     stable = pred.stable_cycles
     assert len(stable) == 1 and stable[0].period == pytest.approx(2 * h)
     a = stable[0].amplitude
@@ -152,8 +158,9 @@ def test_period_two_sampled_df_is_the_exact_chord_condition(name, D):
     assert a == pytest.approx(exact.peak, rel=1e-9)
 
 
+@share("zfl", 0.05, 0.1)
 def test_classical_df_misses_the_period_two_cycle_the_sampled_df_finds():
-    res = an.analyse_heading_loop("zfl", h=0.05, D=0.1)
+    res = analysis("zfl", 0.05, 0.1)
     assert res.classical.cycles == []            # max N(A) < pi / h
     assert res.agrees and not an.analyse_heading_loop(
         "zfl", h=0.05, D=0.1, method="continuous").agrees
@@ -162,11 +169,11 @@ def test_classical_df_misses_the_period_two_cycle_the_sampled_df_finds():
 
 
 # ------------------------------------------------------ exact orbits
+@share("fl2", 0.05, 0.6)
 def test_orbit_multipliers_without_delay_are_the_slope_product():
     # d = 0: the one-period Jacobian is prod (1 - h F'(x_k))
     sl, h = an.FuzzySlice("fl2", D=0.6), 0.05
-    loop = an.heading_loop(h)
-    (c,) = an.predict_limit_cycles(sl, loop).stable_cycles
+    (c,) = prediction("fl2", h, 0.6).stable_cycles
     x = c.orbit.samples
     eps = 1e-7
     slopes = [(sl(v + eps) - sl(v - eps)) / (2 * eps) for v in x]
@@ -174,6 +181,7 @@ def test_orbit_multipliers_without_delay_are_the_slope_product():
         abs(np.prod([1 - h * s for s in slopes])), rel=1e-6)
 
 
+@share("fl2", 0.05, 0.6, 1)
 @pytest.mark.parametrize("pattern,expect", [("crest", "stable"),
                                             ("straddle", "unstable")])
 def test_orbit_stability_matches_simulation(pattern, expect):
@@ -181,7 +189,7 @@ def test_orbit_stability_matches_simulation(pattern, expect):
     # orbit has a sample at phi_e = 0 where fl2's slope (102 1/s) makes
     # it repel -- Loeb's criterion on N_d (stable) cannot see that
     sl, loop = an.FuzzySlice("fl2", D=0.6), an.heading_loop(0.05, 1)
-    (c,) = [c for c in an.predict_limit_cycles(sl, loop).cycles
+    (c,) = [c for c in prediction("fl2", 0.05, 0.6, 1).cycles
             if c.pattern == pattern]
     assert c.orbit.stability == expect
     o = c.orbit
@@ -192,9 +200,10 @@ def test_orbit_stability_matches_simulation(pattern, expect):
     assert (drift < 1e-6) == (expect == "stable")
 
 
+@share("fl1", 0.05, 0.6, 1)
 def test_simulation_started_on_an_orbit_stays_on_it_and_measures_it():
     sl, loop = an.FuzzySlice("fl1", D=0.6), an.heading_loop(0.05, 1)
-    for c in an.predict_limit_cycles(sl, loop).stable_cycles:
+    for c in prediction("fl1", 0.05, 0.6, 1).stable_cycles:
         o = c.orbit
         r = an.simulate_heading_loop(sl, loop, o.samples[0], n_samples=300,
                                      initial_commands=[o.commands[-1]])
@@ -242,11 +251,12 @@ def test_orbit_and_simulation_refuse_bad_input():
         locked_balances(sl, an.heading_loop(0.05, 1, 0.02), [0.0, 0.1])
 
 
+@share("fl1", 0.05, 0.6, 1, 0.02)
 def test_actuator_lag_locks_a_second_cycle_to_eight_samples():
     # tau = 0.02 s: the crossover is 7.51 samples per period, the phase
     # drifts (averaged branch: quasi-periodic ~14 deg), and type-1 also
     # has a cycle locked to 8 samples (~23 deg) from large starts
-    res = an.analyse_heading_loop("fl1", h=0.05, D=0.6, delay=1, lag=0.02)
+    res = analysis("fl1", 0.05, 0.6, 1, 0.02)
     pats = {c.pattern for c in res.prediction.stable_cycles}
     assert pats == {"averaged", "locked"}
     (locked,) = [c for c in res.prediction.stable_cycles
@@ -264,6 +274,7 @@ def test_actuator_lag_locks_a_second_cycle_to_eight_samples():
                for n in nl) < 1e-8
 
 
+@share("fl1", 1.0, 0.6, 1, omega_max="rpm")
 def test_flat_slice_orbit_families_pick_the_member_that_holds():
     # 6 rpm at h = 1 s with a one-sample delay: type-1's slice is flat on
     # plateaus (0.31 and 0.63 rad/s), so orbits come in neutral families;
@@ -273,7 +284,7 @@ def test_flat_slice_orbit_families_pick_the_member_that_holds():
     sl = an.FuzzySlice("fl1", D=0.6, omega_max="rpm")
     loop = an.heading_loop(1.0, delay=1)
     straddle = SampledNonlinearity(sl, loop, "straddle")
-    (c,) = [c for c in an.predict_limit_cycles(sl, loop).cycles
+    (c,) = [c for c in prediction("fl1", 1.0, 0.6, 1, omega_max="rpm").cycles
             if c.pattern == "straddle"]
     own = periodic_orbit(sl, loop, straddle.pattern_samples(c.amplitude))
     for orbit, holds in ((own, False), (c.orbit, True)):
@@ -305,15 +316,19 @@ def test_biased_operating_point_chatter_is_predicted():
 
 
 @pytest.mark.parametrize("name,lag,pattern,periods,rel", [
-    ("fl2", 0.0, "crest", 8, 0.01),      # one real multiplier: exact decay
-    ("fl1", 0.02, "locked", 8, 0.25),    # a complex pair: decay on average
+    # one real multiplier: exact decay
+    pytest.param("fl2", 0.0, "crest", 8, 0.01,
+                 marks=share("fl2", 0.05, 0.6, 1)),
+    # a complex pair: decay on average
+    pytest.param("fl1", 0.02, "locked", 8, 0.25,
+                 marks=share("fl1", 0.05, 0.6, 1, 0.02)),
 ])
 def test_floquet_radius_is_the_simulated_decay_per_period(name, lag, pattern,
                                                           periods, rel):
     # independent of the Jacobian product: perturb the orbit's state, run
     # the sampled loop, and measure how fast the deviation shrinks
     sl, loop = an.FuzzySlice(name, D=0.6), an.heading_loop(0.05, 1, lag)
-    (c,) = [c for c in an.predict_limit_cycles(sl, loop).stable_cycles
+    (c,) = [c for c in prediction(name, 0.05, 0.6, 1, lag).stable_cycles
             if c.pattern == pattern]
     o, N = c.orbit, c.orbit.n_samples
     r = an.simulate_heading_loop(

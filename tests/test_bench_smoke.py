@@ -1,9 +1,10 @@
 """Smoke test of the benchmark suite's pure-Python parts (no timing asserts).
 
-Runs ``benchmarks/run.py --json --quick --no-anchor-venv``: no pyfuzzylite venv
-is built or used, every measurement is tiny, and only the shape of the report
-is checked.  Parts whose API is not there yet must be reported as unavailable,
-never crash the run.
+Runs ``zfl-analysis bench --json --quick --no-anchor-venv`` (the command runs
+``benchmarks/run.py`` with those flags), once for the whole file: no
+pyfuzzylite venv is built or used, every measurement is tiny, and only the
+shape of the report is checked.  Parts whose API is not there yet must be
+reported as unavailable, never crash the run.
 """
 
 from __future__ import annotations
@@ -15,6 +16,11 @@ from pathlib import Path
 import pytest
 
 RUN_PY = Path(__file__).resolve().parents[1] / "benchmarks" / "run.py"
+
+# Every test reads the one run of the module fixture: under
+# ``pytest -n auto --dist loadgroup`` they go to one worker, which runs the
+# suite once.
+pytestmark = pytest.mark.xdist_group("bench_smoke")
 
 RESULT_KEYS = {"name", "group", "available", "median_us", "min_us", "times_us",
                "throughput_per_s", "throughput_unit", "baseline", "ratio", "target",
@@ -30,15 +36,32 @@ def bench():
 
 
 @pytest.fixture(scope="module")
-def report(bench):
+def bench_command():
+    """Status, stdout and stderr of the ``bench`` command of the CLI."""
     import contextlib
     import io
 
+    from zfl_analysis import cli
+
+    if not cli.BENCH_SCRIPT.is_file():
+        pytest.skip("not a source checkout")
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = bench.main(["--json", "--quick", "--no-anchor-venv"])
-    assert rc == 0
-    return json.loads(out.getvalue())
+        status = cli.main(["bench", "--json", "--quick", "--no-anchor-venv"])
+    return status, out.getvalue(), err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def report(bench_command):
+    status, out, err = bench_command
+    assert status == 0, err
+    return json.loads(out)
+
+
+def test_bench_command_runs_the_suite(bench_command):
+    status, out, err = bench_command
+    assert status == 0, err
+    assert json.loads(out)["quick"] is True
 
 
 def test_report_top_level(report):

@@ -7,6 +7,7 @@ Metrics printed by the command are checked against an independent
 :func:`zfl_analysis.run` call with the same arguments.
 """
 import csv
+import functools
 import json
 import shutil
 import subprocess
@@ -148,7 +149,12 @@ def test_reproduce_small_grid(capsys, tmp_path):
     assert "claims:" in out and str(out_dir / "metrics.csv") in out
 
 
-def test_reproduce_custom_grid_is_deterministic(capsys, tmp_path):
+def test_reproduce_custom_grid_is_deterministic(capsys, tmp_path,
+                                                monkeypatch):
+    # Tables only: drawing the figures is most of a reproduce call, and
+    # they are checked by test_reproduce_small_grid and test_reproduce.py.
+    monkeypatch.setattr(cli, "reproduce",
+                        functools.partial(cli.reproduce, figures=False))
     argv = ["reproduce", "--quick", "--controllers", "fl1", "--scenarios",
             "B-Spline 2", "--seeds", "2"]
     assert call(capsys, *argv, "--out", tmp_path / "a", "--jobs", "1")[0] == 0
@@ -167,15 +173,9 @@ def test_reproduce_custom_grid_is_deterministic(capsys, tmp_path):
 
 
 # --------------------------------------------------------------- bench
-def test_bench_runs_the_suite(capsys):
-    if not cli.BENCH_SCRIPT.is_file():
-        pytest.skip("not a source checkout")
-    status, out, err = call(capsys, "bench", "--json", "--quick",
-                            "--no-anchor-venv")
-    assert status == 0, err
-    assert json.loads(out)["quick"] is True
-
-
+# The command running the suite (bench --json --quick --no-anchor-venv) is
+# tests/test_bench_smoke.py::test_bench_command_runs_the_suite: that file
+# checks the report of the same run, so the suite runs once, not twice.
 def test_bench_outside_a_checkout(capsys, monkeypatch, tmp_path):
     monkeypatch.setattr(cli, "BENCH_SCRIPT", tmp_path / "nope" / "run.py")
     status, out, err = call(capsys, "bench", "--quick")

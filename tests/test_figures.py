@@ -8,11 +8,17 @@ from zfl_analysis import figures
 matplotlib.use("Agg")
 
 
+#: The tests sharing `circle_runs`: one worker runs them all (and the
+#: runs once) under ``pytest -n auto --dist loadgroup``.
+CIRCLE_RUNS = pytest.mark.xdist_group("figures_circle_runs")
+
+
 @pytest.fixture(scope="module")
 def circle_runs():
     return [zfl.run(c, "circle") for c in zfl.available_controllers()]
 
 
+@CIRCLE_RUNS
 def test_tracking_figure_panels(circle_runs):
     fig = figures.tracking_figure(circle_runs)
     traj, ex, ey, vel = fig.axes
@@ -33,6 +39,7 @@ def test_tracking_figure_panels(circle_runs):
     assert "circle" in fig._suptitle.get_text()
 
 
+@CIRCLE_RUNS
 def test_one_colour_per_controller(circle_runs):
     fig = figures.tracking_figure(circle_runs)
     traj = fig.axes[0]
@@ -49,6 +56,7 @@ def test_several_runs_of_one_controller_are_labelled_apart():
     assert "zfl (seed 0)" in labels and "zfl (seed 1)" in labels
 
 
+@CIRCLE_RUNS
 def test_tracking_figure_refuses_mixed_scenarios(circle_runs):
     with pytest.raises(ValueError, match="share a scenario"):
         figures.tracking_figure([circle_runs[0], zfl.run("zfl", "line")])
@@ -57,11 +65,16 @@ def test_tracking_figure_refuses_mixed_scenarios(circle_runs):
 
 
 def test_metrics_bar_figure():
+    # The layout checked here does not depend on the values: one real run
+    # gives the metric names and magnitudes, and every (scenario,
+    # controller, seed) a different multiple of them (no need to run every
+    # controller, NMPC included, four times).
+    metrics = zfl.run("fl1", "line", noise="low", seed=0).metrics
+    controllers = list(zfl.available_controllers())
     rows = [{"scenario": s, "controller": c, "noise": "low", "seed": seed,
-             "metric": m, "value": str(v)}
-            for s in ("line", "circle") for c in zfl.available_controllers()
-            for seed in (0, 1)
-            for m, v in zfl.run(c, s, noise="low", seed=seed).metrics.items()]
+             "metric": m, "value": str(v * (1 + 0.1 * i + 0.05 * seed))}
+            for s in ("line", "circle") for i, c in enumerate(controllers)
+            for seed in (0, 1) for m, v in metrics.items()]
     fig = figures.metrics_bar_figure(rows, noise="low")
     panels = [ax for ax in fig.axes if ax.axison]
     assert [ax.get_title() for ax in panels] == list(zfl.metrics.PAPER_METRICS)

@@ -2,10 +2,10 @@
 
 Executed with nbclient and an ipykernel "python3" kernel of this
 interpreter; any error in any cell fails the test. Notebooks are committed
-with their outputs cleared (also checked here) and each must finish in
-under a minute.
+with their outputs cleared (also checked here). No time is measured: the
+per-cell ``timeout`` only stops a hung kernel from blocking the suite (how
+long the notebooks take is not a property of the code under test).
 """
-import time
 from pathlib import Path
 
 import pytest
@@ -16,7 +16,8 @@ pytest.importorskip("ipykernel")
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks")
                    .glob("*.ipynb"))
-TIME_LIMIT = 60.0
+#: Hang guard only, seconds per cell: far above what any cell needs.
+CELL_TIMEOUT = 600
 
 
 def test_the_five_notebooks_exist():
@@ -36,12 +37,9 @@ def test_notebook_runs(path, tmp_path, monkeypatch):
     # headless, and any figure files land in a scratch directory
     monkeypatch.setenv("MPLBACKEND", "Agg")
     client = nbclient.NotebookClient(
-        book, timeout=TIME_LIMIT, kernel_name="python3",
+        book, timeout=CELL_TIMEOUT, kernel_name="python3",
         resources={"metadata": {"path": str(tmp_path)}})
-    start = time.perf_counter()
     client.execute()                  # raises CellExecutionError on error
-    elapsed = time.perf_counter() - start
     errors = [o for c in book.cells if c.cell_type == "code"
               for o in c.outputs if o.output_type == "error"]
     assert not errors
-    assert elapsed < TIME_LIMIT, f"{path.name} took {elapsed:.1f} s"

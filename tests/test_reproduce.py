@@ -270,6 +270,11 @@ def _expected_files(scenarios):
     return names + [f"{s}.{ext}" for s in stems for ext in ("png", "svg")]
 
 
+#: The tests reading the one ``reproduce --quick`` run of `quick_run`: one
+#: worker runs them all under ``pytest -n auto --dist loadgroup``.
+QUICK_RUN = pytest.mark.xdist_group("reproduce_quick_run")
+
+
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce") / "quick"
@@ -283,6 +288,7 @@ def quick_run(tmp_path_factory):
     return out, status, stdout.getvalue(), err.getvalue()
 
 
+@QUICK_RUN
 def test_quick_reproduce_writes_every_file(quick_run):
     out, status, stdout, stderr = quick_run
     assert status == 0, stderr
@@ -303,6 +309,7 @@ def test_quick_reproduce_writes_every_file(quick_run):
     assert text.count("**Verdict: ") == len(claims.CLAIMS)
 
 
+@QUICK_RUN
 def test_quick_reproduce_rows(quick_run):
     out = quick_run[0]
     rows = rp.read_metrics_csv(out / "metrics.csv")
@@ -324,6 +331,7 @@ def test_quick_reproduce_rows(quick_run):
         assert got["fl1", metric] == value
 
 
+@QUICK_RUN
 def test_committed_metrics_are_reproduced(quick_run):
     """A fresh --quick run gives the committed numbers for the runs they share."""
     if not COMMITTED.is_file():
