@@ -228,7 +228,7 @@ def test_dask_local_cluster_equals_local():
     tasks = _grid()
     local = rp.run_grid(tasks)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1,
-                                  processes=True, dashboard_address=None) \
+                                  processes=True, dashboard_address=":0") \
             as cluster, distributed.Client(cluster) as client:
         remote = rp.run_grid(tasks, executor=client.get_executor())
     assert [r.metrics for r in remote] == [r.metrics for r in local]
