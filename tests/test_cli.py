@@ -153,8 +153,9 @@ def test_reproduce_custom_grid_is_deterministic(capsys, tmp_path,
                                                 monkeypatch):
     # Tables only: drawing the figures is most of a reproduce call, and
     # they are checked by test_reproduce_small_grid and test_reproduce.py.
-    monkeypatch.setattr(cli, "reproduce",
-                        functools.partial(cli.reproduce, figures=False))
+    monkeypatch.setattr(cli.reproduce, "reproduce",
+                        functools.partial(cli.reproduce.reproduce,
+                                          figures=False))
     argv = ["reproduce", "--quick", "--controllers", "fl1", "--scenarios",
             "B-Spline 2", "--seeds", "2"]
     assert call(capsys, *argv, "--out", tmp_path / "a", "--jobs", "1")[0] == 0
