@@ -397,9 +397,13 @@ def _edit(tmp_path, old, new):
     ("S = [0.0, 0.0, 1.0]         # Small\nB", "S = [0.0, 1.0, 0.5]\nB",
      r"a1 <= a2 <= a3"),
     ('universe = [2.0, 5.0]', 'universe = [5.0, 2.0]', "lo < hi"),
-    ("[tables]", "[tablez]", r"missing \[tables\]"),
+    # unknown keys are errors naming the closest known one (was: "missing
+    # [tables]" / "inputs.de: needs a [..terms] table")
+    ("[tables]", "[tablez]",
+     r"line \d+: unknown table \[tablez\] \(did you mean 'tables'\?\)"),
     ("alpha = \"\"\"", "beta = \"\"\"", r"missing \['alpha'\]"),
-    ("[inputs.de.terms]", "[inputs.de.termz]", r"inputs.de: needs"),
+    ("[inputs.de.terms]", "[inputs.de.termz]",
+     r"unknown table \[inputs.de.termz\] \(did you mean 'terms'\?\)"),
     ("[meta]", "[meta", "not valid TOML"),
 ])
 def test_bad_table_files(tmp_path, old, new, match):

@@ -1,74 +1,108 @@
 """Reading a two-input Mamdani rule-table file (TOML) into an engine.
 
-See :func:`load_mamdani` and ``zfl_analysis/data/zhao_fgs_pid.toml``.
+See :func:`load_mamdani` and ``zfl_analysis/data/zhao_fgs_pid.toml``.  The
+reading and the checks shared with the rule-base loader are in
+:mod:`.rulefile_schema`.
 """
-from pathlib import Path
-
 import numpy as np
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
-
 from .mamdani import MamdaniInference
-from .rules import RuleBaseError
-from .sets import check_triangles
+from .rulefile_schema import (MAX_GRID_POINTS, MAX_MAMDANI_OUTPUT_TERMS,
+                              MAX_OUTPUTS, MAX_RULES, Checker, read_source,
+                              show)
+from .sets import membership
 
 __all__ = ["load_mamdani"]
 
+_TOP = ("meta", "inputs", "outputs", "tables")
+_META = ("name", "description", "source", "author", "version", "notes")
+_INPUT = ("description", "unit", "singletons", "terms")
+_OUTPUT = ("description", "unit", "universe", "grid_points", "terms")
 
-def _parse_table(text, where, row_terms, col_terms, out_terms):
-    rows = [line.strip() for line in text.strip().splitlines()
-            if line.strip() and not line.strip().startswith("#")]
+
+def _parse_table(ck, keys, text, row_terms, col_terms, out_terms):
+    where = f"tables.{keys[-1]}"
+    rows = ck.string_lines(keys, text)
     if len(rows) != len(row_terms):
-        raise RuleBaseError(
-            f"{where}: expected {len(row_terms)} rows ({', '.join(row_terms)})"
-            f", got {len(rows)}")
+        ck.fail(keys, f"{where}: expected {len(row_terms)} rows "
+                      f"({', '.join(row_terms)}), got {len(rows)}")
     table = np.empty((len(row_terms), len(col_terms)), dtype=int)
-    for r, (line, want) in enumerate(zip(rows, row_terms)):
+    for r, ((line_no, line), want) in enumerate(zip(rows, row_terms)):
         label, sep, body = line.partition(":")
         if not sep or label.strip() != want:
-            raise RuleBaseError(
-                f"{where}: row {r + 1} must start with '{want}:', got "
-                f"{line!r}")
+            ck.fail(None, f"{where}: row {r + 1} must start with '{want}:', "
+                          f"got {show(line)}", line_no)
         tokens = body.split()
         if len(tokens) != len(col_terms):
-            raise RuleBaseError(
-                f"{where}: row {want} needs {len(col_terms)} entries (columns "
-                f"{', '.join(col_terms)}), got {len(tokens)}")
+            ck.fail(None, f"{where}: row {want} needs {len(col_terms)} "
+                          f"entries (columns {', '.join(col_terms)}), got "
+                          f"{len(tokens)}", line_no)
         for k, tok in enumerate(tokens):
             if tok not in out_terms:
-                raise RuleBaseError(
-                    f"{where}: row {want}, column {col_terms[k]}: unknown "
-                    f"term {tok!r}; known: {', '.join(out_terms)}")
+                ck.fail(None, f"{where}: row {want}, column {col_terms[k]}: "
+                              f"unknown term {show(tok)}; known: "
+                              f"{', '.join(out_terms)}", line_no)
             table[r, k] = out_terms.index(tok)
     return table
 
 
-def _terms(section, where):
-    terms = section.get("terms")
-    if not isinstance(terms, dict) or not terms:
-        raise RuleBaseError(f"{where}: needs a [..terms] table of triangles")
-    names = tuple(terms)
-    try:
-        tri = check_triangles([terms[k] for k in names], f"{where} terms")
-    except ValueError as exc:
-        raise RuleBaseError(str(exc)) from None
-    if tri.ndim != 2:
-        raise RuleBaseError(f"{where}: every term must be [a1, a2, a3]")
-    return names, tri
+def _read_output(ck, name, sec, grid_override):
+    keys = ("outputs", name)
+    what = f"outputs.{name}"
+    ck.name(name, keys, "output name")
+    ck.table(sec, keys, _OUTPUT, required=("terms",), what=what)
+    for key in ("description", "unit"):
+        ck.string(sec.get(key, ""), keys + (key,), f"{what}.{key}")
+    terms, tri = ck.terms(sec, keys, what, max_terms=MAX_MAMDANI_OUTPUT_TERMS)
+    if "universe" in sec:
+        lo, hi = ck.interval(sec["universe"], keys + ("universe",),
+                             f"{what}.universe", ("lo", "hi"))
+    else:
+        lo, hi = float(tri[:, 0].min()), float(tri[:, 2].max())
+    grid = ck.integer(sec.get("grid_points", 201), keys + ("grid_points",),
+                      f"{what}.grid_points", 2, MAX_GRID_POINTS)
+    if grid_override is not None:       # an argument: the engine checks it
+        grid = grid_override
+    valid_grid = (isinstance(grid, (int, np.integer))
+                  and 2 <= grid <= MAX_GRID_POINTS)
+    y = np.linspace(lo, hi, grid if valid_grid else 2)
+    for t, (term, (a1, _, a3)) in enumerate(zip(terms, tri.tolist())):
+        tkeys = keys + ("terms", term)
+        if not a1 < a3:
+            ck.fail(tkeys, f"{what} term {term!r}: a Mamdani output term "
+                           "needs a1 < a3 (a singleton has no area, so its "
+                           "centroid is undefined)")
+        if not max(a1, lo) < min(a3, hi):
+            ck.fail(tkeys, f"{what} term {term!r}: [{a1}, {a3}] has no area "
+                           f"inside the universe [{lo}, {hi}]; its centroid "
+                           "would be undefined")
+        if valid_grid and not membership(tri[t], y).max() > 0:
+            ck.fail(tkeys, f"{what} term {term!r}: no point of the "
+                           f"{grid}-point grid on [{lo}, {hi}] lies inside "
+                           "it; the grid centroid would be undefined "
+                           "(raise grid_points)")
+    return terms, tri, (lo, hi), grid
 
 
 def load_mamdani(path, *, defuzzification="exact", grid_points=None):
     """Read a two-input Mamdani rule-table file (TOML).
 
-    The file has ``[inputs.<name>.terms]`` for exactly two inputs (rows,
-    then columns of every table), ``[outputs.<name>]`` with an optional
-    ``universe = [lo, hi]`` and ``grid_points`` and a ``.terms`` table, and
-    ``[tables]`` with one multi-line string per output: one line per row
-    term, ``"ROW: t t t ..."`` with one output term name per column term.
-    See ``zfl_analysis/data/zhao_fgs_pid.toml``.
+    The file has ``[inputs.<name>]`` for exactly two inputs (rows, then
+    columns of every table) with a ``.terms`` table (and optional
+    ``description``, ``unit``, ``singletons``), ``[outputs.<name>]`` with
+    an optional ``universe = [lo, hi]``, ``grid_points``, ``description``,
+    ``unit`` and a ``.terms`` table, and ``[tables]`` with one multi-line
+    string per output: one line per row term, ``"ROW: t t t ..."`` with
+    one output term name per column term.  See
+    ``zfl_analysis/data/zhao_fgs_pid.toml``.
+
+    Every key and value is checked as by
+    :func:`~zfl_analysis.fuzzy.load_rule_base` (unknown keys suggest the
+    closest known one; input terms cover the span of their cores without
+    a gap); every output term must have area inside its universe and a
+    point of its grid.  Limits: 256 KiB, 64 terms per input, 9 per output,
+    1024 rules, 8 outputs, ``grid_points <= 100001``
+    (``docs/method.md``, "Rule files").
 
     Parameters
     ----------
@@ -86,57 +120,62 @@ def load_mamdani(path, *, defuzzification="exact", grid_points=None):
     Raises
     ------
     RuleBaseError
-        If the file is missing, not TOML, or malformed; the message names
-        the file and the field (table, row, column).
+        If the file is missing, unreadable, too large, not UTF-8, not TOML,
+        or malformed; the message names the file, the line and the field
+        (table, row, column).
     """
-    path = Path(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except OSError as exc:
-        raise RuleBaseError(f"cannot read rule-table file {path}: "
-                            f"{exc.strerror or exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise RuleBaseError(f"{path}: not valid TOML: {exc}") from None
-    inputs = data.get("inputs")
-    outputs = data.get("outputs")
-    tables = data.get("tables")
-    if not isinstance(inputs, dict) or len(inputs) != 2:
-        raise RuleBaseError(f"{path}: [inputs] must define exactly two inputs"
-                            f" (rows, columns), got "
-                            f"{list(inputs) if isinstance(inputs, dict) else inputs!r}")
-    if not isinstance(outputs, dict) or not outputs:
-        raise RuleBaseError(f"{path}: [outputs] must define at least one "
-                            "output")
-    if not isinstance(tables, dict):
-        raise RuleBaseError(f"{path}: missing [tables]")
+    source = read_source(path, "rule-table")
+    ck, path = Checker(source), source.path
+    data = ck.table(source.data, (), _TOP,
+                    required=("inputs", "outputs", "tables"))
+    meta = ck.table(data.get("meta", {}), ("meta",), _META)
+    for key, value in meta.items():
+        ck.string(value, ("meta", key), f"[meta] {key}")
+    inputs = ck.table(data["inputs"], ("inputs",))
+    if len(inputs) != 2:
+        ck.fail(("inputs",) + tuple(list(inputs)[2:3]), (
+            "[inputs] must define exactly two inputs (rows, columns), got "
+            f"{len(inputs)}: " + (", ".join(map(str, inputs)) or "none")))
     in_names = tuple(inputs)
-    in_terms, in_tri = zip(*(_terms(inputs[n], f"{path}: inputs.{n}")
-                             for n in in_names))
+    in_terms, in_tri = [], []
+    for n in in_names:
+        ck.name(n, ("inputs", n), "input name")
+        ck.table(inputs[n], ("inputs", n), _INPUT, required=("terms",),
+                 what=f"inputs.{n}")
+        for key in ("description", "unit"):
+            ck.string(inputs[n].get(key, ""), ("inputs", n, key),
+                      f"inputs.{n}.{key}")
+        terms, tri = ck.input_terms(inputs[n], ("inputs", n), f"inputs.{n}")
+        in_terms.append(tuple(terms))
+        in_tri.append(tri)
+    n_rules = len(in_terms[0]) * len(in_terms[1])
+    if n_rules > MAX_RULES:
+        ck.fail(("inputs", in_names[1], "terms"), (
+            f"[inputs]: {len(in_terms[0])} x {len(in_terms[1])} terms make "
+            f"{n_rules} rules; at most {MAX_RULES} are allowed"))
+    outputs = ck.table(data["outputs"], ("outputs",))
+    if not 1 <= len(outputs) <= MAX_OUTPUTS:
+        ck.fail(("outputs",), f"[outputs] must define 1 to {MAX_OUTPUTS} "
+                              f"outputs, got {len(outputs)}")
     out_names = tuple(outputs)
-    out_terms, out_tri, universes, grids = [], [], [], []
-    for name in out_names:
-        sec = outputs[name]
-        terms, tri = _terms(sec, f"{path}: outputs.{name}")
-        uni = sec.get("universe", [float(tri[:, 0].min()),
-                                   float(tri[:, 2].max())])
-        if (not isinstance(uni, list) or len(uni) != 2
-                or not all(isinstance(v, (int, float)) for v in uni)
-                or not uni[0] < uni[1]):
-            raise RuleBaseError(f"{path}: outputs.{name}.universe must be "
-                                f"[lo, hi] with lo < hi, got {uni!r}")
-        out_terms.append(terms)
-        out_tri.append(tri)
-        universes.append(tuple(float(v) for v in uni))
-        grids.append(sec.get("grid_points", 201))
+    if grid_points is not None and np.ndim(grid_points) != 0:
+        grid_points = list(grid_points)
+    per_output = []
+    for o, name in enumerate(out_names):
+        override = (grid_points[o] if isinstance(grid_points, list)
+                    and o < len(grid_points) else grid_points)
+        per_output.append(_read_output(ck, name, outputs[name], override))
+    out_terms, out_tri, universes, grids = (list(x) for x in zip(*per_output))
+    tables = ck.table(data["tables"], ("tables",))
     missing = [n for n in out_names if n not in tables]
     extra = [n for n in tables if n not in out_names]
     if missing or extra:
-        raise RuleBaseError(f"{path}: [tables] must have one table per output"
-                            f" {list(out_names)}; missing {missing}, unknown "
-                            f"{extra}")
-    grid = [_parse_table(tables[n], f"{path}: tables.{n}", in_terms[0],
-                         in_terms[1], out_terms[o])
+        ck.fail(("tables",) + tuple(extra[:1]), (
+            f"[tables] must have one table per output {list(out_names)}; "
+            f"missing {missing}, unknown {extra}"))
+    grid = [_parse_table(ck, ("tables", n),
+                         ck.string(tables[n], ("tables", n), f"tables.{n}"),
+                         in_terms[0], in_terms[1], out_terms[o])
             for o, n in enumerate(out_names)]
     rows, cols = np.meshgrid(np.arange(len(in_terms[0])),
                              np.arange(len(in_terms[1])), indexing="ij")
@@ -149,9 +188,9 @@ def load_mamdani(path, *, defuzzification="exact", grid_points=None):
             grid_points=grids if grid_points is None else grid_points,
             input_names=in_names, output_names=out_names,
             input_terms=in_terms, output_terms=out_terms)
-    except ValueError as exc:
-        raise RuleBaseError(f"{path}: {exc}") from None
+    except ValueError as exc:          # the arguments, not the file
+        ck.fail(None, str(exc))
     engine.source = str(path)
-    engine.meta = dict(data.get("meta", {}))
+    engine.meta = dict(meta)
     engine.tables = {n: g for n, g in zip(out_names, grid)}
     return engine

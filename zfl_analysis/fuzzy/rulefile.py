@@ -1,25 +1,37 @@
 """Reading and validating a rule-base file (TOML) into a :class:`RuleBase`.
 
 The paper's Table 1 ships as ``zfl_analysis/data/paper_table1.toml``;
-:func:`load_rule_base` reads that file or a user's edited copy and refuses
-malformed ones with an error that names the file, the line, the rule and
-the field.
+:func:`load_rule_base` reads that file or a user's edited copy.  Every key
+and value is checked when the file is loaded (the format and its limits
+are in ``docs/method.md``, "Rule files"): a file that loads builds every
+engine and evaluates to finite commands, and a malformed one is refused
+with one :class:`RuleBaseError` naming the file, the line, the rule or key
+and the field.  The reading and the checks shared with the Mamdani loader
+are in :mod:`.rulefile_schema`.
 """
-import re
+import math
+import numbers
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
-
-from .rules import RuleBase, RuleBaseError
+from .rules import RuleBase
+from .rulefile_schema import (MAX_OUTPUTS, MAX_RELIABILITIES, MAX_RULES,
+                              MAX_TERMS, Checker, read_source, show)
+from .sets import gmir
 from .variables import LinguisticVariable, OutputVariable
 
-__all__ = ["load_rule_base", "default_rule_base_path"]
+__all__ = ["load_rule_base", "default_rule_base_path", "INPUT_UNITS"]
+
+#: Units an input may declare (the fuzzy maps convert signals from rad/m).
+INPUT_UNITS = ("m", "rad", "deg", "")
+_TOP = ("meta", "reliability", "inputs", "outputs", "rules")
+_META = ("name", "description", "source", "author", "version", "notes")
+_INPUT = ("description", "unit", "reliability", "singletons", "terms")
+_OUTPUT = ("description", "unit", "scale", "bound", "clip", "singletons",
+           "terms")
+_RULES = ("rows", "columns", "outputs", "consequent_reliability", "table")
 
 
 def default_rule_base_path():
@@ -28,91 +40,21 @@ def default_rule_base_path():
                     / "paper_table1.toml"))
 
 
-class _Locator:
-    """Find the line of a table header or key in the raw TOML text."""
-
-    def __init__(self, text):
-        self.lines = text.splitlines()
-
-    def header(self, dotted):
-        pat = re.compile(r"^\s*\[\s*" + re.escape(dotted).replace(r"\.", r"\s*\.\s*")
-                         + r"\s*\]")
-        for i, line in enumerate(self.lines):
-            if pat.match(line):
-                return i + 1
-        return None
-
-    def key(self, dotted_table, key):
-        start = self.header(dotted_table) or 0
-        pat = re.compile(r"^\s*" + re.escape(key) + r"\s*=")
-        for i in range(start, len(self.lines)):
-            if i > start and self.lines[i].lstrip().startswith("["):
-                break
-            if pat.match(self.lines[i]):
-                return i + 1
-        return start or None
-
-    def table_row(self, label, occurrence):
-        pat = re.compile(r"^\s*" + re.escape(label) + r"\s*\|")
-        seen = 0
-        for i, line in enumerate(self.lines):
-            if pat.match(line):
-                if seen == occurrence:
-                    return i + 1
-                seen += 1
-        return None
-
-
-class _Reader:
-    """Validating reader for one rule-base file."""
-
-    def __init__(self, path, text):
-        self.path, self.loc = str(path), _Locator(text)
-
-    def fail(self, line, what):
-        at = f"{self.path}, line {line}" if line else self.path
-        raise RuleBaseError(f"{at}: {what}")
-
-    def table(self, data, key, where):
-        value = data.get(key)
-        if not isinstance(value, dict):
-            self.fail(self.loc.header(where.rsplit(".", 1)[0]) if "." in where
-                      else None, f"missing table [{where}]")
-        return value
-
-    def triangle(self, value, section, key, what):
-        line = self.loc.key(section, key)
-        if (not isinstance(value, list) or len(value) != 3
-                or not all(isinstance(a, (int, float)) and not isinstance(a, bool)
-                           for a in value)):
-            self.fail(line, f"{what}: must be three numbers [a1, a2, a3], "
-                            f"got {value!r}")
-        a1, a2, a3 = (float(a) for a in value)
-        if not all(np.isfinite([a1, a2, a3])):
-            self.fail(line, f"{what}: vertices must be finite, got {value!r}")
-        if a1 > a2:
-            self.fail(line, f"{what}: a1 = {a1} > a2 = {a2} "
-                            "(need a1 <= a2 <= a3)")
-        if a2 > a3:
-            self.fail(line, f"{what}: a2 = {a2} > a3 = {a3} "
-                            "(need a1 <= a2 <= a3)")
-        return [a1, a2, a3]
-
-    def terms(self, spec, section, what, scale=1.0):
-        terms = spec.get("terms")
-        if not isinstance(terms, dict) or not terms:
-            self.fail(self.loc.header(section), f"{what}: no [{section}.terms]")
-        names, tris = [], []
-        for term, value in terms.items():
-            tri = self.triangle(value, f"{section}.terms", term,
-                                f"{what} term {term!r}")
-            names.append(term)
-            tris.append([scale * a for a in tri])
-        return names, np.array(tris)
-
-
 def load_rule_base(path=None, *, scales=None):
     """Load and validate a rule-base file (TOML).
+
+    Every key is checked (an unknown one is an error suggesting the
+    closest known key) and every value type-checked: triangles ordered and
+    finite, input terms covering their universe without a gap, output
+    bounds ``low < high``, each consequent's value (GMIR) inside its
+    output's bound unless the output declares ``clip = true``,
+    reliabilities in [0, 1] and not identically 0, a term with
+    ``a1 == a3`` only if listed in its variable's ``singletons``.
+
+    Limits: a file of at most 256 KiB (checked before parsing), at most
+    64 terms per variable, 1024 rules, 8 outputs and 32 reliability terms
+    (``rulefile_schema.MAX_*``); within them, building every engine takes
+    a few MB (``docs/method.md``, "Rule files").
 
     Parameters
     ----------
@@ -131,167 +73,229 @@ def load_rule_base(path=None, *, scales=None):
     Raises
     ------
     RuleBaseError
-        Naming the file, line, rule and field of the first problem found.
-    FileNotFoundError
-        If `path` does not exist.
+        Naming the file, line, rule and field of the first problem found;
+        never another exception for any file content.  A missing file
+        raises :class:`~.rulefile_schema.RuleFileNotFoundError`, which is
+        both a RuleBaseError and a FileNotFoundError.
     """
     path = default_rule_base_path() if path is None else Path(path)
-    text = Path(path).read_text(encoding="utf-8")
-    rd = _Reader(path, text)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise RuleBaseError(f"{path}: not valid TOML: {exc}") from None
-    scales = dict(scales or {})
+    source = read_source(path, "rule-base")
+    ck = Checker(source)
+    data = ck.table(source.data, (), _TOP,
+                    required=("reliability", "inputs", "outputs", "rules"))
+    meta = ck.table(data.get("meta", {}), ("meta",), _META)
+    for key, value in meta.items():
+        ck.string(value, ("meta", key), f"[meta] {key}")
+    reliability = _read_reliability(ck, data["reliability"])
+    inputs = _read_inputs(ck, data["inputs"], reliability)
+    outputs = _read_outputs(ck, data["outputs"], dict(scales or {}))
+    rules = ck.table(data["rules"], ("rules",), _RULES,
+                     required=("rows", "columns", "table"), what="[rules]")
+    return _read_rule_table(ck, rules, inputs, outputs, reliability,
+                            meta.get("name", path.stem), path)
 
-    rel_spec = rd.table(data, "reliability", "reliability")
-    reliability = {}
-    for key, value in rel_spec.items():
-        tri = rd.triangle(value, "reliability", key, f"reliability {key!r}")
+
+def _known_reliability(ck, reliability, name, keys, what):
+    if not isinstance(name, str) or name not in reliability:
+        ck.fail(keys, f"{what}: unknown reliability {show(name)}; known: "
+                      + ", ".join(reliability))
+    return name
+
+
+def _read_reliability(ck, spec):
+    keys = ("reliability",)
+    ck.table(spec, keys)
+    if not 1 <= len(spec) <= MAX_RELIABILITIES:
+        ck.fail(keys, f"[reliability]: {len(spec)} terms; 1 to "
+                      f"{MAX_RELIABILITIES} are allowed")
+    out = {}
+    for key, value in spec.items():
+        ck.name(key, keys + (key,), "reliability term")
+        tri = ck.triangle(value, keys + (key,), f"reliability {key!r}")
         if tri[0] < 0 or tri[2] > 1:
-            rd.fail(rd.loc.key("reliability", key),
-                    f"reliability {key!r} must lie in [0, 1], got {tri}")
-        reliability[key] = tri
+            ck.fail(keys + (key,), f"reliability {key!r} must lie in "
+                                   f"[0, 1], got {tri}")
+        if tri[2] == 0:
+            ck.fail(keys + (key,), (
+                f"reliability {key!r} is [0, 0, 0]: every rule using it "
+                "would output 0 (Z-FL multiplies by P(R)); give it a "
+                "positive a3"))
+        out[key] = tri
+    return out
 
-    def known_rel(name, line, what):
-        if name not in reliability:
-            rd.fail(line, f"{what}: unknown reliability {name!r}; known: "
-                          + ", ".join(reliability))
-        return name
 
+def _read_inputs(ck, spec, reliability):
+    keys = ("inputs",)
+    ck.table(spec, keys)
+    if len(spec) != 2:
+        ck.fail(keys + tuple(list(spec)[2:3]), (
+            f"[inputs] must define exactly two inputs (the rows and columns"
+            f" of [rules] table), got {len(spec)}: "
+            + (", ".join(map(str, spec)) or "none")))
     inputs = []
-    for name, spec in rd.table(data, "inputs", "inputs").items():
-        section = f"inputs.{name}"
-        names, tris = rd.terms(spec, section, f"input {name!r}")
-        cores = tris[:, 1]
-        if np.any(np.diff(cores) <= 0):
-            bad = int(np.argmax(np.diff(cores) <= 0)) + 1
-            rd.fail(rd.loc.key(f"{section}.terms", names[bad]),
-                    f"input {name!r} term {names[bad]!r}: cores must be "
-                    f"strictly ascending in file order, got {cores[bad]} "
-                    f"after {cores[bad - 1]}")
-        default_rel = known_rel(spec.get("reliability", "U"),
-                                rd.loc.key(section, "reliability"),
-                                f"input {name!r}")
+    for name, item in spec.items():
+        section = keys + (name,)
+        ck.name(name, section, "input name")
+        what = f"input {name!r}"
+        ck.table(item, section, _INPUT, required=("terms",), what=what)
+        unit = ck.string(item.get("unit", ""), section + ("unit",),
+                         f"{what}: unit")
+        if unit not in INPUT_UNITS:
+            ck.fail(section + ("unit",), (
+                f"{what}: unit {unit!r} is not one of "
+                + ", ".join(repr(u) for u in INPUT_UNITS)
+                + " (the units the fuzzy maps convert signals to)"))
+        description = ck.string(item.get("description", ""),
+                                section + ("description",),
+                                f"{what}: description")
+        rel = _known_reliability(ck, reliability, item.get("reliability", "U"),
+                                 section + ("reliability",), what)
+        names, tris = ck.input_terms(item, section, what)
         inputs.append(LinguisticVariable(
-            name, names, tris, unit=str(spec.get("unit", "")),
-            description=str(spec.get("description", "")),
-            reliability=(default_rel,) * len(names)))
+            name, names, tris, unit=unit, description=description,
+            reliability=(rel,) * len(names)))
+    n_rules = inputs[0].n_terms * inputs[1].n_terms
+    if n_rules > MAX_RULES:
+        ck.fail(keys + (inputs[1].name, "terms"), (
+            f"[inputs]: {inputs[0].n_terms} x {inputs[1].n_terms} terms "
+            f"make {n_rules} rules; at most {MAX_RULES} are allowed"))
+    return inputs
 
+
+def _read_outputs(ck, spec, scales):
+    keys = ("outputs",)
+    ck.table(spec, keys)
+    if not 1 <= len(spec) <= MAX_OUTPUTS:
+        ck.fail(keys, f"[outputs]: {len(spec)} outputs; 1 to {MAX_OUTPUTS} "
+                      "are allowed")
     outputs = []
-    for name, spec in rd.table(data, "outputs", "outputs").items():
-        section = f"outputs.{name}"
-        scale_name = spec.get("scale")
+    for name, item in spec.items():
+        section = keys + (name,)
+        ck.name(name, section, "output name")
+        what = f"output {name!r}"
+        ck.table(item, section, _OUTPUT, required=("bound", "terms"),
+                 what=what)
         scale = 1.0
-        if scale_name is not None:
+        if "scale" in item:
+            scale_name = ck.string(item["scale"], section + ("scale",),
+                                   f"{what}: scale")
             if scale_name not in scales:
-                rd.fail(rd.loc.key(section, "scale"),
-                        f"output {name!r}: scale {scale_name!r} has no value;"
-                        f" pass scales={{{scale_name!r}: ...}}")
-            scale = float(scales[scale_name])
-            if not (np.isfinite(scale) and scale > 0):
-                raise RuleBaseError(
-                    f"{path}: output {name!r}: scale {scale_name!r} must be "
-                    f"positive and finite, got {scales[scale_name]!r}")
-        names, tris = rd.terms(spec, section, f"output {name!r}", scale)
-        bound = spec.get("bound")
-        if (not isinstance(bound, list) or len(bound) != 2
-                or not all(isinstance(b, (int, float)) for b in bound)
-                or bound[0] > bound[1]):
-            rd.fail(rd.loc.key(section, "bound"),
-                    f"output {name!r}: bound must be [low, high] numbers, "
-                    f"got {bound!r}")
+                ck.fail(section + ("scale",), (
+                    f"{what}: scale {scale_name!r} has no value; pass "
+                    f"scales={{{scale_name!r}: ...}}"))
+            scale = scales[scale_name]
+            if (isinstance(scale, bool) or not isinstance(scale, numbers.Real)
+                    or not (math.isfinite(scale) and scale > 0)):
+                ck.fail(section + ("scale",), (
+                    f"{what}: scale {scale_name!r} must be positive and "
+                    f"finite, got {show(scales[scale_name])}"))
+            scale = float(scale)
+        lo, hi = ck.interval(item["bound"], section + ("bound",),
+                             f"{what}: bound")
+        clip = ck.boolean(item.get("clip", False), section + ("clip",),
+                          f"{what}: clip")
+        names, tris = ck.terms(item, section, what, max_terms=MAX_TERMS)
+        tol = 1e-12 * max(abs(lo), abs(hi), hi - lo)
+        for term, value in zip(names, gmir(tris)):
+            if not clip and not lo - tol <= value <= hi + tol:
+                ck.fail(section + ("terms", term), (
+                    f"{what} term {term!r}: its value (GMIR) {value:.6g} "
+                    f"lies outside the bound [{lo:g}, {hi:g}], so commands "
+                    f"would be clipped; move the term, widen the bound or "
+                    f"declare clip = true in [outputs.{name}]"))
         outputs.append(OutputVariable(
-            name, names, tris, tuple(scale * b for b in bound),
-            unit=str(spec.get("unit", "")),
-            description=str(spec.get("description", ""))))
+            name, names, scale * tris, (scale * lo, scale * hi),
+            unit=ck.string(item.get("unit", ""), section + ("unit",),
+                           f"{what}: unit"),
+            description=ck.string(item.get("description", ""),
+                                  section + ("description",),
+                                  f"{what}: description")))
+    return outputs
 
-    return _read_rule_table(rd, data, inputs, outputs, reliability,
-                            known_rel, path)
 
-
-def _read_rule_table(rd, data, inputs, outputs, reliability, known_rel, path):
-    rules = rd.table(data, "rules", "rules")
+def _read_rule_table(ck, rules, inputs, outputs, reliability, name, path):
+    keys = ("rules",)
     by_name = {v.name: (j, v) for j, v in enumerate(inputs)}
     out_names = [o.name for o in outputs]
     for key in ("rows", "columns"):
-        if rules.get(key) not in by_name:
-            rd.fail(rd.loc.key("rules", key),
-                    f"[rules] {key} = {rules.get(key)!r} is not an input; "
-                    "inputs: " + ", ".join(by_name))
-    if len(inputs) != 2 or rules["rows"] == rules["columns"]:
-        rd.fail(rd.loc.header("rules"),
-                "a rule table needs exactly two distinct inputs as rows "
-                "and columns")
-    if list(rules.get("outputs", out_names)) != out_names:
-        rd.fail(rd.loc.key("rules", "outputs"),
-                f"[rules] outputs {rules.get('outputs')!r} must list the "
-                f"outputs in order: {out_names}")
+        if not isinstance(rules[key], str) or rules[key] not in by_name:
+            ck.fail(keys + (key,), f"[rules] {key} = {show(rules[key])} is not"
+                                   " an input; inputs: " + ", ".join(by_name))
+    if rules["rows"] == rules["columns"]:
+        ck.fail(keys, "a rule table needs exactly two distinct inputs as "
+                      f"rows and columns, got {rules['rows']!r} for both")
+    given = rules.get("outputs", out_names)
+    if ck.name_list(given, keys + ("outputs",), "[rules] outputs") \
+            != out_names:
+        ck.fail(keys + ("outputs",), f"[rules] outputs {show(given)} must "
+                                     f"list the outputs in order: {out_names}")
     row_j, row_var = by_name[rules["rows"]]
     col_j, col_var = by_name[rules["columns"]]
-    default_rel = known_rel(rules.get("consequent_reliability", "U"),
-                            rd.loc.key("rules", "consequent_reliability"),
-                            "[rules] consequent_reliability")
-    table = rules.get("table")
-    if not isinstance(table, str):
-        rd.fail(rd.loc.key("rules", "table"), "[rules] table must be a string")
-    lines = [ln for ln in table.splitlines() if ln.strip()
-             and not ln.strip().startswith("#")]
+    default_rel = _known_reliability(
+        ck, reliability, rules.get("consequent_reliability", "U"),
+        keys + ("consequent_reliability",), "[rules] consequent_reliability")
+    table = ck.string(rules["table"], keys + ("table",), "[rules] table")
+    lines = ck.string_lines(keys + ("table",), table)
     if not lines:
-        rd.fail(rd.loc.key("rules", "table"), "[rules] table is empty")
-    header_line = rd.loc.key("rules", "table") + 1
-    header = lines[0].split()
+        ck.fail(keys + ("table",), "[rules] table is empty")
+    header_line, header = lines[0][0], lines[0][1].split()
+    hint = (" (the first line of the table must list the "
+            f"{col_var.name} terms)" if "|" in lines[0][1] else "")
     for term in header:
         if term not in col_var.term_names:
-            rd.fail(header_line, f"table header: unknown {col_var.name} term "
-                                 f"{term!r}; known: "
-                                 + ", ".join(col_var.term_names))
+            ck.fail(None, f"table header: unknown {col_var.name} term "
+                          f"{show(term)}; known: "
+                          + ", ".join(col_var.term_names) + hint, header_line)
     for term in col_var.term_names:
         if header.count(term) > 1:
-            rd.fail(header_line, f"table header: {col_var.name} term {term!r}"
-                                 " appears twice (duplicate rules)")
+            ck.fail(None, f"table header: {col_var.name} term {term!r}"
+                          " appears twice (duplicate rules)", header_line)
         if term not in header:
-            rd.fail(header_line, f"table header: {col_var.name} term {term!r}"
-                                 " has no column (missing rules)")
+            ck.fail(None, f"table header: {col_var.name} term {term!r}"
+                          " has no column (missing rules)", header_line)
     cols = [col_var.term_index(t) for t in header]
 
     ante, cons, ante_rel, cons_rel, labels = [], [], [], [], []
-    seen = {}
-    for line in lines[1:]:
+    seen = set()
+    for where, line in lines[1:]:
         if "|" not in line:
-            rd.fail(rd.loc.key("rules", "table"),
-                    f"table row {line.strip()!r}: expected 'TERM | cells'")
+            ck.fail(None, f"table row {show(line)}: expected 'TERM | cells'",
+                    where)
         label, cells = line.split("|", 1)
         label, cells = label.strip(), cells.split()
-        where = rd.loc.table_row(label, seen.get(label, 0))
-        seen[label] = seen.get(label, 0) + 1
         if label not in row_var.term_names:
-            rd.fail(where, f"table row {label!r}: unknown {row_var.name} term;"
-                           " known: " + ", ".join(row_var.term_names))
-        if seen[label] > 1:
-            rd.fail(where, f"table row {label!r}: duplicate row "
-                           "(duplicate rules)")
+            ck.fail(None, f"table row {show(label)}: unknown {row_var.name} "
+                          "term; known: " + ", ".join(row_var.term_names),
+                    where)
+        if label in seen:
+            ck.fail(None, f"table row {label!r}: duplicate row "
+                          "(duplicate rules)", where)
+        seen.add(label)
         if len(cells) != len(header):
-            rd.fail(where, f"table row {label!r}: {len(cells)} cells for "
-                           f"{len(header)} columns (missing or extra cell)")
+            ck.fail(None, f"table row {label!r}: {len(cells)} cells for "
+                          f"{len(header)} columns (missing or extra cell)",
+                    where)
         r = row_var.term_index(label)
         for col_term, c, cell in zip(header, cols, cells):
             rule = f"rule ({row_var.name}={label}, {col_var.name}={col_term})"
             parts = cell.split(",")
             if len(parts) != len(outputs):
-                rd.fail(where, f"{rule}: cell {cell!r} must give "
-                               f"{len(outputs)} consequents "
-                               f"({','.join(out_names)})")
+                ck.fail(None, f"{rule}: cell {show(cell)} must give "
+                              f"{len(outputs)} consequents "
+                              f"({','.join(out_names)})", where)
             terms, rels = [], []
             for out, part in zip(outputs, parts):
                 term, _, rel = part.partition(":")
                 if term not in out.term_names:
-                    rd.fail(where, f"{rule}: field {out.name!r}: unknown term "
-                                   f"{term!r}; known: "
-                                   + ", ".join(out.term_names))
+                    ck.fail(None, f"{rule}: field {out.name!r}: unknown term "
+                                  f"{show(term)}; known: "
+                                  + ", ".join(out.term_names), where)
                 terms.append(out.term_index(term))
-                rels.append(known_rel(rel or default_rel, where,
-                                      f"{rule}: field {out.name!r}"))
+                if rel and rel not in reliability:
+                    ck.fail(None, f"{rule}: field {out.name!r}: unknown "
+                                  f"reliability {show(rel)}; known: "
+                                  + ", ".join(reliability), where)
+                rels.append(rel or default_rel)
             row = [0, 0]
             row[row_j], row[col_j] = r, c
             ante.append(row)
@@ -302,13 +306,11 @@ def _read_rule_table(rd, data, inputs, outputs, reliability, known_rel, path):
             labels.append(f"{rule}, line {where}")
     missing = [t for t in row_var.term_names if t not in seen]
     if missing:
-        rd.fail(rd.loc.key("rules", "table"),
+        ck.fail(keys + ("table",),
                 f"table: no row for {row_var.name} term(s) "
                 + ", ".join(missing) + " (missing rules)")
-    meta = data.get("meta", {})
     return RuleBase(
         tuple(inputs), tuple(outputs), np.array(ante), np.array(cons),
         reliability, np.array(ante_rel, dtype=object),
         np.array(cons_rel, dtype=object),
-        name=str(meta.get("name", Path(path).stem)), source=str(path),
-        labels=tuple(labels))
+        name=str(name), source=str(path), labels=tuple(labels))

@@ -56,6 +56,8 @@ import numpy as np
 from ..._checks import check_positive
 from ...fuzzy.mamdani import DEFUZZIFICATIONS, MamdaniInference
 from ...fuzzy.mamdani_file import load_mamdani
+from ...fuzzy.rules import RuleBaseError
+from ...fuzzy.rulefile_schema import uncovered_point
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import tracking_error_in_block
 from ..unicycle import wrap_angle_scalar
@@ -304,7 +306,8 @@ def fuzzy_pid_controller(*, dt=0.05,
         the file's grids (201 points for K'p, K'd; 301 for alpha).
     tables : str, Path or MamdaniInference, optional
         Rule tables (default ``data/zhao_fgs_pid.toml``); an engine must
-        have outputs ``Kp_prime, Kd_prime, alpha`` and two inputs.
+        have outputs ``Kp_prime, Kd_prime, alpha`` and two inputs whose
+        terms cover [-1, 1] (the loops clip the normalised errors there).
     name : str, default "flpid"
     scenario : Scenario, optional
         Ignored (accepted because the registry passes it).
@@ -342,6 +345,13 @@ def fuzzy_pid_controller(*, dt=0.05,
             f"FL-PID tables {engine.source} must have two inputs (e, de) and "
             f"the outputs {_GAIN_OUTPUTS}, got inputs {engine.input_names} "
             f"and outputs {engine.output_names}")
+    for name, tri in zip(engine.input_names, engine.input_tri):
+        gap = uncovered_point(tri, -1.0, 1.0)
+        if gap is not None:      # the loops clip e_hat, de_hat to [-1, 1]
+            raise RuleBaseError(
+                f"FL-PID tables {engine.source}: no term of input {name!r} "
+                f"covers {gap!r}, but the loops feed it any value in "
+                "[-1, 1]; no rule would fire there")
     for o, (lo, hi) in zip(_GAIN_OUTPUTS, engine.universes):
         if o != "alpha" and (lo < 0.0 or hi > 1.0):
             raise ValueError(f"FL-PID tables {engine.source}: {o} must live "
