@@ -5,7 +5,8 @@ method spec (sections 1.2 and 2), not read from the shipped file or the
 package, so the tests that import it keep oracles independent of
 ``zfl_analysis.fuzzy``.  The file helpers write modified copies of the
 shipped rule file (``zfl_analysis/data/paper_table1.toml``) into a
-``tmp_path``.
+``tmp_path``; :func:`shipped_mamdani_text` is the FL-PID's rule-table file
+(``zfl_analysis/data/zhao_fgs_pid.toml``).
 """
 import numpy as np
 
@@ -62,6 +63,12 @@ def ruspini(cores):
 def shipped_text():
     """Text of the shipped rule file."""
     return default_rule_base_path().read_text(encoding="utf-8")
+
+
+def shipped_mamdani_text():
+    """Text of the shipped Mamdani rule-table file of the FL-PID."""
+    path = default_rule_base_path().with_name("zhao_fgs_pid.toml")
+    return path.read_text(encoding="utf-8")
 
 
 def write(tmp_path, text, name="edited.toml"):

@@ -1,15 +1,16 @@
 """Reading a two-input Mamdani rule-table file (TOML) into an engine.
 
 See :func:`load_mamdani` and ``zfl_analysis/data/zhao_fgs_pid.toml``.  The
-reading and the checks shared with the rule-base loader are in
-:mod:`.rulefile_schema`.
+reading (:mod:`.rulefile_source`) and the checks (:mod:`.rulefile_schema`)
+are shared with the rule-base loader.
 """
 import numpy as np
 
 from .mamdani import MamdaniInference
 from .rulefile_schema import (MAX_GRID_POINTS, MAX_MAMDANI_OUTPUT_TERMS,
-                              MAX_OUTPUTS, MAX_RULES, Checker, read_source,
+                              MAX_OUTPUTS, MAX_RULES, MIN_CORE_GAP, Checker,
                               show)
+from .rulefile_source import read_source
 from .sets import membership
 
 __all__ = ["load_mamdani"]
@@ -53,7 +54,11 @@ def _read_output(ck, name, sec, grid_override):
     ck.table(sec, keys, _OUTPUT, required=("terms",), what=what)
     for key in ("description", "unit"):
         ck.string(sec.get(key, ""), keys + (key,), f"{what}.{key}")
-    terms, tri = ck.terms(sec, keys, what, max_terms=MAX_MAMDANI_OUTPUT_TERMS)
+    terms, tri = ck.terms(sec, keys, what, max_terms=MAX_MAMDANI_OUTPUT_TERMS,
+                          singleton_error=(
+                              "a Mamdani output term needs a1 < a3 (a "
+                              "singleton has no area, so its centroid is "
+                              "undefined)"))
     if "universe" in sec:
         lo, hi = ck.interval(sec["universe"], keys + ("universe",),
                              f"{what}.universe", ("lo", "hi"))
@@ -63,18 +68,17 @@ def _read_output(ck, name, sec, grid_override):
                       f"{what}.grid_points", 2, MAX_GRID_POINTS)
     if grid_override is not None:       # an argument: the engine checks it
         grid = grid_override
+    resolution = MIN_CORE_GAP * (hi - lo)
+    ck.sides(terms, tri, keys + ("terms",), what, resolution)
     valid_grid = (isinstance(grid, (int, np.integer))
                   and 2 <= grid <= MAX_GRID_POINTS)
     y = np.linspace(lo, hi, grid if valid_grid else 2)
     for t, (term, (a1, _, a3)) in enumerate(zip(terms, tri.tolist())):
         tkeys = keys + ("terms", term)
-        if not a1 < a3:
-            ck.fail(tkeys, f"{what} term {term!r}: a Mamdani output term "
-                           "needs a1 < a3 (a singleton has no area, so its "
-                           "centroid is undefined)")
-        if not max(a1, lo) < min(a3, hi):
+        if not min(a3, hi) - max(a1, lo) >= resolution:
             ck.fail(tkeys, f"{what} term {term!r}: [{a1}, {a3}] has no area "
-                           f"inside the universe [{lo}, {hi}]; its centroid "
+                           f"inside the universe [{lo}, {hi}] (at least "
+                           f"{MIN_CORE_GAP:g} x its width); its centroid "
                            "would be undefined")
         if valid_grid and not membership(tri[t], y).max() > 0:
             ck.fail(tkeys, f"{what} term {term!r}: no point of the "
@@ -101,7 +105,7 @@ def load_mamdani(path, *, defuzzification="exact", grid_points=None):
     closest known one; input terms cover the span of their cores without
     a gap); every output term must have area inside its universe and a
     point of its grid.  Limits: 256 KiB, 64 terms per input, 9 per output,
-    1024 rules, 8 outputs, ``grid_points <= 100001``
+    1024 rules, 8 outputs, ``grid_points <= 2001``
     (``docs/method.md``, "Rule files").
 
     Parameters

@@ -6,8 +6,8 @@ and value is checked when the file is loaded (the format and its limits
 are in ``docs/method.md``, "Rule files"): a file that loads builds every
 engine and evaluates to finite commands, and a malformed one is refused
 with one :class:`RuleBaseError` naming the file, the line, the rule or key
-and the field.  The reading and the checks shared with the Mamdani loader
-are in :mod:`.rulefile_schema`.
+and the field.  The reading (:mod:`.rulefile_source`) and the checks
+(:mod:`.rulefile_schema`) are shared with the Mamdani loader.
 """
 import math
 import numbers
@@ -18,7 +18,8 @@ import numpy as np
 
 from .rules import RuleBase
 from .rulefile_schema import (MAX_OUTPUTS, MAX_RELIABILITIES, MAX_RULES,
-                              MAX_TERMS, Checker, read_source, show)
+                              MAX_TERMS, Checker, show)
+from .rulefile_source import read_source
 from .sets import gmir
 from .variables import LinguisticVariable, OutputVariable
 
@@ -75,7 +76,7 @@ def load_rule_base(path=None, *, scales=None):
     RuleBaseError
         Naming the file, line, rule and field of the first problem found;
         never another exception for any file content.  A missing file
-        raises :class:`~.rulefile_schema.RuleFileNotFoundError`, which is
+        raises :class:`~.rulefile_source.RuleFileNotFoundError`, which is
         both a RuleBaseError and a FileNotFoundError.
     """
     path = default_rule_base_path() if path is None else Path(path)
@@ -285,13 +286,13 @@ def _read_rule_table(ck, rules, inputs, outputs, reliability, name, path):
                               f"({','.join(out_names)})", where)
             terms, rels = [], []
             for out, part in zip(outputs, parts):
-                term, _, rel = part.partition(":")
+                term, colon, rel = part.partition(":")
                 if term not in out.term_names:
                     ck.fail(None, f"{rule}: field {out.name!r}: unknown term "
                                   f"{show(term)}; known: "
                                   + ", ".join(out.term_names), where)
                 terms.append(out.term_index(term))
-                if rel and rel not in reliability:
+                if colon and rel not in reliability:
                     ck.fail(None, f"{rule}: field {out.name!r}: unknown "
                                   f"reliability {show(rel)}; known: "
                                   + ", ".join(reliability), where)

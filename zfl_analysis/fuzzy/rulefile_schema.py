@@ -1,8 +1,9 @@
-"""Reading and type-checking rule files (TOML), shared by both loaders.
+"""Type-checking rule files (TOML) and their limits, shared by both loaders.
 
 :func:`load_rule_base` (:mod:`.rulefile`) and :func:`load_mamdani`
-(:mod:`.mamdani_file`) read their files with :func:`read_source` and check
-every value with a :class:`Checker`.  Every problem is one
+(:mod:`.mamdani_file`) read their files with
+:func:`.rulefile_source.read_source` and check every value with a
+:class:`Checker`.  Every problem is one
 :class:`~.rules.RuleBaseError` whose message starts ``"<file>, line <n>:"``
 (the line is left out only when the problem has none: a missing table, a
 file too large or unreadable) and names the key or field.
@@ -22,26 +23,17 @@ their batch memory with the number of rules; the limits on terms and
 rules bound both (``docs/method.md``, "Rule files").
 """
 import difflib
-import os
 import re
-import stat
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
-
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 from .rules import RuleBaseError
 from .sets import membership
 
 __all__ = ["MAX_FILE_BYTES", "MAX_TERMS", "MAX_MAMDANI_OUTPUT_TERMS",
            "MAX_RULES", "MAX_OUTPUTS", "MAX_RELIABILITIES", "MAX_ABS",
-           "MIN_CORE_GAP", "RuleFileNotFoundError", "Source", "read_source",
-           "Checker", "show"]
+           "MIN_CORE_GAP", "MAX_GRID_POINTS", "Checker", "show", "dotted",
+           "uncovered_point"]
 
 #: Largest rule file read, in bytes (checked before parsing).
 MAX_FILE_BYTES = 256 * 1024
@@ -61,7 +53,7 @@ MAX_ABS = 1e12
 #: of the cores (finer terms cannot be told apart in double precision).
 MIN_CORE_GAP = 1e-9
 #: Most points of a Mamdani output's discrete-centroid grid.
-MAX_GRID_POINTS = 100001
+MAX_GRID_POINTS = 2001
 #: Names of variables, terms and reliabilities: word characters, then word
 #: characters, ``.``, ``+`` or ``-`` (no spaces, ``,``, ``:``, ``|``, ``#``,
 #: which the rule tables use as separators).
@@ -69,15 +61,13 @@ NAME_RE = re.compile(r"\w[\w.+\-]*")
 MAX_NAME_LENGTH = 40
 
 
-class RuleFileNotFoundError(RuleBaseError, FileNotFoundError):
-    """A rule file that does not exist (both a RuleBaseError and a
-    FileNotFoundError)."""
-
-
 def show(value, width=60):
     """``repr(value)`` on one line, shortened to about `width` characters."""
-    text = repr(value)
-    return text if len(text) <= width else text[:width - 5] + " ...)"
+    try:
+        text = repr(value)
+    except ValueError:                  # an integer of > 4300 digits
+        text = f"<integer of {len(format(value, 'x')) * 1.2:.0f}+ digits>"
+    return text if len(text) <= width else text[:width - 4] + " ..."
 
 
 def _kind(value):
@@ -90,258 +80,6 @@ def _kind(value):
         if isinstance(value, cls):
             return name
     return "a date/time"
-
-
-# ------------------------------------------------------------ reading
-@dataclass(frozen=True)
-class Source:
-    """A parsed rule file: its path, text, TOML data and key lines."""
-
-    path: Path
-    text: str
-    data: dict
-    locator: "Locator"
-
-
-def read_source(path, kind="rule"):
-    """Read, decode and parse a rule file, refusing it with a RuleBaseError.
-
-    The size is checked (from ``stat`` and again while reading) before
-    anything is parsed; non-UTF-8 bytes, invalid TOML and nesting too deep
-    for the parser are reported with their line.
-
-    Parameters
-    ----------
-    path : str or Path
-    kind : str
-        What the file is, for messages (``"rule"``, ``"rule-table"``).
-
-    Returns
-    -------
-    Source
-
-    Raises
-    ------
-    RuleFileNotFoundError
-        If `path` does not exist.
-    RuleBaseError
-        For every other problem.
-    """
-    path = Path(path)
-    try:
-        info = os.stat(path)
-        if not stat.S_ISREG(info.st_mode):
-            raise RuleBaseError(f"{path}: cannot read {kind} file: not a "
-                                "regular file")
-        if info.st_size > MAX_FILE_BYTES:
-            raise RuleBaseError(_too_large(path, kind, info.st_size))
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_FILE_BYTES + 1)
-    except FileNotFoundError:
-        raise RuleFileNotFoundError(
-            f"{path}: cannot read {kind} file: no such file") from None
-    except OSError as exc:
-        raise RuleBaseError(f"{path}: cannot read {kind} file: "
-                            f"{exc.strerror or exc}") from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise RuleBaseError(_too_large(path, kind, len(raw)))
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = raw.count(b"\n", 0, exc.start) + 1
-        col = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
-        raise RuleBaseError(
-            f"{path}, line {line}: not UTF-8 text: byte "
-            f"0x{raw[exc.start]:02x} at column {col} ({exc.reason}); a "
-            f"{kind} file is TOML text") from None
-    text = text[1:] if text.startswith("\ufeff") else text   # editors' BOM
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else "parse error"
-        m = re.search(r"line (\d+)", msg)
-        line = int(m.group(1)) if m else text.count("\n") + 1
-        raise RuleBaseError(f"{path}, line {line}: not valid TOML: {msg}") \
-            from None
-    except RecursionError:
-        raise RuleBaseError(f"{path}: not valid TOML for a {kind} file: "
-                            "values nested too deeply") from None
-    return Source(path, text, data, Locator(text))
-
-
-def _too_large(path, kind, size):
-    return (f"{path}: {size} bytes: a {kind} file may have at most "
-            f"{MAX_FILE_BYTES} bytes ({MAX_FILE_BYTES // 1024} KiB)")
-
-
-class Locator:
-    """Line numbers of the tables, keys and array elements of a TOML text.
-
-    The text must already have parsed (every line found is then exact); if
-    the scan meets something it does not expect it stops, and later keys
-    fall back to the line of their table.
-    """
-
-    _ESC_OR_END = re.compile(r'\\.|"""', re.S)
-    _BARE = re.compile(r"[A-Za-z0-9_\-]+")
-    _SCALAR = re.compile(r"[^,\]\}#\n]*")
-    _MAX_DEPTH = 64
-
-    def __init__(self, text):
-        self.lines, self.strings = {}, {}
-        self.raw_lines = text.splitlines()
-        self._t, self._i, self._n = text, 0, 1
-        try:
-            self._scan()
-        except (IndexError, ValueError, AttributeError, tomllib.TOMLDecodeError,
-                RecursionError):
-            pass
-        del self._t
-
-    def line(self, keys):
-        """Line of `keys` (a tuple path), else of its nearest parent, or None."""
-        keys = tuple(keys)
-        while keys:
-            if keys in self.lines:
-                return self.lines[keys]
-            keys = keys[:-1]
-        return None
-
-    # --------------------------------------------------------- the scan
-    def _mark(self, keys):
-        self.lines.setdefault(tuple(keys), self._n)
-
-    def _skip(self, chars=" \t", comments=False):
-        t = self._t
-        while self._i < len(t):
-            c = t[self._i]
-            if c in chars:
-                self._n += c == "\n"
-                self._i += 1
-            elif comments and c == "#":
-                while self._i < len(t) and t[self._i] != "\n":
-                    self._i += 1
-            else:
-                break
-
-    def _scan(self):
-        t, table, arrays = self._t, (), {}
-        while True:
-            self._skip(" \t\r\n", comments=True)
-            if self._i >= len(t):
-                return
-            if t[self._i] == "[":
-                double = t.startswith("[[", self._i)
-                self._i += 2 if double else 1
-                keys = tuple(self._key())
-                self._skip()
-                self._i += 2 if double else 1
-                for k in range(1, len(keys) + 1):
-                    self._mark(keys[:k])
-                if double:
-                    index = arrays.get(keys, 0)
-                    arrays[keys] = index + 1
-                    keys += (index,)
-                    self._mark(keys)
-                table = keys
-            else:
-                keys = self._key()
-                self._skip()
-                self._i += 1                                    # "="
-                for k in range(1, len(keys) + 1):
-                    self._mark(table + tuple(keys[:k]))
-                self._skip()
-                self._value(table + tuple(keys), 0)
-
-    def _key(self):
-        t, keys = self._t, []
-        while True:
-            self._skip()
-            c = t[self._i]
-            if c == '"':
-                start = self._i
-                self._basic_string()
-                keys.append(tomllib.loads("k = " + t[start:self._i])["k"])
-            elif c == "'":
-                end = t.index("'", self._i + 1)
-                keys.append(t[self._i + 1:end])
-                self._i = end + 1
-            else:
-                m = self._BARE.match(t, self._i)
-                keys.append(m.group())
-                self._i = m.end()
-            self._skip()
-            if t[self._i] != ".":
-                return keys
-            self._i += 1
-
-    def _basic_string(self):
-        t, j = self._t, self._i + 1
-        while t[j] != '"':
-            j += 2 if t[j] == "\\" else 1
-        self._i = j + 1
-
-    def _multiline(self, keys, delim):
-        t = self._t
-        start = self._i + 3
-        if delim == '"""':
-            end = next(m.start() for m in self._ESC_OR_END.finditer(t, start)
-                       if m.group() == '"""')
-        else:
-            end = t.index("'''", start)
-        end += 3
-        for _ in range(2):            # up to two quotes end the content
-            if end < len(t) and t[end] == delim[0]:
-                end += 1
-        first = self._n + (1 if t.startswith(("\n", "\r\n"), start) else 0)
-        self.strings[keys] = first
-        self._n += t.count("\n", self._i, end)
-        self._i = end
-
-    def _value(self, keys, depth):
-        if depth > self._MAX_DEPTH:
-            raise ValueError("nested too deeply")
-        t = self._t
-        c = t[self._i]
-        if t.startswith('"""', self._i) or t.startswith("'''", self._i):
-            self._multiline(keys, t[self._i:self._i + 3])
-        elif c == '"':
-            self._basic_string()
-        elif c == "'":
-            self._i = t.index("'", self._i + 1) + 1
-        elif c == "[":
-            self._i += 1
-            index = 0
-            while True:
-                self._skip(" \t\r\n", comments=True)
-                if t[self._i] == "]":
-                    self._i += 1
-                    return
-                self._mark(keys + (index,))
-                self._value(keys + (index,), depth + 1)
-                index += 1
-                self._skip(" \t\r\n", comments=True)
-                if t[self._i] == ",":
-                    self._i += 1
-        elif c == "{":
-            self._i += 1
-            while True:
-                self._skip()
-                if t[self._i] == "}":
-                    self._i += 1
-                    return
-                sub = self._key()
-                self._skip()
-                self._i += 1                                    # "="
-                for k in range(1, len(sub) + 1):
-                    self._mark(keys + tuple(sub[:k]))
-                self._skip()
-                self._value(keys + tuple(sub), depth + 1)
-                self._skip()
-                if t[self._i] == ",":
-                    self._i += 1
-        else:
-            self._i = self._SCALAR.match(t, self._i).end()
 
 
 # ------------------------------------------------------------ checking
@@ -431,8 +169,7 @@ class Checker:
         if (not isinstance(value, list) or len(value) != count
                 or not all(isinstance(a, (int, float))
                            and not isinstance(a, bool) for a in value)):
-            self.fail(keys, f"{what}: must be {form} numbers, got "
-                            f"{show(value)}")
+            self.fail(keys, f"{what}: must be {form}, got {show(value)}")
         for k, a in enumerate(value):
             if not abs(a) <= MAX_ABS:        # also NaN; before float(): 10**400
                 self.fail(keys + (k,), f"{what}: {show(a)} must be finite "
@@ -454,7 +191,7 @@ class Checker:
     def interval(self, value, keys, what, names=("low", "high")):
         """`value` as two floats ``[low, high]`` with ``low < high``."""
         form = f"[{names[0]}, {names[1]}]"
-        lo, hi = self.numbers(value, keys, what, 2, form)
+        lo, hi = self.numbers(value, keys, what, 2, f"two numbers {form}")
         if not lo < hi:
             self.fail(keys, f"{what}: must be {form} with {names[0]} < "
                             f"{names[1]}, got {show(value)}")
@@ -487,16 +224,18 @@ class Checker:
                             f"{show(value)}")
         return value
 
-    def terms(self, spec, keys, what, max_terms=MAX_TERMS, min_terms=1):
+    def terms(self, spec, keys, what, max_terms=MAX_TERMS, min_terms=1,
+              singleton_error=None):
         """Names and triangles, shape (n, 3), of ``spec["terms"]``.
 
         A term with ``a1 == a3`` must be listed in ``spec["singletons"]``
-        (and every listed term must be one).
+        (and every listed term must be one); with `singleton_error` given,
+        a singleton is refused with that message instead.
         """
         terms = spec.get("terms")
         tkeys = keys + ("terms",)
         if not isinstance(terms, dict) or not terms:
-            self.fail(keys, f"{what}: needs a non-empty table "
+            self.fail(tkeys, f"{what}: needs a non-empty table "
                             f"[{dotted(tkeys)}] of triangles, got "
                             f"{show(terms) if 'terms' in spec else 'none'}")
         if not min_terms <= len(terms) <= max_terms:
@@ -508,6 +247,9 @@ class Checker:
             tris.append(self.triangle(value, tkeys + (term,),
                                       f"{what} term {term!r}"))
             names.append(term)
+            if singleton_error and tris[-1][0] == tris[-1][2]:
+                self.fail(tkeys + (term,), f"{what} term {term!r}: "
+                                           + singleton_error)
         declared = self.name_list(spec.get("singletons", []),
                                   keys + ("singletons",), f"{what}: singletons")
         for term in declared:
@@ -541,9 +283,10 @@ class Checker:
                     f"{cores[k - 1]}"))
             if not cores[k] - cores[k - 1] > gap:
                 self.fail(tkeys + (names[k],), (
-                    f"{what} term {names[k]!r}: core {cores[k]} is within "
-                    f"{MIN_CORE_GAP:g} of the span of the cores of "
-                    f"{names[k - 1]!r} ({cores[k - 1]})"))
+                    f"{what} term {names[k]!r}: core {cores[k]} is closer "
+                    f"than {MIN_CORE_GAP:g} x the span of the cores to the "
+                    f"core of {names[k - 1]!r} ({cores[k - 1]})"))
+        self.sides(names, tris, tkeys, what, gap)
         x = uncovered_point(tris, cores[0], cores[-1])
         if x is not None:
             left = int(np.searchsorted(cores, x, side="right")) - 1
@@ -552,6 +295,18 @@ class Checker:
                 f"{names[left]!r} and {names[left + 1]!r}); no rule would "
                 "fire there: close the gap"))
         return names, tris
+
+
+    def sides(self, names, tris, tkeys, what, resolution):
+        """Every side of every triangle is vertical (0) or at least
+        `resolution` wide (steeper sides overflow the engines' slopes)."""
+        for term, (a1, a2, a3) in zip(names, tris.tolist()):
+            for side, width in (("left", a2 - a1), ("right", a3 - a2)):
+                if 0 < width < resolution:
+                    self.fail(tkeys + (term,), (
+                        f"{what} term {term!r}: its {side} side is {width:g} "
+                        f"wide, less than {MIN_CORE_GAP:g} x the span "
+                        f"({resolution:g}); make it 0 (a shoulder) or wider"))
 
 
 def uncovered_point(triangles, lo, hi):
