@@ -345,13 +345,13 @@ def fuzzy_pid_controller(*, dt=0.05,
             f"FL-PID tables {engine.source} must have two inputs (e, de) and "
             f"the outputs {_GAIN_OUTPUTS}, got inputs {engine.input_names} "
             f"and outputs {engine.output_names}")
-    for name, tri in zip(engine.input_names, engine.input_tri):
+    for input_name, tri in zip(engine.input_names, engine.input_tri):
         gap = uncovered_point(tri, -1.0, 1.0)
         if gap is not None:      # the loops clip e_hat, de_hat to [-1, 1]
             raise RuleBaseError(
-                f"FL-PID tables {engine.source}: no term of input {name!r} "
-                f"covers {gap!r}, but the loops feed it any value in "
-                "[-1, 1]; no rule would fire there")
+                f"FL-PID tables {engine.source}: no term of input "
+                f"{input_name!r} covers {gap!r}, but the loops feed it any "
+                "value in [-1, 1]; no rule would fire there")
     for o, (lo, hi) in zip(_GAIN_OUTPUTS, engine.universes):
         if o != "alpha" and (lo < 0.0 or hi > 1.0):
             raise ValueError(f"FL-PID tables {engine.source}: {o} must live "
