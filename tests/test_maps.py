@@ -256,11 +256,15 @@ def test_unknown_map_name():
 def test_commands_are_clipped_to_the_stated_bound(tmp_path, name):
     """Spec §3.6: clip to [0, 0.5] x [-omega_max, omega_max] as a guard. A
     user file whose consequents exceed the bound (F = 0.7 m/s, P = 1.3
-    omega_max) still yields commands inside it, on both paths."""
+    omega_max) still yields commands inside it, on both paths. (The loader
+    refuses such consequents unless the output declares ``clip = true``.)"""
     from zfl_analysis.fuzzy import default_rule_base_path
     text = default_rule_base_path().read_text(encoding="utf-8")
     for old, new in (("F  = [ 0.375, 0.500, 0.625]", "F  = [0.6, 0.7, 0.8]"),
-                     ("P  = [ 0.75,  1.00,  1.25]", "P  = [1.2, 1.3, 1.4]")):
+                     ("P  = [ 0.75,  1.00,  1.25]", "P  = [1.2, 1.3, 1.4]"),
+                     ("bound = [0.0, 0.5]", "bound = [0.0, 0.5]\nclip = true"),
+                     ("bound = [-1.0, 1.0]",
+                      "bound = [-1.0, 1.0]\nclip = true")):
         assert text.count(old) == 1
         text = text.replace(old, new)
     path = tmp_path / "loud.toml"

@@ -269,6 +269,10 @@ RULE_ATTACKS = [
      ["bytes", "at most 262144 bytes (256 KiB)"]),
     ("nested_too_deeply", lambda t: "a = " + "[" * 5000 + "]" * 5000 + "\n" + t,
      None, ["nested too deeply"]),
+    # the TOML parser's time is quadratic in a key's dotted parts (this one
+    # would take minutes and gigabytes): refused before parsing
+    ("dotted_key_chain", lambda t: t + "\n[rules.x" + ".b" * 100000 + "]\n",
+     r"^\[rules\.x\.b", ["more than 8 dotted parts"]),
 ]
 
 MAMDANI_ATTACKS = [

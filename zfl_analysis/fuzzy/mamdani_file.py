@@ -104,8 +104,9 @@ def load_mamdani(path, *, defuzzification="exact", grid_points=None):
     :func:`~zfl_analysis.fuzzy.load_rule_base` (unknown keys suggest the
     closest known one; input terms cover the span of their cores without
     a gap); every output term must have area inside its universe and a
-    point of its grid.  Limits: 256 KiB, 64 terms per input, 9 per output,
-    1024 rules, 8 outputs, ``grid_points <= 2001``
+    point of its grid.  Limits: 256 KiB and keys of at most 8 dotted parts
+    (checked before parsing), 64 terms per input, 9 per output, 1024
+    rules, 8 outputs, ``grid_points <= 2001``
     (``docs/method.md``, "Rule files").
 
     Parameters

@@ -52,10 +52,11 @@ def load_rule_base(path=None, *, scales=None):
     reliabilities in [0, 1] and not identically 0, a term with
     ``a1 == a3`` only if listed in its variable's ``singletons``.
 
-    Limits: a file of at most 256 KiB (checked before parsing), at most
-    64 terms per variable, 1024 rules, 8 outputs and 32 reliability terms
-    (``rulefile_schema.MAX_*``); within them, building every engine takes
-    a few MB (``docs/method.md``, "Rule files").
+    Limits: a file of at most 256 KiB and keys of at most 8 dotted parts
+    (both checked before parsing), at most 64 terms per variable, 1024
+    rules, 8 outputs and 32 reliability terms (``rulefile_schema.MAX_*``);
+    within them, loading takes under a second and building every engine
+    a few MiB (``docs/method.md``, "Rule files").
 
     Parameters
     ----------
@@ -131,7 +132,7 @@ def _read_inputs(ck, spec, reliability):
     if len(spec) != 2:
         ck.fail(keys + tuple(list(spec)[2:3]), (
             f"[inputs] must define exactly two inputs (the rows and columns"
-            f" of [rules] table), got {len(spec)}: "
+            f" of the [rules] table), got {len(spec)}: "
             + (", ".join(map(str, spec)) or "none")))
     inputs = []
     for name, item in spec.items():

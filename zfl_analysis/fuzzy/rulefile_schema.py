@@ -11,7 +11,8 @@ file too large or unreadable) and names the key or field.
 Limits
 ------
 A rule file is refused, before it is parsed, if it is larger than
-:data:`MAX_FILE_BYTES` (256 KiB; the shipped files are about 6 KiB).
+:data:`MAX_FILE_BYTES` (256 KiB; the shipped files are about 6 KiB) or
+has a key of more than :data:`MAX_KEY_PARTS` (8) dotted parts.
 After parsing, a variable may have at most :data:`MAX_TERMS` (64) terms,
 a Mamdani output at most :data:`MAX_MAMDANI_OUTPUT_TERMS` (9), a table at
 most :data:`MAX_RULES` (1024) rules, a file at most :data:`MAX_OUTPUTS`
@@ -32,7 +33,8 @@ from .sets import membership
 
 __all__ = ["MAX_FILE_BYTES", "MAX_TERMS", "MAX_MAMDANI_OUTPUT_TERMS",
            "MAX_RULES", "MAX_OUTPUTS", "MAX_RELIABILITIES", "MAX_ABS",
-           "MIN_CORE_GAP", "MAX_GRID_POINTS", "Checker", "show", "dotted",
+           "MIN_CORE_GAP", "MAX_GRID_POINTS", "MAX_KEY_PARTS", "Checker",
+           "show", "dotted",
            "uncovered_point"]
 
 #: Largest rule file read, in bytes (checked before parsing).
@@ -52,6 +54,10 @@ MAX_ABS = 1e12
 #: Smallest gap between consecutive input cores, as a fraction of the span
 #: of the cores (finer terms cannot be told apart in double precision).
 MIN_CORE_GAP = 1e-9
+#: Most dotted parts of one key or table name (``inputs.D.terms.VN`` has
+#: 4); checked before parsing, since the TOML parser's time is quadratic in
+#: them.
+MAX_KEY_PARTS = 8
 #: Most points of a Mamdani output's discrete-centroid grid.
 MAX_GRID_POINTS = 2001
 #: Names of variables, terms and reliabilities: word characters, then word

@@ -19,9 +19,15 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 from .rules import RuleBaseError
-from .rulefile_schema import MAX_FILE_BYTES
+from .rulefile_schema import MAX_FILE_BYTES, MAX_KEY_PARTS
 
 __all__ = ["RuleFileNotFoundError", "Source", "read_source", "Locator"]
+
+_PART = r"""(?:[A-Za-z0-9_\-]+|"(?:[^"\\\n]|\\.)*"|'[^'\n]*')"""
+#: A key or table name of more than MAX_KEY_PARTS parts, where keys start.
+_LONG_KEY = re.compile(r"(?m)(?:^|[\[{,])[ \t]*" + _PART
+                       + r"(?:[ \t]*\.[ \t]*" + _PART
+                       + r"){%d,}" % MAX_KEY_PARTS)
 
 
 class RuleFileNotFoundError(RuleBaseError, FileNotFoundError):
@@ -91,6 +97,12 @@ def read_source(path, kind="rule"):
             f"0x{raw[exc.start]:02x} at column {col} ({exc.reason}); a "
             f"{kind} file is TOML text") from None
     text = text[1:] if text.startswith("\ufeff") else text   # editors' BOM
+    m = _LONG_KEY.search(text)
+    if m:
+        line = text.count("\n", 0, m.start()) + 1
+        raise RuleBaseError(
+            f"{path}, line {line}: a key or table name of more than "
+            f"{MAX_KEY_PARTS} dotted parts (a {kind} file needs at most 4)")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
