@@ -292,7 +292,6 @@ class Checker:
                     f"{what} term {names[k]!r}: core {cores[k]} is closer "
                     f"than {MIN_CORE_GAP:g} x the span of the cores to the "
                     f"core of {names[k - 1]!r} ({cores[k - 1]})"))
-        self.sides(names, tris, tkeys, what, gap)
         x = uncovered_point(tris, cores[0], cores[-1])
         if x is not None:
             left = int(np.searchsorted(cores, x, side="right")) - 1
@@ -305,7 +304,8 @@ class Checker:
 
     def sides(self, names, tris, tkeys, what, resolution):
         """Every side of every triangle is vertical (0) or at least
-        `resolution` wide (steeper sides overflow the engines' slopes)."""
+        `resolution` wide (the Mamdani exact centroid overflows on steeper
+        sides)."""
         for term, (a1, a2, a3) in zip(names, tris.tolist()):
             for side, width in (("left", a2 - a1), ("right", a3 - a2)):
                 if 0 < width < resolution:
