@@ -34,7 +34,7 @@ from .sets import membership
 __all__ = ["MAX_FILE_BYTES", "MAX_TERMS", "MAX_MAMDANI_OUTPUT_TERMS",
            "MAX_RULES", "MAX_OUTPUTS", "MAX_RELIABILITIES", "MAX_ABS",
            "MIN_CORE_GAP", "MAX_GRID_POINTS", "MAX_KEY_PARTS", "Checker",
-           "show", "dotted",
+           "show", "dotted", "display_path",
            "uncovered_point"]
 
 #: Largest rule file read, in bytes (checked before parsing).
@@ -67,12 +67,19 @@ NAME_RE = re.compile(r"\w[\w.+\-]*")
 MAX_NAME_LENGTH = 40
 
 
+def display_path(path):
+    """`path` as messages show it: as is, or quoted if it has a newline or
+    another non-printable character (a message is one line)."""
+    text = str(path)
+    return text if text.isprintable() else repr(text)
+
+
 def show(value, width=60):
     """``repr(value)`` on one line, shortened to about `width` characters."""
     try:
         text = repr(value)
     except ValueError:                  # an integer of > 4300 digits
-        text = f"<integer of {len(format(value, 'x')) * 1.2:.0f}+ digits>"
+        text = f"<an integer of {int(value.bit_length() * 0.30103)} digits>"
     return text if len(text) <= width else text[:width - 4] + " ..."
 
 
@@ -95,14 +102,15 @@ def dotted(keys):
 
 
 class Checker:
-    """Type checks of the values of one :class:`Source`, failing with lines.
+    """Type checks of the values of one parsed file
+    (:class:`~.rulefile_source.Source`), failing with lines.
 
     Every method takes the key path ``keys`` (a tuple) of the value it
     checks, so the error can name the key and its line.
     """
 
     def __init__(self, source):
-        self.path, self.loc = str(source.path), source.locator
+        self.path, self.loc = display_path(source.path), source.locator
 
     def fail(self, keys, what, line=None):
         """Raise the RuleBaseError ``"<file>, line <n>: <what>"``."""
@@ -131,7 +139,10 @@ class Checker:
     def unknown(self, keys, key, item, allowed):
         """Fail for an unknown `key`, suggesting the closest allowed one."""
         kind = "table" if isinstance(item, dict) else "key"
-        name = f"[{dotted(keys + (key,))}]" if kind == "table" else repr(key)
+        name = (f"[{dotted(keys + (key,))}]" if kind == "table"
+                else repr(key))
+        if len(name) > 80:
+            name = name[:76] + " ..."
         close = difflib.get_close_matches(str(key), list(allowed), n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         where = f"[{dotted(keys)}]: " if keys else ""
@@ -261,7 +272,7 @@ class Checker:
         for term in declared:
             if term not in terms:
                 self.fail(keys + ("singletons",),
-                          f"{what}: singletons lists {term!r}, which is not "
+                          f"{what}: singletons lists {show(term)}, which is not "
                           "a term; terms: " + ", ".join(names))
         for term, (a1, _, a3) in zip(names, tris):
             if (a1 == a3) != (term in declared):
@@ -300,7 +311,6 @@ class Checker:
                 f"{names[left]!r} and {names[left + 1]!r}); no rule would "
                 "fire there: close the gap"))
         return names, tris
-
 
     def sides(self, names, tris, tkeys, what, resolution):
         """Every side of every triangle is vertical (0) or at least

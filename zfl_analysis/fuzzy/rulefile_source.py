@@ -19,7 +19,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 from .rules import RuleBaseError
-from .rulefile_schema import MAX_FILE_BYTES, MAX_KEY_PARTS
+from .rulefile_schema import MAX_FILE_BYTES, MAX_KEY_PARTS, display_path
 
 __all__ = ["RuleFileNotFoundError", "Source", "read_source", "Locator"]
 
@@ -70,30 +70,31 @@ def read_source(path, kind="rule"):
         For every other problem.
     """
     path = Path(path)
+    where = display_path(path)
     try:
         info = os.stat(path)
         if not stat.S_ISREG(info.st_mode):
-            raise RuleBaseError(f"{path}: cannot read {kind} file: not a "
+            raise RuleBaseError(f"{where}: cannot read {kind} file: not a "
                                 "regular file")
         if info.st_size > MAX_FILE_BYTES:
-            raise RuleBaseError(_too_large(path, kind, info.st_size))
+            raise RuleBaseError(_too_large(where, kind, info.st_size))
         with open(path, "rb") as fh:
             raw = fh.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
         raise RuleFileNotFoundError(
-            f"{path}: cannot read {kind} file: no such file") from None
-    except OSError as exc:
-        raise RuleBaseError(f"{path}: cannot read {kind} file: "
-                            f"{exc.strerror or exc}") from None
+            f"{where}: cannot read {kind} file: no such file") from None
+    except (OSError, ValueError) as exc:     # ValueError: a NUL in the path
+        raise RuleBaseError(f"{where}: cannot read {kind} file: "
+                            f"{getattr(exc, 'strerror', None) or exc}") from None
     if len(raw) > MAX_FILE_BYTES:
-        raise RuleBaseError(_too_large(path, kind, len(raw)))
+        raise RuleBaseError(_too_large(where, kind, len(raw)))
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw.count(b"\n", 0, exc.start) + 1
         col = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
         raise RuleBaseError(
-            f"{path}, line {line}: not UTF-8 text: byte "
+            f"{where}, line {line}: not UTF-8 text: byte "
             f"0x{raw[exc.start]:02x} at column {col} ({exc.reason}); a "
             f"{kind} file is TOML text") from None
     text = text[1:] if text.startswith("\ufeff") else text   # editors' BOM
@@ -101,7 +102,7 @@ def read_source(path, kind="rule"):
     if m:
         line = text.count("\n", 0, m.start()) + 1
         raise RuleBaseError(
-            f"{path}, line {line}: a key or table name of more than "
+            f"{where}, line {line}: a key or table name of more than "
             f"{MAX_KEY_PARTS} dotted parts (a {kind} file needs at most 4)")
     try:
         data = tomllib.loads(text)
@@ -109,22 +110,22 @@ def read_source(path, kind="rule"):
         msg = str(exc).splitlines()[0] if str(exc) else "parse error"
         m = re.search(r"line (\d+)", msg)
         line = int(m.group(1)) if m else text.count("\n") + 1
-        raise RuleBaseError(f"{path}, line {line}: not valid TOML: {msg}") \
+        raise RuleBaseError(f"{where}, line {line}: not valid TOML: {msg}") \
             from None
     except RecursionError:
-        raise RuleBaseError(f"{path}: not valid TOML for a {kind} file: "
+        raise RuleBaseError(f"{where}: not valid TOML for a {kind} file: "
                             "values nested too deeply") from None
     except ValueError:                  # int() of more than 4300 digits
         m = re.search(r"\d{4301,}", text)
         line = text.count("\n", 0, m.start()) + 1 if m else None
-        at = f"{path}, line {line}" if line else str(path)
+        at = f"{where}, line {line}" if line else where
         raise RuleBaseError(f"{at}: not valid TOML for a {kind} file: an "
                             "integer of more than 4300 digits") from None
     return Source(path, text, data, Locator(text))
 
 
-def _too_large(path, kind, size):
-    return (f"{path}: {size} bytes: a {kind} file may have at most "
+def _too_large(where, kind, size):
+    return (f"{where}: {size} bytes: a {kind} file may have at most "
             f"{MAX_FILE_BYTES} bytes ({MAX_FILE_BYTES // 1024} KiB)")
 
 
