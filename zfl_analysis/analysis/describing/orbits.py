@@ -143,16 +143,27 @@ def _rates(applied, e):
     return w
 
 
+def _rotate(v, shift):
+    """``np.roll(v, shift)`` of a 1-D array, without its generic overhead.
+
+    The root search calls :func:`_residual` tens of thousands of times on
+    2-12 samples, where ``np.roll`` costs more than the arithmetic; the
+    values are the same (a copy in the same order).
+    """
+    k = shift % v.size
+    return v.copy() if k == 0 else np.concatenate((v[-k:], v[:-k]))
+
+
 def _residual(x, F, loop):
     h, d = loop.h, loop.delay
-    u = F(x)
-    applied = np.roll(u, d)
+    u = np.asarray(F(x), dtype=float)
+    applied = _rotate(u, d)
     step = h * applied
     if loop.lag > 0:
         e, c = _step_terms(loop)
         w = _rates(applied, e)
         step = step + (w - applied) * c
-    return np.roll(x, -1) - x + step
+    return _rotate(x, -1) - x + step
 
 
 def _slope(F, x):
@@ -232,7 +243,8 @@ def periodic_orbit(nonlinearity, loop, guess, tol=1e-10):
     u = F(best)
     rates = None
     if loop.lag > 0:
-        rates = _rates(np.roll(u, loop.delay), _step_terms(loop)[0])
+        rates = _rates(_rotate(np.asarray(u, dtype=float), loop.delay),
+                       _step_terms(loop)[0])
     return PeriodicOrbit(best.copy(), np.asarray(u, dtype=float), rates,
                          loop.h, _multipliers(best, F, loop), best_res)
 
