@@ -17,13 +17,18 @@ Each subcommand is a module of this package (:mod:`.run`,
 :mod:`.bench`) that owns its parser; :mod:`.common` holds what they
 share. User errors (an unknown controller or scenario, a bad rule-base
 file, a bad number) print one line ``zfl-analysis: error: ...`` on stderr
-and exit with status 2. :func:`main` returns the exit status instead of
-raising, so it can be called in-process.
+and exit with status 2; so does a run that fails for a reason the user
+can act on (a controller diverging for the options given). Ctrl-C prints
+one line saying what it interrupted and exits with status 130;
+``reproduce`` leaves its output folder as it was unless the run completed.
+:func:`main` returns the exit status instead of raising, so it can be
+called in-process.
 """
 import os
 import sys
 from importlib.metadata import PackageNotFoundError, version
 
+from ..paper.reproduce import Interrupted
 from . import analysis, bench, reproduce, run
 from .common import PROG, Parser, UserError
 
@@ -64,7 +69,8 @@ def main(argv=None):
     -------
     int
         0 on success, 2 on a user error (reported as one line on stderr),
-        or the status of the benchmark suite.
+        130 on Ctrl-C (one line saying what was interrupted), or the
+        status of the benchmark suite.
     """
     try:
         args = build_parser().parse_args(argv)
@@ -74,6 +80,15 @@ def main(argv=None):
         return 2
     except SystemExit as exc:            # --help, --version
         return exc.code if isinstance(exc.code, int) else 0
+    except KeyboardInterrupt as exc:
+        # Ctrl-C: one line saying what stopped (an Interrupted says what
+        # and what became of the output folder), status 128 + SIGINT as a
+        # shell reports it, no traceback.
+        if getattr(sys.stderr, "isatty", lambda: False)():
+            print(file=sys.stderr)       # end a progress bar's line
+        what = str(exc) if isinstance(exc, Interrupted) else "interrupted"
+        print(f"{PROG}: {what}", file=sys.stderr, flush=True)
+        return 130
     except BrokenPipeError:
         # Output piped into e.g. `head`, which closed early: not an error
         # worth a traceback. Point stdout at devnull so the interpreter's

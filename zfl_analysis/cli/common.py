@@ -5,6 +5,7 @@ prints it as one line ``zfl-analysis: error: ...`` on stderr and exits
 with status 2.
 """
 import argparse
+from concurrent.futures import BrokenExecutor
 import json
 import math
 from pathlib import Path
@@ -17,6 +18,7 @@ from ..systems.controllers import available_controllers
 __all__ = ["PROG", "UserError", "Parser", "number_or_name", "positive_int",
            "name_list", "check_controller", "check_scenario",
            "check_controllers", "controller_options", "add_map_options",
+           "check_rule_base", "RUN_ERRORS", "failed_run_error",
            "run_error", "save_figure", "json_safe", "print_json",
            "format_metrics"]
 
@@ -115,8 +117,57 @@ def controller_options(args):
             raise UserError(f"rule-base file {args.rule_base!r} not found")
         if not path.is_file():
             raise UserError(f"rule-base file {args.rule_base!r} is not a file")
+        check_rule_base(path)
         options["rule_base"] = str(path)
     return options
+
+
+def check_rule_base(path):
+    """Load the rule-base file `path` once, so that any problem with it is
+    reported as one :class:`UserError` naming the file.
+
+    Its ``omega_max`` scale gets the default preset: the structure of the
+    file, not the bound, is what is checked (a bad bound is reported by
+    the run).
+    """
+    from ..fuzzy import default_rule_base_path, load_rule_base
+    from ..maps import OMEGA_MAX_PRESETS
+
+    try:
+        load_rule_base(path, scales={"omega_max": OMEGA_MAX_PRESETS["rad_s"]})
+    except RuleBaseError as exc:
+        raise UserError(f"bad rule-base file: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise UserError(f"bad rule-base file {str(path)!r}: not UTF-8 text "
+                        f"({exc.reason})") from None
+    except OSError as exc:
+        raise UserError(f"cannot read rule-base file {str(path)!r}: "
+                        f"{exc.strerror or exc}") from None
+    except (AttributeError, TypeError, KeyError, IndexError,
+            ValueError) as exc:
+        # The loader met a shape it does not check for (e.g. a number
+        # where a table belongs: `D = 5` under [inputs]). The shipped file
+        # loads, so the cause is this file's layout; name it and the file.
+        raise UserError(
+            f"bad rule-base file {str(path)!r}: not the layout of a rule "
+            f"base ({type(exc).__name__}: {exc}); compare "
+            f"{str(default_rule_base_path())!r}") from None
+
+
+#: What a run raises for a reason its user can act on: a controller that
+#: diverges for the options given (FloatingPointError from a fuzzy map),
+#: a bad option value or file, a worker process that died. Anything else
+#: is a bug and keeps its traceback.
+RUN_ERRORS = (ArithmeticError, ValueError, TypeError, OSError, RuleBaseError,
+              BrokenExecutor)
+
+
+def failed_run_error(exc, what):
+    """The :class:`UserError` for `exc`, raised by the run `what`, if it is
+    one of :data:`RUN_ERRORS`; else None (let it show its traceback)."""
+    if isinstance(exc, RUN_ERRORS):
+        return UserError(f"{what} failed: {type(exc).__name__}: {exc}")
+    return None
 
 
 def run_error(exc, args):

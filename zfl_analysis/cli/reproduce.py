@@ -1,6 +1,7 @@
 """``zfl-analysis reproduce``: the paper's experiment grids, tables, claims, figures."""
-from ..paper.reproduce import QUICK, reproduce
-from .common import UserError, check_controllers, check_scenario, name_list, positive_int
+from ..paper.reproduce import QUICK, RunFailed, SchedulerError, reproduce
+from .common import (UserError, check_controllers, check_scenario,
+                     failed_run_error, name_list, positive_int)
 from . import reproduce_p3dx
 
 __all__ = ["add_parser", "command"]
@@ -57,10 +58,15 @@ def command(args):
                             quick=args.quick)
     except ImportError as exc:
         raise UserError(str(exc)) from None
+    except SchedulerError as exc:
+        raise UserError(str(exc)) from None
+    except RunFailed as exc:
+        error = failed_run_error(exc.error, f"run {exc.label}")
+        if error is None:
+            raise                    # looks like a bug: keep the traceback
+        raise error from None
     except OSError as exc:
-        where = (f"the scheduler {args.scheduler!r}" if args.scheduler
-                 else repr(args.out))
-        raise UserError(f"cannot use {where}: {exc}") from None
+        raise UserError(f"cannot write to {args.out!r}: {exc}") from None
     t = summary["seconds"]
     runs = summary["runs"]
     grids = ", ".join(f"{k} {v}" for k, v in runs.items())

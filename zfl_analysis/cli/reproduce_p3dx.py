@@ -4,8 +4,10 @@ import sys
 from ..paper.p3dx_experiments import (DEFAULT_SEEDS, QUICK_SCENARIOS,
                                       QUICK_SEEDS, reproduce_p3dx)
 from ..paper.catalog import default_controllers, default_scenarios
+from ..paper.reproduce import RunFailed
 from ..systems.p3dx import check_mujoco
-from .common import UserError, check_controllers, check_scenario
+from .common import (UserError, check_controllers, check_scenario,
+                     failed_run_error)
 
 __all__ = ["command", "DEFAULT_SEEDS"]
 
@@ -31,6 +33,11 @@ def command(args):
     try:
         summary = reproduce_p3dx(args.out, controllers, scenarios, seeds,
                                  log=log)
+    except RunFailed as exc:
+        error = failed_run_error(exc.error, f"run {exc.label}")
+        if error is None:
+            raise                    # looks like a bug: keep the traceback
+        raise error from None
     except OSError as exc:
         raise UserError(f"cannot write to {args.out!r}: {exc}") from None
     t = summary["seconds"]

@@ -10,6 +10,7 @@ import numpy as np
 from ...experiment import run
 from ...noise import NOISE_LEVELS
 from ...scenarios import scenario as make_scenario
+from ..reproduce.runner import RunFailed
 from .report import (_comparison_figure, _comparison_md, _lookup,
                      _sensitivity_md, _tracking)
 from .settings import (CONFIGURATIONS, CSV_HEADER, PREFIX,
@@ -19,11 +20,25 @@ from .settings import (CONFIGURATIONS, CSV_HEADER, PREFIX,
 _SIM_SECONDS = [0.0]
 
 
-def _run(*args, **kwargs):
-    """:func:`zfl_analysis.run`, its wall time added to the tally."""
+def _run(controller, scenario, **kwargs):
+    """:func:`zfl_analysis.run`, its wall time added to the tally.
+
+    Raises
+    ------
+    RunFailed
+        Naming the run, if it raises an :class:`Exception`.
+    """
     start = time.perf_counter()
     try:
-        return run(*args, **kwargs)
+        return run(controller, scenario, **kwargs)
+    except Exception as exc:
+        plant = kwargs.get("plant", "unicycle")
+        raise RunFailed(
+            f"{controller} {getattr(scenario, 'name', scenario)} noise "
+            f"{kwargs.get('noise', 'none')} seed {kwargs.get('seed', 0)} on "
+            f"{plant if isinstance(plant, str) else 'a p3dx variant'}"
+            f"{' (real-robot settings)' if kwargs.get('real_robot') else ''}",
+            exc) from exc
     finally:
         _SIM_SECONDS[0] += time.perf_counter() - start
 

@@ -34,7 +34,9 @@ Controller and scenario names, labels and presets come from
 :mod:`zfl_analysis.paper.catalog` (which reads the specs). The work is
 split by job: :mod:`.grid` (grid configurations, tasks), :mod:`.transient` (the extra metrics of a run),
 :mod:`.runner` (running tasks: in-process, local processes, Dask;
-progress), :mod:`.tables` (CSV and Markdown tables), :mod:`.ablation`
+progress), :mod:`.interruption` (Ctrl-C: what it stopped, SIGINT
+handlers), :mod:`.staging` (an output folder that changes only when a run
+is complete), :mod:`.tables` (CSV and Markdown tables), :mod:`.ablation`
 (the omega_max ablation), :mod:`.figure_files` (the figures) and
 :mod:`.pipeline` (:func:`reproduce` itself and the output index). The
 public names are importable from ``zfl_analysis.paper.reproduce``.
@@ -44,7 +46,10 @@ from .figure_files import FIGURE_FORMATS, SUMMARY_STEMS, save_figure, tracking_s
 from .grid import (CONFIGS, CSV_HEADER, QUICK, Task, TaskResult, build_tasks,
                    config_options, task_cost)
 from .pipeline import reproduce
-from .runner import Progress, dask_executor, rows_of, run_grid, run_task
+from .interruption import Interrupted
+from .runner import (Progress, RunFailed, SchedulerError, dask_executor,
+                     rows_of, run_grid, run_task)
+from .staging import StagedOutput
 from .tables import (STATISTICS_HEADER, read_metrics_csv, write_metrics_csv,
                      write_run_statistics, write_statistics,
                      write_summary_md)
@@ -55,4 +60,5 @@ from .transient import (GROUND_UNITS, INITIAL_WINDOW, STEADY_WINDOW,
 __all__ = ["CONFIGS", "Task", "TaskResult", "build_tasks", "config_options",
            "task_cost", "run_task", "run_grid", "transient_metrics",
            "reproduce", "rows_of", "Progress", "CSV_HEADER", "QUICK",
-           "dask_executor"]
+           "dask_executor", "Interrupted", "RunFailed", "SchedulerError",
+           "StagedOutput"]

@@ -12,7 +12,8 @@ from ..catalog import (default_controllers, default_scenarios, is_extra,
 from .ablation import write_ablation_md
 from .figure_files import FIGURE_FORMATS, draw_figures, tracking_stem
 from .grid import CONFIGS, QUICK, build_tasks
-from .runner import Progress, dask_executor, rows_of, run_grid
+from .runner import Progress, close_client, dask_executor, rows_of, run_grid
+from .staging import MARKER_PREFIX, StagedOutput
 from .tables import (write_metrics_csv, write_run_statistics,
                      write_statistics, write_summary_md)
 
@@ -26,7 +27,11 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
     Parameters
     ----------
     out : str or Path
-        Output directory (created).
+        Output directory (created). Every file is written into a staging
+        folder beside it and moved in only when all are written
+        (:class:`~zfl_analysis.paper.reproduce.staging.StagedOutput`): a
+        run that fails or is interrupted leaves `out` as it was. Files
+        in `out` this call does not write are kept.
     controllers : sequence of str, optional
         Default: every registered controller, the paper's four first.
     scenarios : sequence of str, optional
@@ -62,10 +67,21 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
         ``files`` (every path written, in order), ``runs`` (per grid),
         ``seconds`` (grid, statistics, figures, total), ``runs_per_s``,
         ``jobs`` and ``claims`` (id -> verdict).
+
+    Raises
+    ------
+    Interrupted
+        On Ctrl-C (a :class:`KeyboardInterrupt` saying what was running
+        and that `out` is untouched).
+    RunFailed
+        If a run of the grid fails (a :class:`RuntimeError` naming it).
+    SchedulerError
+        If `scheduler` is not a usable address.
+    OSError
+        If `out` cannot be created or written (checked before the grid).
     """
     t_start = time.perf_counter()
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     controllers = list(controllers or default_controllers())
     if scenarios is None:
         scenarios = QUICK["scenarios"] if quick else default_scenarios()
@@ -86,25 +102,65 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
         bar = None
     else:
         bar = progress
-    client = None
-    if executor is None and scheduler:
-        client, executor = dask_executor(scheduler)
-    try:
-        t0 = time.perf_counter()
-        results = run_grid(flat, executor=executor, jobs=jobs, progress=bar)
-        grid_seconds = time.perf_counter() - t0
-    finally:
-        if client is not None:
-            client.close()
-    by_cfg, k = {}, 0
-    for cfg in configs:
-        by_cfg[cfg] = results[k:k + len(tasks[cfg])]
-        k += len(tasks[cfg])
 
     def note(text):
         if bar is not None:
             bar.message(text)
 
+    # Everything is written into stage.dir and moved into `out` only when
+    # complete: an interrupted or failed run leaves `out` as it was.
+    with StagedOutput(out, note, "zfl-analysis reproduce") as stage:
+        client = None
+        try:
+            if executor is None and scheduler:
+                stage.phase = f"while connecting to the scheduler {scheduler}"
+                client, executor = dask_executor(scheduler)
+            where = ("dask " + scheduler if scheduler else
+                     type(executor).__name__ if executor else
+                     f"{jobs} local process(es)" if jobs > 1
+                     else "in-process")
+            note(f"grid: {len(flat)} runs on {where}")
+            t0 = time.perf_counter()
+            results = run_grid(flat, executor=executor, jobs=jobs,
+                               progress=bar)
+            grid_seconds = time.perf_counter() - t0
+        finally:
+            if client is not None:
+                close_client(client)
+        stage.phase = "while writing the tables"
+        files, verdicts, stats_seconds, fig_seconds = _outputs(
+            stage, results, tasks, configs, controllers, scenarios, seeds,
+            formats, figures, note)
+        stage.phase = "while writing the index"
+        files.append(_write_index(stage.dir, files, controllers, scenarios,
+                                  seeds, configs, quick, final=out))
+        files = stage.commit(files)
+    n_runs = {cfg: len(tasks[cfg]) for cfg in configs}
+    total = time.perf_counter() - t_start
+    per_controller = {}
+    for r in results:
+        per_controller[r.task.controller] = (
+            per_controller.get(r.task.controller, 0.0) + r.seconds)
+    return {"files": files, "runs": n_runs, "jobs": jobs, "executor": where,
+            "seconds": {"grid": grid_seconds, "statistics": stats_seconds,
+                        "figures": fig_seconds, "total": total},
+            "runs_per_s": len(flat) / grid_seconds if grid_seconds else 0.0,
+            "run_seconds_by_controller": per_controller,
+            "claims": verdicts}
+
+
+def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
+             formats, figures, note):
+    """Write the tables, statistics, claims and figures into ``stage.dir``.
+
+    Returns ``(files, verdicts, statistics seconds, figure seconds)``;
+    ``stage.phase`` follows the work (for the message of a Ctrl-C).
+    """
+    out = stage.dir
+    by_cfg, k = {}, 0
+    for cfg in configs:
+        by_cfg[cfg] = results[k:k + len(tasks[cfg])]
+        k += len(tasks[cfg])
     files = []
     rows = {cfg: rows_of(by_cfg[cfg]) for cfg in configs}
     for cfg in configs:
@@ -119,6 +175,7 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
             scenarios, CONFIGS["real_robot"]["title"], seeds))
 
     t0 = time.perf_counter()
+    stage.phase = "while computing the statistics"
     note("statistics: paired tests")
     rivals = [c for c in controllers if c != "zfl"]
     groups = {c: ("extra" if is_extra(c) else "paper") for c in rivals}
@@ -142,6 +199,7 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
                                        scenarios))
     verdicts = {}
     if "zfl" in controllers:
+        stage.phase = "while evaluating the claims"
         ctx = claims_mod.Context(rows=rows, comparisons=comparisons,
                                  controllers=controllers, scenarios=scenarios,
                                  seeds=seeds)
@@ -153,30 +211,18 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
 
     t0 = time.perf_counter()
     if figures:
+        stage.phase = "while drawing the figures"
         files += draw_figures(out, by_cfg["sim"], rows["sim"], controllers,
                                scenarios, seeds, formats, note)
     fig_seconds = time.perf_counter() - t0
-    files.append(_write_index(out, files, controllers, scenarios, seeds,
-                              configs, quick))
-    n_runs = {cfg: len(tasks[cfg]) for cfg in configs}
-    total = time.perf_counter() - t_start
-    per_controller = {}
-    for r in results:
-        per_controller[r.task.controller] = (
-            per_controller.get(r.task.controller, 0.0) + r.seconds)
-    return {"files": files, "runs": n_runs, "jobs": jobs,
-            "executor": ("dask " + scheduler if scheduler else
-                         type(executor).__name__ if executor else
-                         f"{jobs} local process(es)" if jobs > 1
-                         else "in-process"),
-            "seconds": {"grid": grid_seconds, "statistics": stats_seconds,
-                        "figures": fig_seconds, "total": total},
-            "runs_per_s": len(flat) / grid_seconds if grid_seconds else 0.0,
-            "run_seconds_by_controller": per_controller,
-            "claims": verdicts}
+    return files, verdicts, stats_seconds, fig_seconds
 
 
-def _write_index(out, files, controllers, scenarios, seeds, configs, quick):
+def _write_index(out, files, controllers, scenarios, seeds, configs, quick,
+                 final=None):
+    """Write ``README.md`` into `out`, indexing `files`; the files of other
+    commands are listed from `final` (the folder it will be moved into;
+    default `out`)."""
     try:
         __version__ = version("zfl_analysis")
     except PackageNotFoundError:          # pragma: no cover - not installed
@@ -231,8 +277,10 @@ def _write_index(out, files, controllers, scenarios, seeds, configs, quick):
         lines.append(f"| `{shown}` | {described.get(key, '')} |")
     written = {Path(f).name for f in files} | {path.name}
     others = {}
-    for f in sorted(Path(out).iterdir()):
-        if f.is_file() and f.name not in written:
+    final = Path(out if final is None else final)
+    for f in sorted(final.iterdir()) if final.is_dir() else ():
+        if (f.is_file() and f.name not in written
+                and not f.name.startswith(MARKER_PREFIX)):
             others.setdefault(f.name.split("_")[0].split(".")[0], []).append(
                 f.name)
     if others:

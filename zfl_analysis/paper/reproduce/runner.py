@@ -1,12 +1,16 @@
 """Running a grid: one task, executors (local, processes, Dask), progress."""
-from concurrent.futures import as_completed
+from concurrent.futures import FIRST_COMPLETED, wait
 import math
+import multiprocessing
 import os
+import signal
 import sys
 import time
 
 from ...experiment import run
 from .grid import TaskResult, task_cost
+from .interruption import (Interrupted, sigint_at_next_line, sigint_deferred,
+                           sigint_flag)
 from .transient import UNITS, ground_speed_metrics, transient_metrics
 
 
@@ -96,14 +100,57 @@ class Progress:
 
 
 # ------------------------------------------------------------------- grid
-def dask_executor(address):
+#: Seconds to wait for a Dask scheduler to answer (``Client(timeout=)``).
+CONNECT_TIMEOUT = 30
+#: Seconds a Dask client may take to close before it is abandoned.
+CLOSE_TIMEOUT = 5
+# How often a wait on an executor looks at the Ctrl-C flag (s).
+_POLL = 0.2
+
+
+class RunFailed(RuntimeError):
+    """A run of a grid raised; the message names the run.
+
+    Parameters
+    ----------
+    label : str
+        The run, e.g. a :attr:`Task.label`.
+    exc : Exception
+        What it raised (also set as ``__cause__`` by the raiser).
+    task : Task, optional
+
+    Attributes
+    ----------
+    label, task, error
+        The run, its task (or None) and the exception it raised.
+    """
+
+    def __init__(self, label, exc, task=None):
+        super().__init__(f"run {label} failed: {type(exc).__name__}: {exc}")
+        self.label, self.task, self.error = label, task, exc
+
+
+class SchedulerError(ConnectionError):
+    """A Dask scheduler address that is invalid or does not answer."""
+
+
+def dask_executor(address, timeout=None):
     """``(client, executor)`` of the Dask scheduler at `address`.
+
+    Parameters
+    ----------
+    address : str
+        E.g. ``tcp://host:8786``.
+    timeout : float, optional
+        Seconds to wait for the scheduler (default :data:`CONNECT_TIMEOUT`).
 
     Raises
     ------
     ImportError
         If ``dask.distributed`` is not installed (``pip install
         "zfl_analysis[dask]"``).
+    SchedulerError
+        If the address is not valid or nothing answers there in time.
     """
     try:
         from distributed import Client
@@ -111,8 +158,29 @@ def dask_executor(address):
         raise ImportError(
             "--scheduler needs dask.distributed: pip install "
             "'zfl_analysis[dask]'") from exc
-    client = Client(address, timeout=30)
+    try:
+        client = Client(address, timeout=CONNECT_TIMEOUT if timeout is None
+                        else timeout)
+    except (OSError, ValueError, TypeError) as exc:
+        # OSError: refused, unknown host, timed out; ValueError and
+        # TypeError: an address distributed cannot parse.
+        raise SchedulerError(f"cannot use the Dask scheduler {address!r}: "
+                             f"{exc}") from exc
     return client, client.get_executor()
+
+
+def close_client(client):
+    """Close a Dask `client` within :data:`CLOSE_TIMEOUT` s, Ctrl-C or not.
+
+    A failure to close is not raised: by then the results are in hand, or
+    another exception (the reason for closing) is on its way up and must
+    not be replaced.
+    """
+    with sigint_deferred():
+        try:
+            client.close(timeout=CLOSE_TIMEOUT)
+        except Exception:                   # noqa: BLE001 - see docstring
+            pass
 
 
 def run_grid(tasks, executor=None, jobs=1, progress=None):
@@ -133,53 +201,150 @@ def run_grid(tasks, executor=None, jobs=1, progress=None):
 
     Raises
     ------
-    RuntimeError
-        If a run fails; the message names the task (the remaining tasks
-        are cancelled).
+    RunFailed
+        If a run fails (a :class:`RuntimeError` naming the task; the
+        remaining tasks are cancelled).
+    Interrupted
+        On Ctrl-C (SIGINT), within a fraction of a second: queued tasks
+        are cancelled and the local worker processes terminated (those of
+        a given `executor` are left to its owner). It says how many runs
+        were done.
     """
     tasks = list(tasks)
-    results = [None] * len(tasks)
-    own = None
-    if executor is None and jobs > 1 and len(tasks) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-        own = executor = ProcessPoolExecutor(max_workers=jobs)
-    try:
-        if executor is None:
+    if executor is None and (jobs <= 1 or len(tasks) <= 1):
+        return _run_here(tasks, progress)
+    # While waiting on an executor, a Ctrl-C only sets this flag: a
+    # KeyboardInterrupt raised inside concurrent.futures' waits could
+    # leave one of its locks held. Installed before a local pool starts,
+    # so a (forked) worker that gets a SIGINT before its initializer runs
+    # only sets its own copy of the flag.
+    with sigint_flag() as interrupted:
+        if executor is not None:
+            results = _run_on(executor, tasks, progress, interrupted)
+        else:
+            from concurrent.futures import ProcessPoolExecutor
+
+            before = set(multiprocessing.active_children())
+            pool = ProcessPoolExecutor(max_workers=jobs,
+                                       initializer=_ignore_sigint)
+            try:
+                results = _run_on(pool, tasks, progress, interrupted)
+            except BaseException:
+                _stop_pool(pool, before)
+                raise
+            pool.shutdown(wait=True)           # idle workers: prompt
+        if interrupted.is_set():               # as the last run came in
+            raise _grid_interrupted(len(tasks), len(tasks))
+    return results
+
+
+def _grid_interrupted(done, total):
+    return Interrupted(f"during the grid ({done}/{total} runs done)")
+
+
+def _run_here(tasks, progress):
+    results, done = [None] * len(tasks), 0
+    # A Ctrl-C inside a CasADi solve would be swallowed (a failed solve);
+    # sigint_at_next_line raises it once back in Python code instead.
+    with sigint_at_next_line() as interrupted:
+        try:
             for i, task in enumerate(tasks):
-                results[i] = _checked_run(task)
+                if interrupted.is_set():    # swallowed by C code after all
+                    raise KeyboardInterrupt
+                try:
+                    results[i] = run_task(task)
+                except Exception as exc:
+                    if interrupted.is_set():  # C code made it an error
+                        raise KeyboardInterrupt from exc
+                    raise RunFailed(task.label, exc, task) from exc
+                done += 1
                 if progress:
                     progress.update(1, task.label)
-            return results
-        # Slowest first, so the last tasks to finish are short ones.
-        order = sorted(range(len(tasks)), key=lambda i: -task_cost(tasks[i]))
-        futures = {executor.submit(run_task, tasks[i]): i for i in order}
-        try:
-            for fut in as_completed(futures):
+        except KeyboardInterrupt as exc:
+            raise _grid_interrupted(done, len(tasks)) from exc
+    return results
+
+
+def _ignore_sigint():
+    """Initializer of the local worker processes.
+
+    A Ctrl-C at a terminal signals the whole process group. Workers that
+    raised KeyboardInterrupt mid-run, or while holding the lock of the
+    task queue, left the others blocked on a pipe read and the parent
+    waiting for them for ever; the parent alone handles it (and
+    terminates the workers).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_on(executor, tasks, progress, interrupted):
+    """Run `tasks` on `executor`, polling the Event `interrupted`."""
+    results, done = [None] * len(tasks), 0
+    # Slowest first, so the last tasks to finish are short ones.
+    order = sorted(range(len(tasks)), key=lambda i: -task_cost(tasks[i]))
+    futures = {}
+    try:
+        for i in order:
+            if interrupted.is_set():
+                break
+            futures[executor.submit(run_task, tasks[i])] = i
+        pending = set(futures)
+        while pending and not interrupted.is_set():
+            finished, pending = wait(pending, timeout=_POLL,
+                                     return_when=FIRST_COMPLETED)
+            for fut in sorted(finished, key=futures.get):
                 i = futures[fut]
                 try:
                     results[i] = fut.result()
                 except Exception as exc:
-                    raise RuntimeError(
-                        f"run {tasks[i].label} failed: "
-                        f"{type(exc).__name__}: {exc}") from exc
+                    raise RunFailed(tasks[i].label, exc, tasks[i]) from exc
+                done += 1
                 if progress:
                     progress.update(1, tasks[i].label)
-        except BaseException:
-            for fut in futures:
-                fut.cancel()
-            raise
-        return results
-    finally:
-        if own is not None:
-            own.shutdown(wait=True, cancel_futures=True)
+        if interrupted.is_set():
+            raise _grid_interrupted(done, len(tasks))
+    except BaseException:
+        for fut in futures:
+            fut.cancel()
+        raise
+    return results
 
 
-def _checked_run(task):
-    try:
-        return run_task(task)
-    except Exception as exc:
-        raise RuntimeError(f"run {task.label} failed: "
-                           f"{type(exc).__name__}: {exc}") from exc
+def _stop_pool(pool, before):
+    """Stop the ProcessPoolExecutor `pool` now: drop its queued tasks and
+    terminate its workers, running or not (``shutdown(wait=True)`` would
+    wait for the running ones). `before`: the children of this process
+    from before the pool was made."""
+    with sigint_deferred():
+        terminate = getattr(pool, "terminate_workers", None)
+        if terminate is not None:                  # Python >= 3.14
+            terminate()
+            return
+        workers = _pool_workers(pool, before)
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in workers:
+            proc.terminate()
+        for proc in workers:
+            proc.join(timeout=2)
+            if proc.is_alive():
+                proc.kill()
+                proc.join(timeout=2)
+
+
+def _pool_workers(pool, before):
+    """The worker processes of the ProcessPoolExecutor `pool`.
+
+    Before Python 3.14 the executor has no public handle on them: this
+    reads its private ``_processes`` (pid -> multiprocessing.Process,
+    CPython 3.8-3.13; emptied by shutdown(), so call this first). Where it
+    is missing, the fallback is every multiprocessing child of this
+    process that is not in `before` (the pool's workers, unless another
+    thread started children meanwhile).
+    """
+    processes = getattr(pool, "_processes", None)
+    if isinstance(processes, dict):
+        return list(processes.values())
+    return [p for p in multiprocessing.active_children() if p not in before]
 
 
 def rows_of(results):
