@@ -187,14 +187,26 @@ def test_bench_outside_a_checkout(capsys, monkeypatch, tmp_path):
 # -------------------------------------------------------------- errors
 @pytest.fixture
 def bad_rules(tmp_path):
-    """A rule file with one broken triangle, and one that is not TOML."""
+    """A rule file with one broken triangle, one that is not TOML, two
+    with a number where a table belongs, and a file where an output
+    folder would go."""
     text = Path(zfl.default_rule_base_path()).read_text(encoding="utf-8")
     broken = text.replace("VVN  = [0.05, 0.10, 0.20]",
                           "VVN  = [0.05, 0.30, 0.20]")
     assert broken != text
     (tmp_path / "broken.toml").write_text(broken, encoding="utf-8")
     (tmp_path / "garbage.toml").write_text("rules = [\n", encoding="utf-8")
+    (tmp_path / "inputs_only.toml").write_text("[inputs]\nD = 5\n",
+                                               encoding="utf-8")
+    (tmp_path / "shapeless.toml").write_text(
+        "[inputs]\nD = 5\n[reliability]\n[outputs]\n[rules]\n",
+        encoding="utf-8")
+    (tmp_path / "afile").write_text("not a folder", encoding="utf-8")
     return tmp_path
+
+
+SMALL = ["--quick", "--controllers", "fl1", "--scenarios", "line",
+         "--seeds", "1"]
 
 
 @pytest.mark.parametrize("argv, named", [
@@ -210,6 +222,19 @@ def bad_rules(tmp_path):
     (["run", "--rule-base", "{tmp}/broken.toml"], "VVN"),
     (["run", "--rule-base", "{tmp}/garbage.toml"], "garbage.toml"),
     (["run", "--plot", "{tmp}/fig.nosuchformat"], "nosuchformat"),
+    (["run", "--p", "300"], "p=300"),             # the fuzzy map diverges
+    (["run", "--rule-base", "{tmp}/inputs_only.toml"], "inputs_only.toml"),
+    (["run", "--rule-base", "{tmp}/shapeless.toml"], "shapeless.toml"),
+    (["run", "--controller", "fl2", "--rule-base", "{tmp}/shapeless.toml"],
+     "shapeless.toml"),
+    (["reproduce", "--out", "{tmp}/afile/figs", *SMALL], "afile"),
+    (["reproduce", "--out", "{tmp}/afile", *SMALL], "afile"),
+    (["reproduce", "--scheduler", "foo://bar", "--out", "{tmp}/s", *SMALL],
+     "foo://bar"),
+    (["reproduce", "--controllers", ""], "--controllers"),
+    (["reproduce", "--scenarios", ","], "--scenarios"),
+    (["reproduce", "--plant", "p3dx", "--out", "{tmp}/afile/figs", *SMALL],
+     "afile"),
     (["reproduce", "--controllers", "zfl,bogus"], "bogus"),
     (["reproduce", "--scenarios", "line,oval"], "oval"),
     (["reproduce", "--seeds", "0"], "0"),
@@ -227,6 +252,63 @@ def test_user_errors_exit_2_with_one_line(capsys, bad_rules, argv, named):
     assert lines[0].startswith("zfl-analysis: error: ")
     assert named in lines[0]
     assert out == ""
+
+
+def test_a_scheduler_that_does_not_answer(capsys, tmp_path, monkeypatch):
+    pytest.importorskip("distributed")
+    from zfl_analysis.paper.reproduce import runner
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT", 1)
+    # port 1 (tcpmux) is not listened on: connection refused until timeout
+    status, out, err = call(capsys, "reproduce", "--scheduler",
+                            "tcp://127.0.0.1:1", "--out", tmp_path / "s",
+                            *SMALL)
+    assert status == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1, err
+    assert err.startswith("zfl-analysis: error: cannot use the Dask "
+                          "scheduler 'tcp://127.0.0.1:1'")
+    assert not (tmp_path / "s").exists()
+
+
+def _reproduce_raising(exc):
+    def fake(*args, **kwargs):
+        raise exc
+    return fake
+
+
+@pytest.mark.parametrize("cause", [FloatingPointError("non-finite command"),
+                                   ValueError("bad option")])
+def test_a_failed_run_is_one_line_naming_it(capsys, monkeypatch, cause):
+    from zfl_analysis.paper.reproduce import RunFailed
+    failed = RunFailed("sim zfl line none seed 0", cause)
+    monkeypatch.setattr(cli.reproduce, "reproduce", _reproduce_raising(failed))
+    status, out, err = call(capsys, "reproduce", "--quick")
+    assert status == 2 and out == ""
+    assert err == (f"zfl-analysis: error: run sim zfl line none seed 0 "
+                   f"failed: {type(cause).__name__}: {cause}\n")
+
+
+def test_a_run_failing_from_a_bug_keeps_its_traceback(monkeypatch):
+    from zfl_analysis.paper.reproduce import RunFailed
+    bug = RunFailed("sim zfl line none seed 0", AttributeError("no .foo"))
+    monkeypatch.setattr(cli.reproduce, "reproduce", _reproduce_raising(bug))
+    with pytest.raises(RunFailed, match="AttributeError"):
+        cli.main(["reproduce", "--quick"])
+
+
+@pytest.mark.parametrize("raised, line", [
+    (KeyboardInterrupt(), "zfl-analysis: interrupted"),
+    ("interrupted", "zfl-analysis: interrupted during the grid (3/22 runs "
+     "done); previous results in DIR left untouched"),
+])
+def test_ctrl_c_is_one_line_and_status_130(capsys, monkeypatch, raised, line):
+    from zfl_analysis.paper.reproduce import Interrupted
+    if raised == "interrupted":
+        raised = Interrupted("during the grid (3/22 runs done)",
+                             "previous results in DIR left untouched")
+    monkeypatch.setattr(cli.reproduce, "reproduce", _reproduce_raising(raised))
+    status, out, err = call(capsys, "reproduce", "--quick")
+    assert status == 130
+    assert err == line + "\n" and out == ""
 
 
 def test_help_exits_0(capsys):

@@ -18,7 +18,9 @@ half-written folder behind:
 
 Handlers can only be installed from the main thread; elsewhere these
 context managers change nothing (a SIGINT never reaches another thread).
+Nor do they when SIGINT is ignored (``nohup``, ``cmd &`` in a script).
 """
+import _thread
 from contextlib import contextmanager
 import signal
 import sys
@@ -58,8 +60,13 @@ def _in_main_thread():
 
 @contextmanager
 def _handler(handler):
-    """Install `handler` for SIGINT (main thread only); restore on exit."""
-    if not _in_main_thread():
+    """Install `handler` for SIGINT (main thread only); restore on exit.
+
+    Not if SIGINT is ignored: whoever started this process meant it to be
+    (a shell starts background commands so), and the handler would undo it.
+    """
+    if (not _in_main_thread()
+            or signal.getsignal(signal.SIGINT) is signal.SIG_IGN):
         yield
         return
     previous = signal.signal(signal.SIGINT, handler)
@@ -86,6 +93,7 @@ def _raise_keyboard_interrupt(frame, event, arg):
 
 
 _armed = []          # frames whose f_trace we set, to disarm on exit
+_REARM = 0.25        # s between re-armings while an interrupt is pending
 
 
 def _arm(frame):
@@ -116,10 +124,20 @@ def sigint_at_next_line():
     swallowed an exception raised there (CasADi's solvers). Yields a
     :class:`threading.Event` set by every SIGINT, for loops that want to
     check it too."""
-    flag = threading.Event()
+    flag, done = threading.Event(), threading.Event()
+
+    def rearm():
+        # C code that calls Python (CasADi converting arguments) can still
+        # swallow the KeyboardInterrupt the trace raises, and Python then
+        # drops the trace: simulate the SIGINT again until the block ends.
+        while not done.wait(_REARM):
+            _thread.interrupt_main()
 
     def handler(signum, frame):
-        flag.set()
+        if not flag.is_set():
+            flag.set()
+            threading.Thread(target=rearm, daemon=True,
+                             name="sigint-rearm").start()
         _arm(frame)
 
     pending = False
@@ -127,6 +145,7 @@ def sigint_at_next_line():
         with _handler(handler):
             yield flag
     finally:
+        done.set()
         if _in_main_thread():
             pending = _disarm()
     if pending:       # a SIGINT as the block ended: do not lose it

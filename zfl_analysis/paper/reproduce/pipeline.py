@@ -119,14 +119,18 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
                      type(executor).__name__ if executor else
                      f"{jobs} local process(es)" if jobs > 1
                      else "in-process")
+            stage.phase = f"while starting the grid (0/{len(flat)} runs done)"
             note(f"grid: {len(flat)} runs on {where}")
             t0 = time.perf_counter()
             results = run_grid(flat, executor=executor, jobs=jobs,
                                progress=bar)
             grid_seconds = time.perf_counter() - t0
-        finally:
+        except BaseException:
             if client is not None:
-                close_client(client)
+                close_client(client, abandoned=True)
+            raise
+        if client is not None:
+            close_client(client)
         stage.phase = "while writing the tables"
         files, verdicts, stats_seconds, fig_seconds = _outputs(
             stage, results, tasks, configs, controllers, scenarios, seeds,

@@ -169,18 +169,34 @@ def dask_executor(address, timeout=None):
     return client, client.get_executor()
 
 
-def close_client(client):
+def close_client(client, abandoned=False):
     """Close a Dask `client` within :data:`CLOSE_TIMEOUT` s, Ctrl-C or not.
+
+    Parameters
+    ----------
+    client : distributed.Client
+    abandoned : bool
+        The grid was interrupted or failed, so its remaining futures were
+        cancelled: distributed then logs errors (with tracebacks) for the
+        results it was still fetching, which say nothing to the user;
+        logging is muted while the client closes.
 
     A failure to close is not raised: by then the results are in hand, or
     another exception (the reason for closing) is on its way up and must
     not be replaced.
     """
+    import logging
+
+    muted = logging.root.manager.disable
     with sigint_deferred():
+        if abandoned:
+            logging.disable(logging.CRITICAL)
         try:
             client.close(timeout=CLOSE_TIMEOUT)
         except Exception:                   # noqa: BLE001 - see docstring
             pass
+        finally:
+            logging.disable(muted)
 
 
 def run_grid(tasks, executor=None, jobs=1, progress=None):
