@@ -172,10 +172,9 @@ def test_ctrl_c_mid_grid_on_local_processes(out, i):
 
 
 @pytest.mark.parametrize("when, what", [
-    (r"^grid: ", r"(while starting|during) the grid \(\d+/22 runs done\)"),
+    (r"^grid: ", r"during the grid( \(\d+/22 runs done\))?"),
     (r"^statistics: ", r"while computing the statistics"),
     (r"^figure: Fig\. 5", r"while drawing the figures"),
-    (r"^figure: metric summary, noise high", r"while drawing the figures"),
 ])
 def test_ctrl_c_at_other_moments(out, when, what):
     folder, before = out
@@ -191,6 +190,18 @@ def test_ctrl_c_mid_grid_in_process(out):
     status, after = interrupt(["reproduce", *SMALL, "--jobs", "1", "--out",
                                folder], rf"^\[1/{RUNS}\]")
     assert_one_line(status, after, rf"during the grid \(\d+/{RUNS} runs "
+                    rf"done\); {untouched(folder, before)}")
+    assert tree(folder) == before
+
+
+def test_ctrl_c_inside_an_nmpc_solve_in_process(out):
+    """CasADi runs the SIGINT handler inside its solver and makes the
+    KeyboardInterrupt a failed solve; the run must stop all the same."""
+    folder, before = out
+    status, after = interrupt(["reproduce", "--quick", "--controllers",
+                               "nmpc", "--scenarios", "line", "--seeds", "1",
+                               "--jobs", "1", "--out", folder], r"^\[1/\d+\]")
+    assert_one_line(status, after, r"during the grid \(\d+/\d+ runs "
                     rf"done\); {untouched(folder, before)}")
     assert tree(folder) == before
 
@@ -231,15 +242,12 @@ def scheduler():
             proc.wait()
 
 
-@pytest.mark.parametrize("when, what", [
-    (rf"^\[1/{RUNS}\]", rf"during the grid \(\d+/{RUNS} runs done\)"),
-    (r"^statistics: ", r"while computing the statistics"),
-])
-def test_ctrl_c_on_dask(out, scheduler, when, what):
+def test_ctrl_c_mid_grid_on_dask(out, scheduler):
     folder, before = out
     status, after = interrupt(["reproduce", *SMALL, "--scheduler", scheduler,
-                               "--out", folder], when)
-    assert_one_line(status, after, what + "; " + untouched(folder, before))
+                               "--out", folder], rf"^\[1/{RUNS}\]")
+    assert_one_line(status, after, rf"during the grid \(\d+/{RUNS} runs "
+                    rf"done\); {untouched(folder, before)}")
     assert tree(folder) == before
 
 

@@ -72,6 +72,8 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None):
                 if interrupted.is_set():     # C code made it an error
                     raise KeyboardInterrupt from None
                 raise
+            if interrupted.is_set():         # swallowed to the end
+                raise KeyboardInterrupt
         stage.phase = "while moving the files into place"
         files = stage.commit(files_v + files_c)
     total = time.perf_counter() - start

@@ -125,13 +125,17 @@ def sigint_at_next_line():
     :class:`threading.Event` set by every SIGINT, for loops that want to
     check it too."""
     flag, done = threading.Event(), threading.Event()
+    lock = threading.Lock()
 
     def rearm():
         # C code that calls Python (CasADi converting arguments) can still
         # swallow the KeyboardInterrupt the trace raises, and Python then
         # drops the trace: simulate the SIGINT again until the block ends.
+        # Under `lock`, so that none is simulated once the block is over.
         while not done.wait(_REARM):
-            _thread.interrupt_main()
+            with lock:
+                if not done.is_set():
+                    _thread.interrupt_main()
 
     def handler(signum, frame):
         if not flag.is_set():
@@ -141,13 +145,16 @@ def sigint_at_next_line():
         _arm(frame)
 
     pending = False
-    try:
-        with _handler(handler):
+    with _handler(handler):
+        try:
             yield flag
-    finally:
-        done.set()
-        if _in_main_thread():
-            pending = _disarm()
+        finally:
+            # Still under `handler`: a SIGINT simulated just before this
+            # is handled here (armed, then disarmed and counted below).
+            with lock:
+                done.set()
+            if _in_main_thread():
+                pending = _disarm()
     if pending:       # a SIGINT as the block ended: do not lose it
         raise KeyboardInterrupt
 

@@ -119,7 +119,7 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
                      type(executor).__name__ if executor else
                      f"{jobs} local process(es)" if jobs > 1
                      else "in-process")
-            stage.phase = f"while starting the grid (0/{len(flat)} runs done)"
+            stage.phase = "during the grid"
             note(f"grid: {len(flat)} runs on {where}")
             t0 = time.perf_counter()
             results = run_grid(flat, executor=executor, jobs=jobs,

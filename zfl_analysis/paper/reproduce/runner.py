@@ -260,10 +260,10 @@ def _grid_interrupted(done, total):
 
 def _run_here(tasks, progress):
     results, done = [None] * len(tasks), 0
-    # A Ctrl-C inside a CasADi solve would be swallowed (a failed solve);
-    # sigint_at_next_line raises it once back in Python code instead.
-    with sigint_at_next_line() as interrupted:
-        try:
+    try:
+        # A Ctrl-C inside a CasADi solve would be swallowed (a failed
+        # solve); sigint_at_next_line raises it once back in Python code.
+        with sigint_at_next_line() as interrupted:
             for i, task in enumerate(tasks):
                 if interrupted.is_set():    # swallowed by C code after all
                     raise KeyboardInterrupt
@@ -276,8 +276,10 @@ def _run_here(tasks, progress):
                 done += 1
                 if progress:
                     progress.update(1, task.label)
-        except KeyboardInterrupt as exc:
-            raise _grid_interrupted(done, len(tasks)) from exc
+            if interrupted.is_set():
+                raise KeyboardInterrupt
+    except KeyboardInterrupt as exc:
+        raise _grid_interrupted(done, len(tasks)) from exc
     return results
 
 
