@@ -91,10 +91,20 @@ def interrupt(argv, when, sig=signal.SIGINT):
     """Run ``zfl-analysis argv``; when a stderr line matches `when`, send
     `sig` to its process group. Returns ``(status, lines after the
     signal)``; fails if the line never comes or the command hangs."""
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "zfl_analysis", *map(str, argv)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-        start_new_session=True)
+    # A command started with SIGINT ignored (as a shell starts `pytest &`)
+    # inherits that and rightly keeps ignoring it: start it with SIGINT
+    # not ignored here, so it gets the default disposition.
+    ignored = signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    if ignored:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "zfl_analysis", *map(str, argv)],
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+            start_new_session=True)
+    finally:
+        if ignored:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
     lines = queue.Queue()
 
     def read():
