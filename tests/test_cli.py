@@ -223,6 +223,8 @@ SMALL = ["--quick", "--controllers", "fl1", "--scenarios", "line",
     (["run", "--rule-base", "{tmp}/garbage.toml"], "garbage.toml"),
     (["run", "--plot", "{tmp}/fig.nosuchformat"], "nosuchformat"),
     (["run", "--p", "300"], "p=300"),             # the fuzzy map diverges
+    (["surface", "--p", "300"], "p=300"),
+    (["describe", "--p", "300"], "p=300"),
     (["run", "--rule-base", "{tmp}/inputs_only.toml"], "inputs_only.toml"),
     (["run", "--rule-base", "{tmp}/shapeless.toml"], "shapeless.toml"),
     (["run", "--controller", "fl2", "--rule-base", "{tmp}/shapeless.toml"],

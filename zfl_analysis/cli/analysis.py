@@ -21,7 +21,8 @@ from ..fuzzy import RuleBaseError
 from ..maps import FUZZY_MAPS, fuzzy_map
 from ..systems.controllers import available_controllers
 from .common import (UserError, add_map_options, controller_options,
-                     print_json, run_error, save_figure)
+                     diverging_as_user_error, given_options, print_json,
+                     run_error, save_figure)
 
 __all__ = ["add_parsers", "cmd_surface", "cmd_describe"]
 
@@ -128,13 +129,16 @@ def cmd_surface(args):
                         f"{args.phi_max!r}")
     fmap = _build_map(args.controller, args)
     other = _build_map(args.vs, args) if args.vs else None
-    feats = [surface_features(fmap)] + ([surface_features(other)]
-                                        if other else [])
-    D, _ = default_grid(fmap)
-    lim = math.radians(args.phi_max)
-    phi = np.unique(np.concatenate([np.linspace(-lim, lim, 241), [0.0]]))
-    s = control_surface(fmap, D, phi, args.output)
-    vs = control_surface(other, D, phi, args.output) if other else None
+    names = args.controller + (f" and {args.vs}" if args.vs else "")
+    with diverging_as_user_error(f"the surface of {names}" + given_options(
+            controller_options(args))):
+        feats = [surface_features(fmap)] + ([surface_features(other)]
+                                            if other else [])
+        D, _ = default_grid(fmap)
+        lim = math.radians(args.phi_max)
+        phi = np.unique(np.concatenate([np.linspace(-lim, lim, 241), [0.0]]))
+        s = control_surface(fmap, D, phi, args.output)
+        vs = control_surface(other, D, phi, args.output) if other else None
     if args.out:
         save_figure(surface_figure(s, vs=vs), args.out)
     if args.json:
@@ -191,11 +195,14 @@ def cmd_describe(args):
     if any(d < 0 for d in args.D):
         raise UserError(f"--D must be distances >= 0 m, got {args.D}")
     fmap = _build_map(args.controller, args)
-    analyses = [analyse_heading_loop(fmap, h=args.h, D=d, delay=args.delay,
-                                     lag=args.lag,
-                                     phi0=math.radians(args.phi0),
-                                     method=args.method)
-                for d in args.D]
+    with diverging_as_user_error(
+            f"the describing-function analysis of {args.controller}"
+            + given_options(controller_options(args))):
+        analyses = [analyse_heading_loop(fmap, h=args.h, D=d,
+                                         delay=args.delay, lag=args.lag,
+                                         phi0=math.radians(args.phi0),
+                                         method=args.method)
+                    for d in args.D]
     if args.out:
         save_figure(describing_function_figure(analyses), args.out)
     if args.json:

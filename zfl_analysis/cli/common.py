@@ -6,8 +6,10 @@ with status 2.
 """
 import argparse
 from concurrent.futures import BrokenExecutor
+from contextlib import contextmanager
 import json
 import math
+import warnings
 from pathlib import Path
 
 from ..fuzzy import RuleBaseError
@@ -19,6 +21,7 @@ __all__ = ["PROG", "UserError", "Parser", "number_or_name", "positive_int",
            "name_list", "check_controller", "check_scenario",
            "check_controllers", "controller_options", "add_map_options",
            "check_rule_base", "RUN_ERRORS", "failed_run_error",
+           "given_options", "diverging_as_user_error",
            "run_error", "save_figure", "json_safe", "print_json",
            "format_metrics"]
 
@@ -168,6 +171,31 @@ def failed_run_error(exc, what):
     if isinstance(exc, RUN_ERRORS):
         return UserError(f"{what} failed: {type(exc).__name__}: {exc}")
     return None
+
+
+def given_options(options):
+    """``" (p=300.0)"``: the options given on the command line, or ``""``."""
+    given = ", ".join(f"{k}={v}" for k, v in options.items())
+    return f" ({given})" if given else ""
+
+
+@contextmanager
+def diverging_as_user_error(what):
+    """Run the block; an :class:`ArithmeticError` in it (a fuzzy map's
+    FloatingPointError: a non-finite command for the options given) is
+    raised as one :class:`UserError` naming `what`.
+
+    Warnings (NumPy's RuntimeWarnings, the symptoms of such a failure) are
+    held back and shown only if the block succeeds, so that an error is
+    one line.
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        try:
+            yield
+        except ArithmeticError as exc:
+            raise failed_run_error(exc, what) from None
+    for w in caught:
+        warnings.showwarning(w.message, w.category, w.filename, w.lineno)
 
 
 def run_error(exc, args):

@@ -1,6 +1,4 @@
 """``zfl-analysis run``: simulate one run and print its metrics."""
-import warnings
-
 from ..experiment import run as run_experiment
 from ..figures import tracking_figure
 from ..fuzzy import RuleBaseError
@@ -8,8 +6,9 @@ from ..noise import NOISE_LEVELS
 from ..scenarios import available_scenarios
 from ..systems.controllers import available_controllers
 from .common import (add_map_options, check_controller, check_scenario,
-                     controller_options, failed_run_error, format_metrics,
-                     print_json, run_error, save_figure)
+                     controller_options, diverging_as_user_error,
+                     format_metrics, given_options, print_json, run_error,
+                     save_figure)
 
 __all__ = ["add_parser", "command"]
 
@@ -43,40 +42,18 @@ def command(args):
     check_controller(args.controller)
     sc = check_scenario(args.scenario, args.real_robot)
     options = controller_options(args)
-    # NumPy's RuntimeWarnings are held back: a run that then fails is
-    # reported in one line (they were its symptoms); one that succeeds
-    # shows them afterwards.
-    with warnings.catch_warnings(record=True) as caught:
+    with diverging_as_user_error(
+            f"run {args.controller} {sc.name} noise {args.noise} seed "
+            f"{args.seed}{given_options(options)}"):
         try:
             res = run_experiment(args.controller, sc.name, noise=args.noise,
                                  seed=args.seed, real_robot=args.real_robot,
                                  method=args.method, **options)
-            failure = None
-        except Exception as exc:          # sorted out below, warnings off
-            failure = exc
-    if failure is not None:
-        error = _user_error(failure, args, sc, options)
-        if error is None:
-            raise failure                # looks like a bug: its traceback
-        raise error from None
-    for w in caught:
-        warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        except (RuleBaseError, OSError, TypeError, ValueError) as exc:
+            # A bad option value or rule file (the library names it); the
+            # controller is built inside run(), which knows the scenario.
+            raise run_error(exc, args) from None
     return _report(args, sc, options, res)
-
-
-def _user_error(exc, args, sc, options):
-    """The :class:`UserError` for `exc`, raised by the run; None if it is
-    not a failure the user can act on."""
-    if isinstance(exc, (RuleBaseError, OSError, TypeError, ValueError)):
-        # A bad option value or rule file (the library names it); the
-        # controller is built inside run(), which knows the scenario.
-        return run_error(exc, args)
-    # FloatingPointError: the fuzzy map gave a non-finite command, e.g.
-    # for an extreme --p.
-    given = ", ".join(f"{k}={v}" for k, v in options.items())
-    return failed_run_error(exc, (
-        f"run {args.controller} {sc.name} noise {args.noise} seed "
-        f"{args.seed}" + (f" ({given})" if given else "")))
 
 
 def _report(args, sc, options, res):
