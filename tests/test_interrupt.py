@@ -22,6 +22,7 @@ Deselect with ``-m "not interrupt"``.
 import os
 import queue
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -307,14 +308,15 @@ def test_interrupting_reproduce_p3dx(p3dx_out, when, sig):
 
 def test_a_complete_p3dx_run_keeps_the_other_files(p3dx_out):
     folder, before = p3dx_out
+    killed = leftovers(folder)                  # from the SIGKILL above
     proc = subprocess.run([sys.executable, "-m", "zfl_analysis", *P3DX,
                            "--out", str(folder)], capture_output=True,
                           text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
-    assert "is left from an interrupted run" in proc.stderr  # the SIGKILL's
-    for path in leftovers(folder):
-        import shutil
+    for path in killed:
+        assert f"note: {path} is left from an interrupted run" in proc.stderr
         shutil.rmtree(path)
+    assert leftovers(folder) == []
     after = tree(folder)
     for name in WRITTEN_P3DX:
         assert after.pop(name) != before.pop(name), name
@@ -332,7 +334,6 @@ def test_a_complete_run_replaces_its_files_and_keeps_the_others(out):
     assert proc.returncode == 0, proc.stderr
     for path in killed:
         assert f"note: {path} is left from an interrupted run" in proc.stderr
-        import shutil
         shutil.rmtree(path)
     assert leftovers(folder) == []
     assert not list(folder.glob("INCOMPLETE-*"))

@@ -92,28 +92,34 @@ def _raise_keyboard_interrupt(frame, event, arg):
     raise KeyboardInterrupt
 
 
-_armed = []          # frames whose f_trace we set, to disarm on exit
+# While armed: the frames whose f_trace we replaced, with what they had,
+# and the trace function we replaced (a debugger's or coverage's), so
+# that disarming gives them back.
+_armed = []
+_replaced_trace = []
 _REARM = 0.25        # s between re-armings while an interrupt is pending
 
 
 def _arm(frame):
     _disarm()
+    _replaced_trace.append(sys.gettrace())
     while frame is not None:
+        _armed.append((frame, frame.f_trace))
         frame.f_trace = _raise_keyboard_interrupt
-        _armed.append(frame)
         frame = frame.f_back
     sys.settrace(_raise_keyboard_interrupt)
 
 
 def _disarm():
-    """Cancel an armed interruption; True if one was pending."""
+    """Cancel an armed interruption; True if one was pending (armed and
+    not yet raised)."""
     pending = sys.gettrace() is _raise_keyboard_interrupt
-    if pending:
-        sys.settrace(None)
+    if _replaced_trace:
+        sys.settrace(_replaced_trace.pop())
     while _armed:
-        frame = _armed.pop()
+        frame, previous = _armed.pop()
         if frame.f_trace is _raise_keyboard_interrupt:
-            frame.f_trace = None
+            frame.f_trace = previous
     return pending
 
 
