@@ -171,7 +171,10 @@ def untouched(out, before):
 
 
 # ----------------------------------------------------------------- SIGINT
-@pytest.mark.parametrize("i", range(12))
+# The hang was a race (2 of 6 interrupts before the fix); the fix removes
+# the blocking wait itself (workers ignore SIGINT and are terminated), so
+# six tries guard it without doubling the suite's longest part.
+@pytest.mark.parametrize("i", range(6))
 def test_ctrl_c_mid_grid_on_local_processes(out, i):
     folder, before = out
     status, after = interrupt(["reproduce", *SMALL, "--jobs", "2", "--out",
