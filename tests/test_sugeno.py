@@ -10,12 +10,13 @@ Oracles written here, independent of ``zfl_analysis.fuzzy.sugeno``:
   the general path and matches a product-sum written here with eq. 5
   memberships.
 """
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from zfl_analysis.fuzzy import SugenoInference, load_rule_base
+from zfl_analysis.fuzzy import RuleBaseError, SugenoInference, load_rule_base
 from zfl_analysis.maps import fuzzy_map
 
 from _rulefiles import D_CORES, PHI_CORES, edited, ruspini, table_values
@@ -160,11 +161,24 @@ def test_non_ruspini_rule_base_uses_general_path(tmp_path):
 
 
 def test_gap_in_antecedents_raises(tmp_path):
+    # A rule file with the gap is refused when it is loaded ...
     path = edited(tmp_path, [
         ("VVN  = [0.05, 0.10, 0.20]", "VVN  = [0.05, 0.10, 0.12]"),
         ("VN   = [0.10, 0.20, 0.40]", "VN   = [0.18, 0.20, 0.40]"),
     ])
-    eng = SugenoInference(load_rule_base(path, scales={"omega_max": W6}))
+    with pytest.raises(RuleBaseError, match="no rule would fire"):
+        load_rule_base(path, scales={"omega_max": W6})
+    # ... and the engine still refuses an observation no rule covers in a
+    # rule base built in code (which no loader checked)
+    rb = load_rule_base(scales={"omega_max": W6})
+    d_var = rb.inputs[0]
+    tri = np.array(d_var.triangles, dtype=float)
+    names = list(d_var.term_names)
+    tri[names.index("VVN")] = (0.05, 0.10, 0.12)
+    tri[names.index("VN")] = (0.18, 0.20, 0.40)
+    gapped = dataclasses.replace(
+        rb, inputs=(dataclasses.replace(d_var, triangles=tri),) + rb.inputs[1:])
+    eng = SugenoInference(gapped)
     with pytest.raises(ValueError, match="no rule"):
         eng(np.array([[0.15, 0.0]]))
     assert eng(np.array([[0.11, 0.0]])).shape == (1, 2)
