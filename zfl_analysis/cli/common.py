@@ -13,6 +13,7 @@ import warnings
 from pathlib import Path
 
 from ..fuzzy import RuleBaseError
+from ..paper.reproduce import RunFailed, SchedulerError
 from ..metrics import METRIC_UNITS, PAPER_METRICS
 from ..scenarios import scenario as make_scenario
 from ..systems.controllers import available_controllers
@@ -20,7 +21,7 @@ from ..systems.controllers import available_controllers
 __all__ = ["PROG", "UserError", "Parser", "number_or_name", "positive_int",
            "name_list", "check_controller", "check_scenario",
            "check_controllers", "controller_options", "add_map_options",
-           "check_rule_base", "RUN_ERRORS", "failed_run_error",
+           "check_rule_base", "RUN_ERRORS", "failed_run_error", "grid_errors",
            "given_options", "diverging_as_user_error",
            "run_error", "save_figure", "json_safe", "print_json",
            "format_metrics"]
@@ -171,6 +172,24 @@ def failed_run_error(exc, what):
     if isinstance(exc, RUN_ERRORS):
         return UserError(f"{what} failed: {type(exc).__name__}: {exc}")
     return None
+
+
+@contextmanager
+def grid_errors(out):
+    """Run a grid command's block; a failed run the user can act on
+    (:func:`failed_run_error`) and an unwritable output folder `out` become
+    one :class:`UserError`; any other failure keeps its traceback."""
+    try:
+        yield
+    except RunFailed as exc:
+        error = failed_run_error(exc.error, f"run {exc.label}")
+        if error is None:
+            raise                    # looks like a bug: keep the traceback
+        raise error from None
+    except SchedulerError:
+        raise                        # an OSError, but about the scheduler
+    except OSError as exc:
+        raise UserError(f"cannot write to {out!r}: {exc}") from None
 
 
 def given_options(options):

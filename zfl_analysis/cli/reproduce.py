@@ -1,7 +1,7 @@
 """``zfl-analysis reproduce``: the paper's experiment grids, tables, claims, figures."""
-from ..paper.reproduce import QUICK, RunFailed, SchedulerError, reproduce
+from ..paper.reproduce import QUICK, SchedulerError, reproduce
 from .common import (UserError, check_controllers, check_scenario,
-                     failed_run_error, name_list, positive_int)
+                     grid_errors, name_list, positive_int)
 from . import reproduce_p3dx
 
 __all__ = ["add_parser", "command"]
@@ -53,20 +53,14 @@ def command(args):
                                        for s in args.scenarios))
     seeds = args.seeds or (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     try:
-        summary = reproduce(args.out, controllers, scenarios, seeds,
-                            jobs=args.jobs, scheduler=args.scheduler,
-                            quick=args.quick)
+        with grid_errors(args.out):
+            summary = reproduce(args.out, controllers, scenarios, seeds,
+                                jobs=args.jobs, scheduler=args.scheduler,
+                                quick=args.quick)
     except ImportError as exc:
         raise UserError(str(exc)) from None
     except SchedulerError as exc:
         raise UserError(str(exc)) from None
-    except RunFailed as exc:
-        error = failed_run_error(exc.error, f"run {exc.label}")
-        if error is None:
-            raise                    # looks like a bug: keep the traceback
-        raise error from None
-    except OSError as exc:
-        raise UserError(f"cannot write to {args.out!r}: {exc}") from None
     t = summary["seconds"]
     runs = summary["runs"]
     grids = ", ".join(f"{k} {v}" for k, v in runs.items())

@@ -4,10 +4,9 @@ import sys
 from ..paper.p3dx_experiments import (DEFAULT_SEEDS, QUICK_SCENARIOS,
                                       QUICK_SEEDS, reproduce_p3dx)
 from ..paper.catalog import default_controllers, default_scenarios
-from ..paper.reproduce import RunFailed
 from ..systems.p3dx import check_mujoco
 from .common import (UserError, check_controllers, check_scenario,
-                     failed_run_error)
+                     grid_errors)
 
 __all__ = ["command", "DEFAULT_SEEDS"]
 
@@ -30,16 +29,9 @@ def command(args):
     def log(msg):
         print(msg, file=sys.stderr, flush=True)
 
-    try:
+    with grid_errors(args.out):
         summary = reproduce_p3dx(args.out, controllers, scenarios, seeds,
                                  log=log)
-    except RunFailed as exc:
-        error = failed_run_error(exc.error, f"run {exc.label}")
-        if error is None:
-            raise                    # looks like a bug: keep the traceback
-        raise error from None
-    except OSError as exc:
-        raise UserError(f"cannot write to {args.out!r}: {exc}") from None
     t = summary["seconds"]
     print(f"{summary['runs']} runs on the MuJoCo Pioneer 3DX and the "
           f"unicycle ({len(controllers)} controllers x {len(scenarios)} "
