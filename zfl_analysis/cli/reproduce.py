@@ -1,6 +1,7 @@
 """``zfl-analysis reproduce``: the paper's experiment grids, tables, claims, figures."""
-from ..paper.reproduce import QUICK, reproduce
-from .common import UserError, check_controllers, check_scenario, name_list, positive_int
+from ..paper.reproduce import QUICK, SchedulerError, reproduce
+from .common import (UserError, check_controllers, check_scenario,
+                     grid_errors, name_list, positive_int)
 from . import reproduce_p3dx
 
 __all__ = ["add_parser", "command"]
@@ -52,15 +53,14 @@ def command(args):
                                        for s in args.scenarios))
     seeds = args.seeds or (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     try:
-        summary = reproduce(args.out, controllers, scenarios, seeds,
-                            jobs=args.jobs, scheduler=args.scheduler,
-                            quick=args.quick)
+        with grid_errors(args.out):
+            summary = reproduce(args.out, controllers, scenarios, seeds,
+                                jobs=args.jobs, scheduler=args.scheduler,
+                                quick=args.quick)
     except ImportError as exc:
         raise UserError(str(exc)) from None
-    except OSError as exc:
-        where = (f"the scheduler {args.scheduler!r}" if args.scheduler
-                 else repr(args.out))
-        raise UserError(f"cannot use {where}: {exc}") from None
+    except SchedulerError as exc:
+        raise UserError(str(exc)) from None
     t = summary["seconds"]
     runs = summary["runs"]
     grids = ", ".join(f"{k} {v}" for k, v in runs.items())

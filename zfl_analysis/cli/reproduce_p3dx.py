@@ -5,7 +5,8 @@ from ..paper.p3dx_experiments import (DEFAULT_SEEDS, QUICK_SCENARIOS,
                                       QUICK_SEEDS, reproduce_p3dx)
 from ..paper.catalog import default_controllers, default_scenarios
 from ..systems.p3dx import check_mujoco
-from .common import UserError, check_controllers, check_scenario
+from .common import (UserError, check_controllers, check_scenario,
+                     grid_errors)
 
 __all__ = ["command", "DEFAULT_SEEDS"]
 
@@ -28,11 +29,9 @@ def command(args):
     def log(msg):
         print(msg, file=sys.stderr, flush=True)
 
-    try:
+    with grid_errors(args.out):
         summary = reproduce_p3dx(args.out, controllers, scenarios, seeds,
                                  log=log)
-    except OSError as exc:
-        raise UserError(f"cannot write to {args.out!r}: {exc}") from None
     t = summary["seconds"]
     print(f"{summary['runs']} runs on the MuJoCo Pioneer 3DX and the "
           f"unicycle ({len(controllers)} controllers x {len(scenarios)} "

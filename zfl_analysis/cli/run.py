@@ -6,8 +6,9 @@ from ..noise import NOISE_LEVELS
 from ..scenarios import available_scenarios
 from ..systems.controllers import available_controllers
 from .common import (add_map_options, check_controller, check_scenario,
-                     controller_options, format_metrics, print_json,
-                     run_error, save_figure)
+                     controller_options, diverging_as_user_error,
+                     format_metrics, given_options, print_json, run_error,
+                     save_figure)
 
 __all__ = ["add_parser", "command"]
 
@@ -41,14 +42,22 @@ def command(args):
     check_controller(args.controller)
     sc = check_scenario(args.scenario, args.real_robot)
     options = controller_options(args)
-    try:
-        res = run_experiment(args.controller, sc.name, noise=args.noise,
-                             seed=args.seed, real_robot=args.real_robot,
-                             method=args.method, **options)
-    except (RuleBaseError, OSError, TypeError, ValueError) as exc:
-        # A bad option value or rule file (the library names it); the
-        # controller is built inside run(), which knows the scenario.
-        raise run_error(exc, args) from None
+    with diverging_as_user_error(
+            f"run {args.controller} {sc.name} noise {args.noise} seed "
+            f"{args.seed}{given_options(options)}"):
+        try:
+            res = run_experiment(args.controller, sc.name, noise=args.noise,
+                                 seed=args.seed, real_robot=args.real_robot,
+                                 method=args.method, **options)
+        except (RuleBaseError, OSError, TypeError, ValueError) as exc:
+            # A bad option value or rule file (the library names it); the
+            # controller is built inside run(), which knows the scenario.
+            raise run_error(exc, args) from None
+    return _report(args, sc, options, res)
+
+
+def _report(args, sc, options, res):
+    """Print the metrics of `res` (and write its figure); the exit status."""
     if args.plot:
         save_figure(tracking_figure([res]), args.plot)
     if args.json:
