@@ -222,9 +222,10 @@ SMALL = ["--quick", "--controllers", "fl1", "--scenarios", "line",
     (["run", "--rule-base", "{tmp}/broken.toml"], "VVN"),
     (["run", "--rule-base", "{tmp}/garbage.toml"], "garbage.toml"),
     (["run", "--plot", "{tmp}/fig.nosuchformat"], "nosuchformat"),
-    (["run", "--p", "300"], "p=300"),             # the fuzzy map diverges
-    (["surface", "--p", "300"], "p=300"),
-    (["describe", "--p", "300"], "p=300"),
+    # p is range-checked when the map is built: (0, 25], named with the value
+    (["run", "--p", "300"], "option p must be a number in (0, 25]"),
+    (["surface", "--p", "300"], "(0, 25]"),
+    (["describe", "--p", "300"], "(0, 25]"),
     (["run", "--rule-base", "{tmp}/inputs_only.toml"], "inputs_only.toml"),
     (["run", "--rule-base", "{tmp}/shapeless.toml"], "shapeless.toml"),
     (["run", "--controller", "fl2", "--rule-base", "{tmp}/shapeless.toml"],
