@@ -152,6 +152,18 @@ OBS = [
     Attack("batch shape", batch(np.zeros((4, 3))), ValueError, r"must have shape \(N, 2\), got \(4, 3\)"),
 ]
 
+def _unscaled_rule_file():
+    """Table 1 without ``scale = "omega_max"``: omega consequents in rad/s
+    as written (a bound of +-1 rad/s)."""
+    import tempfile
+    from pathlib import Path
+    text = (Path(zfl.__file__).parent / "data" / "paper_table1.toml").read_text()
+    assert 'scale = "omega_max"\n' in text
+    path = Path(tempfile.mkdtemp()) / "unscaled.toml"
+    path.write_text(text.replace('scale = "omega_max"\n', ""))
+    return path
+
+
 BUILD = [
     # --- fuzzy_map options (direct users)
     Attack("map p=200", lambda: zfl.fuzzy_map("zfl", p=200), ValueError, r"weight exponent p must be positive and finite, in \(0, 25\]"),
@@ -170,6 +182,11 @@ BUILD = [
     Attack("map fou_shrink string", lambda: zfl.fuzzy_map("fl2", fou_shrink="0.2"), TypeError, r"fou_shrink \(rho\) must be a real number"),
     Attack("map type_reducer", lambda: zfl.fuzzy_map("fl2", type_reducer="kmm"), ValueError, r"unknown type reducer 'kmm'"),
     Attack("map reliability term", lambda: zfl.fuzzy_map("zfl", observation_reliability="X"), ValueError, r"observation reliability 'X'"),
+    # --- omega_max that a rule base would report but never apply
+    Attack("map omega_max on an unscaled rule file", lambda: zfl.fuzzy_map("fl1", omega_max=3.0, rule_base=_unscaled_rule_file()), ValueError, r"omega_max=3.0 has no effect on rule base .*unscaled\.toml: none of its outputs has scale"),
+    Attack("map omega_max unlike a loaded RuleBase's", lambda: zfl.fuzzy_map("zfl", omega_max="rpm", rule_base=zfl.fuzzy_map("zfl").rule_base), ValueError, r"omega_max='rpm' \(0\.6283.* rad/s\) differs from the omega_max = 6\.0 rad/s"),
+    Attack("controller omega_max on an unscaled rule file", build("zfl", omega_max="rpm", rule_base=_unscaled_rule_file()), ValueError, r"omega_max='rpm' has no effect"),
+    Attack("unscaled rule file reports no omega_max", lambda: zfl.fuzzy_map("fl1", rule_base=_unscaled_rule_file()), check=lambda m: m.params["omega_max"] is None and "omega_max" not in m.settings and m.evaluate(0.5, 0.8) == (0.0, 1.0)),
     # --- controller specs: refused before anything is built
     Attack("run zfl p=200", run("zfl", "circle", p=200), ValueError, r"controller 'zfl': option p must be a number in \(0, 25\].*got 200"),
     Attack("controller omega_max=1e300", build("zfl", omega_max=1e300), ValueError, r"option omega_max must be a number in \(0, 100\]"),

@@ -334,8 +334,24 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
     if from_file:
         rule_base = load_rule_base(rule_base, scales={"omega_max": w_max})
     scales = rule_base.scales
-    # a loaded RuleBase keeps its own scale: record what it really is
-    recorded = scales.get("omega_max", w_max)
+    if "omega_max" not in scales and not (isinstance(omega_max, str)
+                                          and omega_max == "rad_s"):
+        # the bound would be reported but never applied
+        raise ValueError(
+            f"omega_max={omega_max!r} has no effect on rule base "
+            f"{rule_base.source}: none of its outputs has scale = "
+            '"omega_max", so its consequents are absolute (rad/s as '
+            "written); add the scale to the omega output or drop omega_max")
+    # a loaded RuleBase keeps its own scale: record what it really is;
+    # None: the rule base has no output scaled by omega_max
+    recorded = scales.get("omega_max")
+    if recorded is not None and recorded != w_max and not (
+            isinstance(omega_max, str) and omega_max == "rad_s"):
+        raise ValueError(
+            f"omega_max={omega_max!r} ({w_max} rad/s) differs from the "
+            f"omega_max = {recorded} rad/s rule base {rule_base.source} was "
+            "loaded with; a loaded RuleBase keeps its scale: pass "
+            "rule_base.rescaled(omega_max=...) or the file name")
     params = {"omega_max": recorded, "rule_base": rule_base.source}
     settings = {}
     if "omega_max" in scales:
@@ -368,7 +384,7 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
     def rebuild(**changed):
         """The map for other settings, as fuzzy_map builds it."""
         opts = dict(options, **changed)
-        w = opts.pop("omega_max", recorded)
+        w = opts.pop("omega_max", "rad_s" if recorded is None else recorded)
         if from_file:               # reload: the very numbers of a new map
             return fuzzy_map(name, omega_max=w, rule_base=spec, **opts)
         rb = rule_base.rescaled(omega_max=w) if "omega_max" in scales \

@@ -108,9 +108,9 @@ def reliability_effect(consequent=None, antecedent=None, *, output="omega",
             raise ValueError(f"rule index {i} out of range 0..{rb.n_rules - 1}")
     modified_rb = rb.with_reliability(consequent=consequent,
                                       antecedent=antecedent)
+    # the modified rule base keeps the base map's scale (RuleBase rule)
     options = {k: v for k, v in map_options.items() if k != "omega_max"}
-    mod_map = fuzzy_map("zfl", rule_base=modified_rb,
-                        omega_max=base_map.params["omega_max"], **options)
+    mod_map = fuzzy_map("zfl", rule_base=modified_rb, **options)
     base = control_surface(base_map, D, phi_e, output)
     mod = control_surface(mod_map, D, phi_e, output)
     mod = replace(mod, name="zfl (modified reliabilities)")
