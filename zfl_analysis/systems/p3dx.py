@@ -54,12 +54,12 @@ import numpy as np
 
 from .._params import RuntimeParams
 from ..signals import PLANT_INPUTS, POSE
+from .p3dx_physics import (P3DXPhysics, _mujoco, _Warnings, _yaw, advance_fn,
+                           check_mujoco)
 from .unicycle import WHEEL_PARAM_CHECKS, WheelGeometry, wheel_speed_fn
 
-__all__ = ["P3DX", "p3dx_mjcf", "p3dx_plant", "P3DXPhysics"]
-
-_PI = math.pi
-_TWO_PI = 2.0 * math.pi
+__all__ = ["P3DX", "P3DXPlant", "p3dx_mjcf", "p3dx_plant", "P3DXPhysics",
+           "check_mujoco"]
 
 
 @dataclass(frozen=True)
@@ -78,21 +78,6 @@ class P3DX:
     #: Caster ball radius and its position behind the axle.
     caster_radius: float = 0.0375
     caster_x: float = -0.22
-
-
-def _mujoco():
-    try:
-        import mujoco
-    except ImportError as exc:          # pragma: no cover - env dependent
-        raise ImportError(
-            "the physics plant needs MuJoCo: pip install "
-            "'zfl_analysis[physics]' (or pip install 'mujoco>=3.1')") from exc
-    return mujoco
-
-
-def check_mujoco():
-    """Raise ``ImportError`` (with the install command) if MuJoCo is missing."""
-    _mujoco()
 
 
 def _nonnegative(value, name):
@@ -195,183 +180,55 @@ def p3dx_mjcf(track=0.331, wheel_radius=0.0975, mass=9.0, wheel_mass=0.5,
 """
 
 
-def _state_labels(mujoco, model, spec):
-    """Names of the entries of ``mj_getState(..., spec)``, in order."""
-    qpos_names = ["root_x", "root_y", "root_z", "root_qw", "root_qx",
-                  "root_qy", "root_qz", "right", "left"]
-    qvel_names = ["root_vx", "root_vy", "root_vz", "root_wx", "root_wy",
-                  "root_wz", "right", "left"]
-    assert model.nq == len(qpos_names) and model.nv == len(qvel_names)
-    named = {"mjSTATE_QPOS": ("qpos", qpos_names),
-             "mjSTATE_QVEL": ("qvel", qvel_names),
-             "mjSTATE_CTRL": ("ctrl", ["right", "left"]),
-             "mjSTATE_WARMSTART": ("qacc_warmstart", None)}
-    bits = sorted((int(v), k) for k, v in mujoco.mjtState.__members__.items()
-                  if int(v) & (int(v) - 1) == 0 and int(v) & spec)
-    labels = []
-    for bit, key in bits:
-        size = mujoco.mj_stateSize(model, bit)
-        prefix, names = named.get(key, (key[len("mjSTATE_"):].lower(), None))
-        if names is None or len(names) != size:
-            names = [str(i) for i in range(size)] if size > 1 else [""]
-        labels += [f"{prefix}_{n}" if n else prefix for n in names][:size]
-    assert len(labels) == mujoco.mj_stateSize(model, spec)
-    return labels
+class P3DXPlant(ct.NonlinearIOSystem):
+    """The system :func:`p3dx_plant` returns: an nlsys with lock-step batches.
 
-
-class P3DXPhysics:
-    """The MuJoCo side of one :func:`p3dx_plant`: model, data and helpers.
-
-    Built once by the factory; ``plant.physics`` holds it.  The helpers load
-    a state vector into a *scratch* ``MjData`` (never the plant's own), so
-    they can be called while a simulation runs.
-
-    Attributes
-    ----------
-    model : mujoco.MjModel
-    data : mujoco.MjData
-        The data the update function steps.
-    spec : int
-        ``mjSTATE_INTEGRATION``, the state signature.
-    state_labels : list of str
-    substeps : int
-        Physics steps per control period.
-    geometry : WheelGeometry
-        Track, wheel radius and wheel-speed limit used by eq. 2.
+    A ``control.NonlinearIOSystem`` in every respect (build it with
+    :func:`p3dx_plant`); it adds :meth:`batch`, the lock-step evaluator of
+    the batch protocol (:class:`~zfl_analysis.systems.protocols.HasBatch`).
     """
 
-    def __init__(self, model, geometry, substeps, settle_time=1.0):
-        mj = _mujoco()
-        self.mujoco = mj
-        self.model = model
-        self.data = mj.MjData(model)
-        self._scratch = mj.MjData(model)
-        self.spec = int(mj.mjtState.mjSTATE_INTEGRATION)
-        self.nstate = mj.mj_stateSize(model, self.spec)
-        self.state_labels = _state_labels(mj, model, self.spec)
-        self.substeps = substeps
-        self.geometry = geometry
-        index = {name: i for i, name in enumerate(self.state_labels)}
-        self.i_qpos = index["qpos_root_x"]
-        self.i_qvel = index["qvel_root_vx"]
-        self.i_ctrl = index.get("ctrl_right")
-        # Rest pose: drop from exact contact and let the soft contacts
-        # settle with the servos holding the wheels; keep height and tilt.
-        d = self._scratch
-        mj.mj_resetData(model, d)
-        counters = _warning_counters(mj, d)
-        mj.mj_step(model, d, nstep=max(1, round(settle_time
-                                                 / model.opt.timestep)))
-        if _unstable(counters) or not (np.isfinite(d.qpos).all()
-                                       and np.isfinite(d.qvel).all()):
-            raise ValueError(
-                "p3dx: the model is unstable at rest with these parameters "
-                f"(physics step {model.opt.timestep!r} s); use more substeps"
-                " or a lower velocity_gain")
-        self._rest_z = float(d.qpos[2])
-        self._rest_quat = np.array(d.qpos[3:7], dtype=float)
-        self._rest_wheels = np.array(d.qpos[7:9], dtype=float)
+    def batch(self, n, params):
+        """A lock-step evaluator of this plant for `n` closed loops.
 
-    # ---------------------------------------------------------- states
-    def state_from_pose(self, pose):
-        """Full state vector of the robot at rest at ``(x, y, theta)``.
+        Parameters
+        ----------
+        n : int
+            Number of loops, >= 1.
+        params : sequence of n dicts
+            For loop i, the params python-control would pass this plant
+            (only ``wheel_speed_limit`` is read; other keys belong to other
+            blocks).  Each value is checked as the per-run plant checks it.
 
-        Height and tilt come from the settled rest pose; velocities, warm
-        start, controls and time are zero.
+        Returns
+        -------
+        P3DXBatch
+            ``output(t, X, U) -> (n, 3)`` and ``dynamics(t, X, U) -> (n,
+            nstates)`` with ``X`` of shape ``(n, nstates)``, ``U`` of shape
+            ``(n, 4)``: row i equals this plant's ``output``/``dynamics``
+            for loop i bit for bit (one ``MjData`` per loop, stepped by the
+            same code; :mod:`~zfl_analysis.systems.p3dx_batch`).
+
+        Raises
+        ------
+        TypeError, ValueError
+            For a bad `n`, a `params` that is not n dicts, or a bad
+            ``wheel_speed_limit`` (naming the loop).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import zfl_analysis as zfl
+        >>> plant = zfl.p3dx_plant(dt=0.05)
+        >>> b = plant.batch(2, [plant.params, plant.params])
+        >>> X = np.array([plant.state_from_pose((0, 0, 0)),
+        ...               plant.state_from_pose((1, 0, 0))])
+        >>> U = np.array([[0.2, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.0]])
+        >>> b.dynamics(0.0, X, U).shape
+        (2, 60)
         """
-        x, y, theta = (float(p) for p in pose)
-        for value, name in zip((x, y, theta), POSE):
-            if not isfinite(value):
-                raise ValueError(f"p3dx initial pose {name} must be finite, "
-                                 f"got {value!r}")
-        mj, m, d = self.mujoco, self.model, self._scratch
-        mj.mj_resetData(m, d)
-        yaw = np.array([math.cos(0.5 * theta), 0.0, 0.0,
-                        math.sin(0.5 * theta)])
-        quat = np.empty(4)
-        mj.mju_mulQuat(quat, yaw, self._rest_quat)
-        d.qpos[:] = [x, y, self._rest_z, *quat, *self._rest_wheels]
-        state = np.empty(self.nstate)
-        mj.mj_getState(m, d, state, self.spec)
-        return state
-
-    def _load(self, state):
-        mj, m, d = self.mujoco, self.model, self._scratch
-        mj.mj_setState(m, d, np.ascontiguousarray(state, dtype=float),
-                       self.spec)
-        mj.mj_forward(m, d)
-        return d
-
-    def pose(self, state):
-        """``(x, y, theta)`` of a state vector (the plant's output)."""
-        q = self.i_qpos
-        return (float(state[q]), float(state[q + 1]),
-                _yaw(state[q + 3], state[q + 4], state[q + 5], state[q + 6]))
-
-    def qpos(self, state):
-        return np.asarray(state)[self.i_qpos:self.i_qpos + self.model.nq]
-
-    def qvel(self, state):
-        return np.asarray(state)[self.i_qvel:self.i_qvel + self.model.nv]
-
-    def body_velocity(self, state):
-        """Forward speed (m/s, chassis x axis) and yaw rate (rad/s)."""
-        qv = self.qvel(state)
-        _, _, theta = self.pose(state)
-        # free-joint linear velocity is in the world frame
-        return (float(qv[0] * math.cos(theta) + qv[1] * math.sin(theta)),
-                float(qv[5]))
-
-    def kinetic_energy(self, state):
-        """Kinetic energy of the robot, J (``mj_energyVel``)."""
-        d = self._load(state)
-        self.mujoco.mj_energyVel(self.model, d)
-        return float(d.energy[1])
-
-    def contacts(self, state):
-        """Active contacts as ``(geom1, geom2, distance)``; distance < 0 is
-        penetration, m."""
-        d = self._load(state)
-        mj, m = self.mujoco, self.model
-        name = lambda g: mj.mj_id2name(m, mj.mjtObj.mjOBJ_GEOM, g)  # noqa: E731
-        return [(name(c.geom1), name(c.geom2), float(c.dist))
-                for c in d.contact[:d.ncon]]
-
-    def tilt(self, state):
-        """Angle between the chassis z axis and the vertical, rad."""
-        qw, qx, qy, qz = self.qpos(state)[3:7]
-        norm2 = qw * qw + qx * qx + qy * qy + qz * qz
-        cos_tilt = 1.0 - 2.0 * (qx * qx + qy * qy) / norm2
-        return float(math.acos(max(-1.0, min(1.0, cos_tilt))))
-
-
-#: MuJoCo warnings that mean the simulation is no longer trustworthy.
-_INSTABILITY_WARNINGS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC",
-                         "mjWARN_BADCTRL", "mjWARN_INERTIA")
-
-
-def _warning_counters(mj, data):
-    """The instability warning counters of `data`, each set to 1.
-
-    MuJoCo prints a warning (and appends it to ``MUJOCO_LOG.TXT`` in the
-    working directory) only when its counter is 0; starting at 1 keeps it
-    quiet, and a counter above 1 afterwards reports the event.
-    """
-    counters = [data.warning[int(getattr(mj.mjtWarning, key))]
-                for key in _INSTABILITY_WARNINGS]
-    for w in counters:
-        w.number = 1
-    return counters
-
-
-def _unstable(counters):
-    return any(w.number > 1 for w in counters)
-
-
-def _yaw(qw, qx, qy, qz):
-    """Heading of the chassis x axis in the ground plane, in (-pi, pi]."""
-    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-    return _PI if yaw == -_PI else yaw
+        from .p3dx_batch import P3DXBatch
+        return P3DXBatch(self, n, params)
 
 
 def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
@@ -461,8 +318,6 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
         track=geometry.track, wheel_radius=geometry.wheel_radius,
         timestep=h / substeps, **model_params))
     physics = P3DXPhysics(model, geometry, substeps)
-    data, spec, nstate = physics.data, physics.spec, physics.nstate
-    ctrl = data.ctrl
     defaults = {"wheel_speed_limit": geometry.wheel_speed_limit}
     wheels_for = RuntimeParams(
         name, defaults,
@@ -470,10 +325,10 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
         lambda wheel_speed_limit: wheel_speed_fn(dataclasses.replace(
             geometry, wheel_speed_limit=wheel_speed_limit)),
         default_settings=wheel_speed_fn(geometry))
-    set_state, get_state, step = mj.mj_setState, mj.mj_getState, mj.mj_step
-    q = physics.i_qpos
-    labels = physics.state_labels
-    unstable = _warning_counters(mj, data)
+    advance = advance_fn(physics, name)
+    data = physics.data
+    warnings = _Warnings(mj, data)
+    nstate, q = physics.nstate, physics.i_qpos
 
     def updfcn(t, state, u, params):
         v, omega, dwr, dwl = inputs = u.tolist()
@@ -483,30 +338,18 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
                 if not isfinite(value):
                     raise ValueError(f"{name}: input {signal} must be finite "
                                      f"at t = {t} s, got {value!r}")
-        state = np.ascontiguousarray(state, dtype=float)
-        if not np.isfinite(state).all():
-            bad = labels[int(np.argmin(np.isfinite(state)))]
-            raise ValueError(f"{name}: state {bad} must be finite at "
-                             f"t = {t} s")
-        set_state(model, data, state, spec)
-        ctrl[0], ctrl[1] = wheels_for(params)(v, omega, dwr, dwl)
-        for w in unstable:              # see _warning_counters
-            w.number = 1
-        step(model, data, nstep=substeps)
-        out = np.empty(nstate)
-        get_state(model, data, out, spec)
-        if _unstable(unstable) or not np.isfinite(out).all():
-            raise ValueError(
-                f"{name}: the physics diverged during the step from t = {t} s"
-                f" (wheel commands {ctrl[0]!r}, {ctrl[1]!r} rad/s)")
-        return out
+        wr, wl = wheels_for(params)(v, omega, dwr, dwl)
+        return advance(t, np.ascontiguousarray(state, dtype=float), wr, wl,
+                       data, warnings, np.empty(nstate), name)
 
     def outfcn(t, state, u, params):
         return (state[q], state[q + 1],
                 _yaw(state[q + 3], state[q + 4], state[q + 5], state[q + 6]))
 
-    sys = ct.nlsys(updfcn, outfcn, inputs=PLANT_INPUTS, outputs=POSE,
-                   states=labels, dt=h, name=name, params=defaults)
+    sys = P3DXPlant(updfcn, outfcn, inputs=PLANT_INPUTS, outputs=POSE,
+                    states=physics.state_labels, dt=h, name=name,
+                    params=defaults)
     sys.physics = physics
+    sys.wheel_speeds = wheels_for
     sys.state_from_pose = physics.state_from_pose
     return sys
