@@ -12,7 +12,14 @@ Measures, in one process:
 * the plant alone -- ``control.input_output_response`` of
   ``zfl.p3dx_plant(dt=0.05)`` under a recorded command sequence;
 * baselines -- the same ``zfl`` run on the kinematic unicycle, and bare
-  ``mujoco.mj_step`` calls on the same model (the physics floor).
+  ``mujoco.mj_step`` calls on the same model (the physics floor);
+* lock-step -- ``plant.batch(N, params)`` (one ``MjData`` per loop) for
+  N = 1, 10, 100 loops (1, 10 with ``--quick``), serial and with 2
+  threads, against N per-run plants stepped one after the other through
+  python-control's ``output``/``dynamics`` (what the fused simulator
+  does per loop), in plant steps (loops x control periods) per second;
+  the repeats of the three are taken in turn and the ratio is the median
+  of the per-repeat ratios.
 
 The figure of merit is the real-time factor, simulated seconds per wall
 second (``throughput_per_s`` in "sim-s/s"); target >= 100x real time for a
@@ -110,6 +117,7 @@ def measure(quick=False):
     results.append(_record(f"mj_step x {n} (physics floor)", med, mn, ts,
                            sim_seconds=sc.T,
                            info={"steps_per_s": n / med}))
+    results += _lockstep(zfl, sc, U, quick, repeat)
     results = finish(results)
     main = results[1]
     return {"schema": SCHEMA, "quick": quick, "results": results,
@@ -121,10 +129,67 @@ def measure(quick=False):
                      "integrator": "RK4", "repeats": repeat}}
 
 
+def _lockstep(zfl, sc, U, quick, repeat):
+    """Lock-step plant steps/s for N loops vs N per-run plants (paired)."""
+    import time
+
+    records = []
+    commands = np.ascontiguousarray(U.T)              # (T, 4)
+    for n in ((1, 10) if quick else (1, 10, 100)):
+        steps = 100 if n < 100 else 20
+        plants = [zfl.p3dx_plant(dt=sc.h) for _ in range(n)]
+        batched = plants[0]
+        x0 = np.array([batched.state_from_pose((0.01 * i, 0.0, 0.0))
+                       for i in range(n)])
+        variants = {"per-run": None, "batch": 1, "batch, 2 threads": 2}
+
+        def per_run():
+            for p, x in zip(plants, x0):
+                prm = p.params
+                for k in range(steps):
+                    p.output(0.0, x, commands[k], prm)
+                    x = p.dynamics(0.0, x, commands[k], prm)
+
+        def lock_step(b):
+            X = x0
+            for k in range(steps):
+                Uk = np.broadcast_to(commands[k], (n, 4))
+                b.output(0.0, X, Uk)
+                X = b.dynamics(0.0, X, Uk)
+
+        fns = {"per-run": per_run}
+        for label, threads in list(variants.items())[1:]:
+            b = batched.batch(n, [batched.params] * n, threads=threads)
+            fns[label] = (lambda b=b: lock_step(b))
+        times = {label: [] for label in fns}
+        for fn in fns.values():                         # warm-up
+            fn()
+        for _ in range(repeat):
+            for label, fn in fns.items():
+                t0 = time.perf_counter()
+                fn()
+                times[label].append(time.perf_counter() - t0)
+        base = f"lock-step N={n}: {n} per-run plants"
+        for label, ts in times.items():
+            name = base if label == "per-run" else \
+                f"lock-step N={n}: plant.batch ({label})"
+            r = result(name, "physics-lockstep", median=float(np.median(ts)),
+                       minimum=min(ts), times=ts, per_call_items=n * steps,
+                       unit="plant-steps",
+                       baseline=None if label == "per-run" else base,
+                       info={"loops": n, "control_steps": steps,
+                             "substeps": batched.physics.substeps})
+            r["paired"] = True
+            records.append(r)
+    return records
+
+
 def format_table(report):
     rows = [("name", "median ms", "min ms", "x real time (median)",
              "vs unicycle", "target", "met?")]
     for r in report["results"]:
+        if r["group"] == "physics-lockstep":
+            continue
         if not r["available"]:
             rows.append((r["name"], "n/a", "", "", "", "",
                          r.get("reason", "")))
@@ -140,11 +205,20 @@ def format_table(report):
                        for j, (c, w) in enumerate(zip(row, widths)))
              for row in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
+    lock = [("lock-step (h = 0.05 s)", "plant steps/s (median)",
+             "vs per-run")]
+    lock += [(r["name"], f"{r['throughput_per_s']:,.0f}",
+              "-" if r["ratio"] is None else f"{r['ratio']:.2f}x")
+             for r in report["results"] if r["group"] == "physics-lockstep"]
+    w = [max(len(row[i]) for row in lock) for i in range(3)]
+    lock_lines = ["  ".join(c.ljust(w[j]) if j == 0 else c.rjust(w[j])
+                            for j, c in enumerate(row)) for row in lock]
+    lock_lines.insert(1, "  ".join("-" * x for x in w))
     info = ", ".join(f"{k} {v}" for k, v in report["info"].items())
     return "\n".join([f"p3dx physics-plant bench "
                       f"({'quick' if report['quick'] else 'full'}); "
                       "x real time = simulated s / wall s", ""] + lines
-                     + ["", info])
+                     + [""] + lock_lines + ["", info])
 
 
 def main(argv=None):

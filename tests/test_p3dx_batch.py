@@ -97,6 +97,19 @@ def test_loops_are_independent_of_their_order_and_count(plant, runs_50ms):
     assert _replay(plant, runs[1:2], [{}]) <= TOL
 
 
+def test_threads_do_not_change_a_bit(plant, runs_50ms):
+    runs = list(runs_50ms.values())[:3]
+    threaded = p3dx_plant(dt=0.05, batch_threads=2)
+    assert threaded.batch(3, [{}] * 3).threads == 2
+    assert _replay(threaded, runs, [{}] * 3) <= TOL
+    assert plant.batch(3, [{}] * 3, threads=3).threads == 3
+    assert plant.batch(1, [{}], threads=4).threads == 1   # <= n
+    with pytest.raises(ValueError, match="threads must be a positive"):
+        plant.batch(2, [{}, {}], threads=0)
+    with pytest.raises(ValueError, match="batch_threads must be a positive"):
+        p3dx_plant(batch_threads=1.5)
+
+
 def test_rows_equal_the_per_run_plant_at_h_1s():
     """The real-robot configuration: 100 physics steps per period."""
     slow = p3dx_plant(dt=1.0)
@@ -174,10 +187,11 @@ def test_bad_arrays_are_refused_naming_loop_signal_and_time(plant):
 
 def test_divergence_names_the_loop(plant, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)           # where MuJoCo would log warnings
-    b = plant.batch(2, [{}, {}])
-    X = np.array([plant.state_from_pose((0, 0, 0))] * 2)
+    X = np.array([plant.state_from_pose((0, 0, 0))] * 3)
     X[1, plant.state_labels.index("qvel_root_vx")] = 1e300
-    with pytest.raises(ValueError, match=r"loop 1 of a batch of 2\): the "
-                                         "physics diverged"):
-        b.dynamics(0.0, X, np.zeros((2, 4)))
+    for threads in (1, 3):
+        b = plant.batch(3, [{}] * 3, threads=threads)
+        with pytest.raises(ValueError, match=r"loop 1 of a batch of 3\): "
+                                             "the physics diverged"):
+            b.dynamics(0.0, X, np.zeros((3, 4)))
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()

@@ -188,7 +188,10 @@ class P3DXPlant(ct.NonlinearIOSystem):
     the batch protocol (:class:`~zfl_analysis.systems.protocols.HasBatch`).
     """
 
-    def batch(self, n, params):
+    #: Default ``threads`` of :meth:`batch` (``p3dx_plant(batch_threads=)``).
+    batch_threads = 1
+
+    def batch(self, n, params, *, threads=None):
         """A lock-step evaluator of this plant for `n` closed loops.
 
         Parameters
@@ -199,6 +202,10 @@ class P3DXPlant(ct.NonlinearIOSystem):
             For loop i, the params python-control would pass this plant
             (only ``wheel_speed_limit`` is read; other keys belong to other
             blocks).  Each value is checked as the per-run plant checks it.
+        threads : int, optional
+            Threads stepping the loops' physics in parallel (default
+            ``self.batch_threads``, 1).  Every row is the same whatever
+            the number.
 
         Returns
         -------
@@ -228,13 +235,14 @@ class P3DXPlant(ct.NonlinearIOSystem):
         (2, 60)
         """
         from .p3dx_batch import P3DXBatch
-        return P3DXBatch(self, n, params)
+        return P3DXBatch(self, n, params, self.batch_threads
+                         if threads is None else threads)
 
 
 def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
                wheel_mass=0.5, friction=1.0, torque_limit=2.0,
                velocity_gain=2.5, armature=0.005, wheel_speed_limit=12.0,
-               timestep=0.01, substeps=None, name="p3dx"):
+               timestep=0.01, substeps=None, batch_threads=1, name="p3dx"):
     """Pioneer-3DX-like robot simulated by MuJoCo, as a discrete-time nlsys.
 
     Parameters
@@ -267,11 +275,15 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
         (5 at dt = 0.05 s, 100 at dt = 1 s).
     substeps : int, optional
         Physics steps per control period (overrides `timestep`).
+    batch_threads : int, default 1
+        Threads of the lock-step batches of this plant
+        (:meth:`P3DXPlant.batch`); results do not depend on it.
     name : str, default "p3dx"
 
     Returns
     -------
-    control.NonlinearIOSystem
+    P3DXPlant
+        A ``control.NonlinearIOSystem`` with :meth:`P3DXPlant.batch`.
         Discrete-time (``dt`` = `dt`); inputs ``v, omega, dwr, dwl``;
         outputs ``x, y, theta`` computed from the state only (no direct
         feedthrough); states: the MuJoCo integration state (labels such as
@@ -279,7 +291,9 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
         ``params``: ``wheel_speed_limit`` (rad/s or None), honoured per
         call; everything else is in the MuJoCo model, fixed when it is
         built.  Extra
-        attributes: ``physics`` (:class:`P3DXPhysics`) and
+        attributes: ``physics`` (:class:`P3DXPhysics`),
+        ``wheel_speeds`` (the ``RuntimeParams`` resolving ``params`` to
+        eq. 2's wheel-speed function), ``batch_threads`` and
         ``state_from_pose(pose)`` (the state vector of the robot at rest at
         ``(x, y, theta)``, used by :meth:`ClosedLoop.initial_state`).
 
@@ -313,6 +327,10 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
         raise ValueError(f"p3dx substeps must be a positive integer, got "
                          f"{substeps!r}")
     substeps = int(substeps)
+    if isinstance(batch_threads, bool) or not isinstance(
+            batch_threads, numbers.Integral) or batch_threads < 1:
+        raise ValueError(f"p3dx batch_threads must be a positive integer, "
+                         f"got {batch_threads!r}")
     mj = _mujoco()
     model = mj.MjModel.from_xml_string(p3dx_mjcf(
         track=geometry.track, wheel_radius=geometry.wheel_radius,
@@ -351,5 +369,6 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
                     params=defaults)
     sys.physics = physics
     sys.wheel_speeds = wheels_for
+    sys.batch_threads = int(batch_threads)
     sys.state_from_pose = physics.state_from_pose
     return sys

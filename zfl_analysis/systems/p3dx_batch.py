@@ -15,6 +15,7 @@ used (``docs/method.md``, "Physics plant (MuJoCo)": rollout returns no
 solver warm start, a many-robot model couples the loops' contact solves).
 """
 import numbers
+import weakref
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -39,6 +40,10 @@ class P3DXBatch:
     params : sequence of n dicts
         Loop i's params (``wheel_speed_limit`` in rad/s or None; a missing
         key takes the plant's default).
+    threads : int, default 1
+        Threads stepping the loops' physics (blocks of loops in parallel;
+        MuJoCo releases the GIL in ``mj_step``). The results do not depend
+        on it.
 
     Attributes
     ----------
@@ -50,7 +55,11 @@ class P3DXBatch:
         :meth:`dynamics` call.
     """
 
-    def __init__(self, plant, n, params):
+    def __init__(self, plant, n, params, threads=1):
+        if isinstance(threads, bool) or not isinstance(
+                threads, numbers.Integral) or threads < 1:
+            raise ValueError(f"{plant.name}.batch: threads must be a positive "
+                             f"integer, got {threads!r}")
         if isinstance(n, bool) or not isinstance(n, numbers.Integral) \
                 or n < 1:
             raise ValueError(f"{plant.name}.batch: n must be a positive "
@@ -86,6 +95,18 @@ class P3DXBatch:
                      for i in range(n)]
         self._advance = advance_fn(physics, plant.name)
         self._q = physics.i_qpos
+        # contiguous blocks of loops, one per thread (mj_step releases the
+        # GIL); each loop still has its own MjData, so the bits do not
+        # depend on the threads
+        self.threads = min(int(threads), n)
+        edges = np.linspace(0, n, self.threads + 1).round().astype(int)
+        self._blocks = [range(a, b) for a, b in zip(edges[:-1], edges[1:])]
+        self._pool = None
+        if self.threads > 1:
+            from concurrent.futures import ThreadPoolExecutor
+            self._pool = ThreadPoolExecutor(
+                self.threads, thread_name_prefix=f"{plant.name}-batch")
+            weakref.finalize(self, self._pool.shutdown, wait=False)
 
     def _check(self, X, U, t):
         X = np.ascontiguousarray(X, dtype=float)
@@ -133,10 +154,21 @@ class P3DXBatch:
         """
         X, U = self._check(X, U, t)
         out = np.empty((self.n, self.nstates))
-        advance, datas, warnings, who = (self._advance, self.datas,
-                                         self._warnings, self._who)
-        for i, (wheels, (v, omega, dwr, dwl)) in enumerate(
-                zip(self._wheels, U.tolist())):
-            wr, wl = wheels(v, omega, dwr, dwl)
-            advance(t, X[i], wr, wl, datas[i], warnings[i], out[i], who[i])
+        rows = U.tolist()
+        if self._pool is None:
+            self._step_rows(range(self.n), t, X, rows, out)
+        else:
+            # results in block order: the error of the lowest failing
+            # loop is raised, as in the serial path
+            for f in [self._pool.submit(self._step_rows, b, t, X, rows, out)
+                      for b in self._blocks]:
+                f.result()
         return out
+
+    def _step_rows(self, block, t, X, rows, out):
+        advance, wheels, datas, warnings, who = (
+            self._advance, self._wheels, self.datas, self._warnings,
+            self._who)
+        for i in block:
+            wr, wl = wheels[i](*rows[i])
+            advance(t, X[i], wr, wl, datas[i], warnings[i], out[i], who[i])
