@@ -55,7 +55,7 @@ import numpy as np
 from .._params import RuntimeParams
 from ..signals import PLANT_INPUTS, POSE
 from .p3dx_physics import (P3DXPhysics, _mujoco, _Warnings, _yaw, advance_fn,
-                           check_mujoco)
+                           bad_state, check_mujoco, diverged)
 from .unicycle import WHEEL_PARAM_CHECKS, WheelGeometry, wheel_speed_fn
 
 __all__ = ["P3DX", "P3DXPlant", "p3dx_mjcf", "p3dx_plant", "P3DXPhysics",
@@ -343,7 +343,7 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
         lambda wheel_speed_limit: wheel_speed_fn(dataclasses.replace(
             geometry, wheel_speed_limit=wheel_speed_limit)),
         default_settings=wheel_speed_fn(geometry))
-    advance = advance_fn(physics, name)
+    advance = advance_fn(physics)
     data = physics.data
     warnings = _Warnings(mj, data)
     nstate, q = physics.nstate, physics.i_qpos
@@ -357,8 +357,15 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
                     raise ValueError(f"{name}: input {signal} must be finite "
                                      f"at t = {t} s, got {value!r}")
         wr, wl = wheels_for(params)(v, omega, dwr, dwl)
-        return advance(t, np.ascontiguousarray(state, dtype=float), wr, wl,
-                       data, warnings, np.empty(nstate), name)
+        state = np.ascontiguousarray(state, dtype=float)
+        error = bad_state(physics, state, name, t)
+        if error is not None:
+            raise error
+        out = np.empty(nstate)
+        if not advance(state, wr, wl, data, warnings, out) \
+                or bad_state(physics, out, name, t) is not None:
+            raise diverged(name, t, data)
+        return out
 
     def outfcn(t, state, u, params):
         return (state[q], state[q + 1],

@@ -21,7 +21,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..signals import PLANT_INPUTS
-from .p3dx_physics import _Warnings, _yaw, advance_fn
+from .p3dx_physics import _Warnings, _yaw, advance_fn, bad_state, diverged
 
 __all__ = ["P3DXBatch"]
 
@@ -93,7 +93,8 @@ class P3DXBatch:
         self._warnings = [_Warnings(mj, d) for d in self.datas]
         self._who = [f"{plant.name} (loop {i} of a batch of {n})"
                      for i in range(n)]
-        self._advance = advance_fn(physics, plant.name)
+        self._advance = advance_fn(physics)
+        self._physics = physics
         self._q = physics.i_qpos
         # contiguous blocks of loops, one per thread (mj_step releases the
         # GIL); each loop still has its own MjData, so the bits do not
@@ -153,22 +154,27 @@ class P3DXBatch:
             physics step, naming the loop, the signal and `t`.
         """
         X, U = self._check(X, U, t)
+        if not np.isfinite(X).all():
+            i = int(np.argmin(np.isfinite(X).all(axis=1)))
+            raise bad_state(self._physics, X[i], self._who[i], t)
         out = np.empty((self.n, self.nstates))
+        ok = np.ones(self.n, dtype=bool)
         rows = U.tolist()
         if self._pool is None:
-            self._step_rows(range(self.n), t, X, rows, out)
+            self._step_rows(range(self.n), X, rows, out, ok)
         else:
-            # results in block order: the error of the lowest failing
-            # loop is raised, as in the serial path
-            for f in [self._pool.submit(self._step_rows, b, t, X, rows, out)
+            for f in [self._pool.submit(self._step_rows, b, X, rows, out, ok)
                       for b in self._blocks]:
                 f.result()
+        if not ok.all() or not np.isfinite(out).all():
+            # the lowest loop that diverged, as the serial path would find
+            i = int(np.argmin(ok & np.isfinite(out).all(axis=1)))
+            raise diverged(self._who[i], t, self.datas[i])
         return out
 
-    def _step_rows(self, block, t, X, rows, out):
-        advance, wheels, datas, warnings, who = (
-            self._advance, self._wheels, self.datas, self._warnings,
-            self._who)
+    def _step_rows(self, block, X, rows, out, ok):
+        advance, wheels, datas, warnings = (self._advance, self._wheels,
+                                            self.datas, self._warnings)
         for i in block:
             wr, wl = wheels[i](*rows[i])
-            advance(t, X[i], wr, wl, datas[i], warnings[i], out[i], who[i])
+            ok[i] = advance(X[i], wr, wl, datas[i], warnings[i], out[i])

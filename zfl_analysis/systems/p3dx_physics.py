@@ -16,7 +16,7 @@ import numpy as np
 
 from ..signals import POSE
 
-__all__ = ["P3DXPhysics", "check_mujoco", "advance_fn"]
+__all__ = ["P3DXPhysics", "check_mujoco", "advance_fn", "bad_state", "diverged"]
 
 _PI = math.pi
 
@@ -198,57 +198,55 @@ class _Warnings:
     MuJoCo prints a warning (and appends it to ``MUJOCO_LOG.TXT`` in the
     working directory) only when its counter is 0; :meth:`quiet` sets the
     counters to 1, and a counter above 1 afterwards (:meth:`fired`)
-    reports the event.  The counters are read and written through one
-    NumPy view of ``data.warning.number`` (a few microseconds per control
-    period, instead of five attribute round trips each way).
+    reports the event.  The hot path compares the bytes of the whole
+    counter array (one NumPy view of ``data.warning.number``) with those
+    left by the last :meth:`quiet`: under a microsecond when nothing
+    happened, which is every control period of a healthy run; only a
+    mismatch (an event, or counters reset from outside) looks closer.
     """
 
-    __slots__ = ("number", "index")
+    __slots__ = ("number", "index", "pattern")
 
     def __init__(self, mj, data):
         self.number = data.warning.number          # a view into `data`
         self.index = np.array([int(getattr(mj.mjtWarning, key))
                                for key in _INSTABILITY_WARNINGS])
+        self.pattern = b""
         self.quiet()
 
     def quiet(self):
-        self.number[self.index] = 1
+        """Set the counters to 1 (unless they are; call before a step)."""
+        if self.number.tobytes() != self.pattern:
+            self.number[self.index] = 1
+            self.pattern = self.number.tobytes()
 
     def fired(self):
-        return bool(self.number[self.index].max() > 1)
+        """Whether an instability warning was raised since :meth:`quiet`."""
+        return (self.number.tobytes() != self.pattern
+                and bool(self.number[self.index].max() > 1))
 
 
-def advance_fn(physics, name):
+def advance_fn(physics):
     """The step of one control period, shared by the plant and its batch.
 
-    Returns ``advance(t, state, wr, wl, data, warnings, out, who)``: load
+    Returns ``advance(state, wr, wl, data, warnings, out) -> ok``: load
     `state` (a C-contiguous float vector of ``physics.nstate``) into
     `data`, command the wheel speeds `wr`, `wl` (rad/s), take
     ``physics.substeps`` physics steps and write the new state into `out`
     (a C-contiguous float vector, e.g. a row of an ``(n, nstate)`` array).
-    `warnings` is the :class:`_Warnings` of `data`; `who` names the plant
-    (and the loop, in a batch) in errors.  The MuJoCo calls are the same,
-    in the same order, whoever calls it, so the per-run plant and every
-    row of a batch get the same bits for the same inputs.
-
-    Raises
-    ------
-    ValueError
-        For a non-finite entry of `state` (naming it and `t`), or if the
-        physics diverges (a MuJoCo instability warning or a non-finite
-        new state), naming `t` and the wheel commands.
+    `warnings` is the :class:`_Warnings` of `data`; ``ok`` is False if
+    MuJoCo raised an instability warning during the steps.  The MuJoCo
+    calls are the same, in the same order, whoever calls it, so the
+    per-run plant and every row of a batch get the same bits for the same
+    inputs; the callers check states for finiteness (the per-run plant
+    per call, the batch on whole arrays, :func:`bad_state`) and raise
+    :func:`diverged` errors.
     """
     mj, model, spec = physics.mujoco, physics.model, physics.spec
-    substeps, labels = physics.substeps, physics.state_labels
+    substeps = physics.substeps
     set_state, get_state, step = mj.mj_setState, mj.mj_getState, mj.mj_step
 
-    def advance(t, state, wr, wl, data, warnings, out, who):
-        # the sum is finite iff every entry is (bar an overflow, which
-        # the exact test below then clears): one reduction, not two
-        if not isfinite(state.sum()) and not np.isfinite(state).all():
-            bad = labels[int(np.argmin(np.isfinite(state)))]
-            raise ValueError(f"{who}: state {bad} must be finite at "
-                             f"t = {t} s")
+    def advance(state, wr, wl, data, warnings, out):
         set_state(model, data, state, spec)
         ctrl = data.ctrl
         ctrl[0] = wr
@@ -256,13 +254,26 @@ def advance_fn(physics, name):
         warnings.quiet()
         step(model, data, nstep=substeps)
         get_state(model, data, out, spec)
-        if warnings.fired() or (not isfinite(out.sum())
-                                and not np.isfinite(out).all()):
-            raise ValueError(
-                f"{who}: the physics diverged during the step from t = {t} s"
-                f" (wheel commands {ctrl[0]!r}, {ctrl[1]!r} rad/s)")
-        return out
+        return not warnings.fired()
     return advance
+
+
+def bad_state(physics, state, who, t):
+    """The error for a non-finite entry of `state` (None if all finite)."""
+    # the sum is finite iff every entry is (bar an overflow, which the
+    # exact test then clears): one reduction in the common case
+    if isfinite(state.sum()) or np.isfinite(state).all():
+        return None
+    bad = physics.state_labels[int(np.argmin(np.isfinite(state)))]
+    return ValueError(f"{who}: state {bad} must be finite at t = {t} s")
+
+
+def diverged(who, t, data):
+    """The error for a physics step that diverged, naming `t` and the
+    wheel commands left in ``data.ctrl``."""
+    return ValueError(f"{who}: the physics diverged during the step from "
+                      f"t = {t} s (wheel commands {data.ctrl[0]!r}, "
+                      f"{data.ctrl[1]!r} rad/s)")
 
 
 def _yaw(qw, qx, qy, qz):
