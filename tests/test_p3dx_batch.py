@@ -142,7 +142,7 @@ def test_a_batch_of_ten_from_distinct_starts(plant):
     assert np.abs(Y - np.array([r.outputs[:, -1] for r in ref])).max() <= TOL
 
 
-# --- errors --------------------------------------------------------------------
+# --- errors ------------------------------------------------------------------
 
 @pytest.mark.parametrize("n", [0, -1, 2.5, True, "3", None])
 def test_bad_n_is_refused(plant, n):

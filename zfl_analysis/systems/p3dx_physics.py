@@ -16,7 +16,8 @@ import numpy as np
 
 from ..signals import POSE
 
-__all__ = ["P3DXPhysics", "check_mujoco", "advance_fn", "bad_state", "diverged"]
+__all__ = ["P3DXPhysics", "check_mujoco", "advance_fn", "bad_state",
+           "diverged"]
 
 _PI = math.pi
 
