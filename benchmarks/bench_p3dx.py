@@ -173,7 +173,7 @@ def _lockstep(zfl, sc, U, quick, repeat):
         for label, ts in times.items():
             name = base if label == "per-run" else \
                 f"lock-step N={n}: plant.batch ({label})"
-            r = result(name, "physics-lockstep", median=float(np.median(ts)),
+            r = result(name, "physics", median=float(np.median(ts)),
                        minimum=min(ts), times=ts, per_call_items=n * steps,
                        unit="plant-steps",
                        baseline=None if label == "per-run" else base,
@@ -188,7 +188,7 @@ def format_table(report):
     rows = [("name", "median ms", "min ms", "x real time (median)",
              "vs unicycle", "target", "met?")]
     for r in report["results"]:
-        if r["group"] == "physics-lockstep":
+        if r["name"].startswith("lock-step"):
             continue
         if not r["available"]:
             rows.append((r["name"], "n/a", "", "", "", "",
@@ -209,7 +209,8 @@ def format_table(report):
              "vs per-run")]
     lock += [(r["name"], f"{r['throughput_per_s']:,.0f}",
               "-" if r["ratio"] is None else f"{r['ratio']:.2f}x")
-             for r in report["results"] if r["group"] == "physics-lockstep"]
+             for r in report["results"]
+             if r["name"].startswith("lock-step")]
     w = [max(len(row[i]) for row in lock) for i in range(3)]
     lock_lines = ["  ".join(c.ljust(w[j]) if j == 0 else c.rjust(w[j])
                             for j, c in enumerate(row)) for row in lock]
