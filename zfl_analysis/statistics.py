@@ -14,8 +14,9 @@ For each comparison :func:`paired_comparison` reports
   dropped as in Wilcoxon's original method; no non-zero difference gives
   p = 1). With 10 seeds the smallest possible p is 2 / 2^10 = 0.00195;
 - a **paired bootstrap** 95 % confidence interval of the mean difference
-  (``scipy.stats.bootstrap``, BCa, 9 999 resamples, fixed seed, so the
-  interval is reproducible);
+  (BCa, 9 999 resamples, fixed seed, so the interval is reproducible;
+  :func:`bca_mean_interval`, the algorithm of ``scipy.stats.bootstrap``
+  vectorised over comparisons);
 - **effect sizes**: the matched-pairs rank-biserial correlation
   ``r = (R+ - R-) / (R+ + R-)`` (in [-1, 1]; -1: Z-FL lower on every seed
   and by the largest margins), Cohen's ``d_z = mean(d) / sd(d)``, and the
@@ -42,8 +43,8 @@ import warnings
 import numpy as np
 from scipy import stats
 
-__all__ = ["PairedComparison", "paired_comparison", "holm", "mean_ci",
-           "compare", "ALPHA", "BOOTSTRAP_RESAMPLES"]
+__all__ = ["PairedComparison", "paired_comparison", "paired_comparisons",
+           "bca_mean_interval", "holm", "mean_ci", "compare", "ALPHA", "BOOTSTRAP_RESAMPLES"]
 
 #: Family-wise significance level of the Holm-adjusted tests.
 ALPHA = 0.05
@@ -175,22 +176,235 @@ def paired_comparison(a, b, *, confidence=0.95,
     if np.ptp(d) == 0:
         lo = hi = float(d[0])
     else:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            boot = stats.bootstrap((d,), np.mean, confidence_level=confidence,
-                                   n_resamples=n_resamples, method="BCa",
-                                   vectorized=True,
-                                   rng=np.random.default_rng(seed))
-        lo, hi = (float(boot.confidence_interval.low),
-                  float(boot.confidence_interval.high))
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            # BCa degenerates for some tiny samples: percentile interval
-            q = (1 - confidence) / 2
-            means = np.random.default_rng(seed).choice(
-                d, size=(n_resamples, n)).mean(axis=1)
-            lo, hi = (float(v) for v in np.quantile(means, [q, 1 - q]))
+        lo, hi = (float(v[0]) for v in
+                  bca_mean_interval(d[None, :], confidence, n_resamples,
+                                    seed))
     return PairedComparison(n, mean_a, mean_b, mean_d, rel, lo, hi, w, p,
                             rank_biserial, dz, int(np.sum(d < 0)), p)
+
+
+def _fixed_order_sum(x, weights=None):
+    """``sum_j w_j x[..., j]`` added in the order j = 0, 1, ... (bitwise the
+    same for any leading shape and on any machine: elementwise IEEE
+    operations only, no BLAS, no pairwise reduction)."""
+    total = 0.0
+    for j in range(x.shape[-1]):
+        total = total + (x[..., j] if weights is None
+                         else x[..., j] * weights[..., j])
+    return total
+
+
+#: Rows of one pass of :func:`bca_mean_interval` (memory: rows x resamples).
+_BOOTSTRAP_ROWS = 256
+
+
+def bca_mean_interval(d, confidence=0.95, n_resamples=BOOTSTRAP_RESAMPLES,
+                      seed=BOOTSTRAP_SEED):
+    """BCa bootstrap confidence interval of the mean of each row of `d`.
+
+    Efron & Tibshirani (1993), 14.3 and eq. 15.36, as in
+    ``scipy.stats.bootstrap(method="BCa")``, with the same resamples
+    (``default_rng(seed).integers(0, n, (n_resamples, n))``, shared by
+    every row), so one pass serves every comparison. A resample's mean is
+    computed from its counts ``c_j`` (how often observation j is drawn) as
+    ``sum_j c_j d_j / n`` in a fixed order: a resample that is a
+    permutation of the sample then ties *exactly* with the sample mean
+    (scipy's ``np.mean`` of the permuted values may miss it by an ulp and
+    move the bias correction z0 by ~1/(2 n_resamples); docs/method.md
+    §13).
+
+    Parameters
+    ----------
+    d : array_like, shape (K, n), n >= 2
+        Paired differences, one comparison per row, each with a spread.
+    confidence : float
+    n_resamples : int
+    seed : int
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Lower and upper bounds, shape (K,). Where BCa degenerates (z0
+        infinite: every resample on one side of the mean) the percentile
+        interval of the same resamples.
+
+    Examples
+    --------
+    >>> lo, hi = bca_mean_interval([[0.1, 0.4, 0.2, 0.3]])
+    >>> bool(lo[0] < 0.25 < hi[0])
+    True
+    """
+    from scipy.special import ndtr, ndtri
+
+    d = np.asarray(d, dtype=float)
+    K, n = d.shape
+    idx = np.random.default_rng(seed).integers(0, n, (n_resamples, n))
+    counts = np.zeros((n_resamples, n))
+    np.add.at(counts, (np.arange(n_resamples)[:, None], idx), 1.0)
+    z_alpha = float(ndtri((1 - confidence) / 2))
+    q = (1 - confidence) / 2
+    keep = ~np.eye(n, dtype=bool)
+    lo, hi = np.empty(K), np.empty(K)
+    for start in range(0, K, _BOOTSTRAP_ROWS):
+        x = d[start:start + _BOOTSTRAP_ROWS]
+        theta_b = _fixed_order_sum(x[:, None, :], counts[None]) / n  # (k, B)
+        theta = _fixed_order_sum(x[:, None, :], np.ones((1, 1, n))) / n
+        below = (np.count_nonzero(theta_b < theta, axis=1)
+                 + np.count_nonzero(theta_b <= theta, axis=1))
+        z0 = ndtri(below / (2 * n_resamples))
+        # jackknife: the mean without observation i
+        jack = np.stack([_fixed_order_sum(x[:, keep[i]]) / (n - 1)
+                         for i in range(n)], axis=1)                # (k, n)
+        u = (n - 1) * (_fixed_order_sum(jack)[:, None] / n - jack)
+        a_hat = (_fixed_order_sum(u ** 3) / n ** 3
+                 / (_fixed_order_sum(u ** 2) / n ** 2) ** 1.5 / 6)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            levels = np.stack([ndtr(z0 + (z0 + z) / (1 - a_hat * (z0 + z)))
+                               for z in (z_alpha, -z_alpha)], axis=1)
+        for k, alphas in enumerate(levels):
+            if not np.isfinite(alphas).all():
+                alphas = [q, 1 - q]              # percentile interval
+            lo[start + k], hi[start + k] = np.quantile(theta_b[k], alphas)
+    return lo, hi
+
+
+def _ranks(x):
+    """``scipy.stats.rankdata(x)`` (average ranks, as floats); without ties
+    by one argsort, which is much cheaper for short rows."""
+    order = np.argsort(x, kind="stable")
+    if x.size and np.all(np.diff(x[order]) > 0):
+        ranks = np.empty(x.size)
+        ranks[order] = np.arange(1.0, x.size + 1.0)
+        return ranks
+    return stats.rankdata(x) if x.size else x
+
+
+def _sign_flip_wilcoxon(n, nz, ranks):
+    """Two-sided Wilcoxon ``(p, statistic)`` of n differences with ties or
+    zeros, n <= 13: the exact sign-flip permutation test scipy runs there
+    (``permutation_test`` over all 2^n sign patterns, statistic R+, its
+    relative tolerance 100 eps), by enumeration instead of one call of the
+    statistic per pattern. `nz`, `ranks`: as in :func:`_wilcoxon_key`.
+    """
+    observed = float(ranks[nz > 0].sum())
+    total = float(ranks.sum())
+    # every sign pattern of the n observations (zeros stay zero)
+    signs = (np.arange(2 ** n)[:, None] >> np.arange(n)[None, :]) & 1
+    null = signs[:, :nz.size] @ ranks if nz.size else np.zeros(2 ** n)
+    gamma = abs(np.finfo(float).eps * 100 * observed)
+    less = np.count_nonzero(null <= observed + gamma) / 2 ** n
+    greater = np.count_nonzero(null >= observed - gamma) / 2 ** n
+    return (float(np.clip(min(less, greater) * 2, 0.0, 1.0)),
+            min(observed, total - observed))
+
+
+def _wilcoxon_key(n, nz, ranks):
+    """What the two-sided Wilcoxon result of n differences depends on.
+
+    `nz`: the non-zero differences, `ranks`: the ranks of their absolute
+    values. Without zeros or ties and for n <= 50 scipy's test is exact,
+    its statistic and p-value functions of ``(n, R+)``; otherwise (a
+    permutation test or the normal approximation) of n, the number of
+    zeros and the signed ranks.
+    """
+    if nz.size == n <= 50 and np.unique(np.abs(nz)).size == n:
+        return ("exact", n, float(ranks[nz > 0].sum()))
+    return ("signed ranks", n, n - nz.size,
+            tuple(sorted(np.where(nz > 0, ranks, -ranks).tolist())))
+
+
+def paired_comparisons(a, b, *, confidence=0.95,
+                       n_resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED):
+    """:func:`paired_comparison` of many pairs of samples at once.
+
+    Row ``k`` of the result equals ``paired_comparison(a[k], b[k])``
+    exactly (``tests/test_statistics_batch.py``): every row's bootstrap
+    draws the same resamples (one generator seeded `seed`, as there), so
+    all rows are resampled in one pass of :func:`bca_mean_interval`; the
+    Wilcoxon test runs once per distinct signed-rank pattern
+    (:func:`_wilcoxon_key`), not once per row.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (K, n)
+        Row k: the metric values of the two controllers on the same n
+        seeds.
+    confidence, n_resamples, seed
+        As in :func:`paired_comparison`.
+
+    Returns
+    -------
+    list of PairedComparison
+        One per row.
+
+    Raises
+    ------
+    ValueError
+        If the arrays are not 2-D of one shape with n >= 1, or a row holds
+        a non-finite value (the row is named).
+
+    Examples
+    --------
+    >>> res = paired_comparisons([[1.0, 2.0, 3.5]], [[2.0, 2.5, 3.0]])
+    >>> res[0] == paired_comparison([1.0, 2.0, 3.5], [2.0, 2.5, 3.0])
+    True
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    if a.ndim != 2 or a.shape != b.shape or a.shape[1] == 0:
+        raise ValueError(f"paired samples need two (K, n) arrays of one "
+                         f"shape with n >= 1; got {a.shape} and {b.shape}")
+    bad = ~(np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1))
+    if bad.any():
+        raise ValueError(f"paired samples must be finite (row "
+                         f"{int(np.flatnonzero(bad)[0])} is not)")
+    K, n = a.shape
+    d = a - b
+    if n < 2:
+        return [paired_comparison(a[k], b[k]) for k in range(K)]
+    lo, hi = np.empty(K), np.empty(K)
+    spread = np.ptp(d, axis=1) > 0
+    lo[~spread] = hi[~spread] = d[~spread, 0]
+    lo[spread], hi[spread] = bca_mean_interval(d[spread], confidence,
+                                               n_resamples, seed)
+    tests = {}
+    out = []
+    for k in range(K):
+        dk = d[k]
+        nz = dk[dk != 0]
+        ranks = _ranks(np.abs(nz))
+        r_plus, r_minus = float(ranks[nz > 0].sum()), float(
+            ranks[nz < 0].sum())
+        total = r_plus + r_minus
+        if total == 0:
+            p, w = 1.0, 0.0
+        else:
+            key = _wilcoxon_key(n, nz, ranks)
+            if key not in tests and key[0] != "exact" and n <= 13:
+                tests[key] = _sign_flip_wilcoxon(n, nz, ranks)
+            if key not in tests:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    res = stats.wilcoxon(dk, zero_method="wilcox",
+                                         alternative="two-sided")
+                tests[key] = (float(res.pvalue), float(res.statistic))
+            p, w = tests[key]
+            if not math.isfinite(p):
+                p = 1.0
+        mean_a, mean_b = float(a[k].mean()), float(b[k].mean())
+        mean_d = float(dk.mean())
+        sd = float(np.std(dk, ddof=1))
+        if sd > 0:
+            dz = mean_d / sd
+        else:
+            dz = 0.0 if mean_d == 0 else math.copysign(math.inf, mean_d)
+        low, high = float(lo[k]), float(hi[k])
+        out.append(PairedComparison(
+            n, mean_a, mean_b, mean_d,
+            mean_a / mean_b - 1.0 if mean_b != 0 else math.nan, low, high,
+            w, p, (r_plus - r_minus) / total if total else 0.0, dz,
+            int(np.sum(dk < 0)), p))
+    return out
 
 
 def holm(pvalues):
@@ -281,7 +495,7 @@ def compare(rows, a="zfl", rivals=(), groups=None, metrics=None,
     cells = list(dict.fromkeys(
         (s, n, m) for (s, c, n, m) in table if c == a
         and (metrics is None or m in metrics)))
-    out = []
+    out, samples = [], []
     for s, noise, m in cells:
         mine = table[s, a, noise, m]
         for b in rivals:
@@ -291,12 +505,20 @@ def compare(rows, a="zfl", rivals=(), groups=None, metrics=None,
             seeds = sorted(set(mine) & set(theirs))
             if not seeds:
                 continue
-            res = paired_comparison([mine[k] for k in seeds],
-                                    [theirs[k] for k in seeds],
-                                    n_resamples=n_resamples)
+            samples.append(([mine[k] for k in seeds],
+                            [theirs[k] for k in seeds]))
             out.append({"scenario": s, "noise": noise, "metric": m, "a": a,
-                        "b": b, "group": groups.get(b, "paper"),
-                        **res.as_dict()})
+                        "b": b, "group": groups.get(b, "paper")})
+    # all comparisons of one sample size in one vectorised pass
+    by_size = defaultdict(list)
+    for i, (x, _) in enumerate(samples):
+        by_size[len(x)].append(i)
+    for members in by_size.values():
+        results = paired_comparisons([samples[i][0] for i in members],
+                                     [samples[i][1] for i in members],
+                                     n_resamples=n_resamples)
+        for i, res in zip(members, results):
+            out[i].update(res.as_dict())
     families = defaultdict(list)
     for i, row in enumerate(out):
         families[row["scenario"], row["noise"], row["metric"],
