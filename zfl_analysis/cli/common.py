@@ -12,6 +12,7 @@ import math
 import warnings
 from pathlib import Path
 
+from .._numbers import format_value
 from ..fuzzy import RuleBaseError
 from ..paper.reproduce import RunFailed, SchedulerError
 from ..metrics import METRIC_UNITS, PAPER_METRICS
@@ -269,6 +270,6 @@ def format_metrics(metrics, header=None):
     lines.append(f"{'metric':<{width}}  {'value':>12}  unit")
     lines.append(f"{'-' * width}  {'-' * 12}  ----")
     for m in names:
-        lines.append(f"{m:<{width}}  {metrics[m]:>12.6g}  "
+        lines.append(f"{m:<{width}}  {format_value(metrics[m]):>12}  "
                      f"{METRIC_UNITS.get(m, '')}")
     return "\n".join(lines)

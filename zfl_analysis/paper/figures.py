@@ -377,6 +377,10 @@ def metric_summary_figure(rows, noise="none", controllers=None,
                 lo = xpos[extra[0]] - 0.5
                 hi = xpos[extra[-1]] + 0.5
                 ax.axvspan(lo, hi, color="0.92", zorder=0, linewidth=0)
+            # One bar, one error-bar and one dot artist per panel and
+            # metric (not per bar): the same picture, far fewer artists.
+            bar_x, bar_h, bar_c, hatched = [], [], [], []
+            err_x, err_y, err_lo, err_hi, dot_x, dot_y = [], [], [], [], [], []
             for k, m in enumerate(group):
                 for c in controllers:
                     v = values.get((s, c, m))
@@ -384,20 +388,30 @@ def metric_summary_figure(rows, noise="none", controllers=None,
                         continue
                     x = xpos[c] + (k - (len(group) - 1) / 2) * width
                     mean = float(np.mean(v))
-                    ax.bar(x, mean, width * 0.95, color=METRIC_COLORS.get(m),
-                           hatch="///" if is_extra(c) else None,
-                           edgecolor="white" if is_extra(c) else None,
-                           linewidth=0, zorder=2)
+                    bar_x.append(x)
+                    bar_h.append(mean)
+                    bar_c.append(METRIC_COLORS.get(m))
+                    hatched.append(is_extra(c))
                     if len(v) > 1:
-                        ax.errorbar(x, mean,
-                                    yerr=[[max(0.0, mean - min(v))],
-                                          [max(0.0, max(v) - mean)]],
-                                    color="black", capsize=2, linewidth=0.9,
-                                    zorder=4)
+                        err_x.append(x)
+                        err_y.append(mean)
+                        err_lo.append(max(0.0, mean - min(v)))
+                        err_hi.append(max(0.0, max(v) - mean))
                         jitter = (rng.random(len(v)) - 0.5) * width * 0.5
-                        ax.plot(x + jitter, v, linestyle="none", marker=".",
-                                markersize=2.2, color="black", alpha=0.55,
-                                zorder=5)
+                        dot_x += list(x + jitter)
+                        dot_y += list(v)
+            bars = ax.bar(bar_x, bar_h, width * 0.95, color=bar_c,
+                          linewidth=0, zorder=2)
+            for patch, extra_bar in zip(bars, hatched):
+                if extra_bar:
+                    patch.set_hatch("///")
+                    patch.set_edgecolor("white")
+            if err_x:
+                ax.errorbar(err_x, err_y, yerr=[err_lo, err_hi],
+                            color="black", capsize=2, linewidth=0.9,
+                            linestyle="none", zorder=4)
+                ax.plot(dot_x, dot_y, linestyle="none", marker=".",
+                        markersize=2.2, color="black", alpha=0.55, zorder=5)
             ax.set_xticks([xpos[c] for c in controllers],
                           [marked_name(c)
                            for c in controllers],

@@ -26,17 +26,21 @@
 Everything is a pure function of names and seeds; nothing is cached.
 
 The work is split by job: :mod:`.settings` (names, options, variants),
-:mod:`.grids` (the runs), :mod:`.report` (tables and figures) and
+:mod:`.tasks` (the runs, as tasks for ``reproduce``'s executors: local
+processes or Dask, ``--jobs`` and ``--scheduler``), :mod:`.grids` (the
+files made from their results), :mod:`.report` (tables and figures) and
 :mod:`.entry` (:func:`reproduce_p3dx`). The public names are importable
 from ``zfl_analysis.paper.p3dx_experiments``; the command is
 :mod:`zfl_analysis.cli.reproduce_p3dx`.
 """
 from .entry import reproduce_p3dx
 from .report import kendall_tau
+from .tasks import P3dxTask, build_p3dx_tasks, run_p3dx_task
 from .settings import (COMPARISON_METRICS, CONFIGURATIONS, CSV_HEADER,
                        DEFAULT_SEEDS, PREFIX, QUICK_SCENARIOS, QUICK_SEEDS,
                        SENSITIVITY_VARIANTS, sec_v_options)
 
-__all__ = ["reproduce_p3dx", "sec_v_options", "COMPARISON_METRICS",
+__all__ = ["reproduce_p3dx", "sec_v_options", "P3dxTask", "build_p3dx_tasks",
+           "run_p3dx_task", "COMPARISON_METRICS",
            "CONFIGURATIONS", "DEFAULT_SEEDS", "QUICK_SCENARIOS",
            "QUICK_SEEDS", "SENSITIVITY_VARIANTS", "kendall_tau"]

@@ -1,16 +1,19 @@
 """Entry point :func:`reproduce_p3dx` (the command is in :mod:`zfl_analysis.cli`)."""
+import os
 import time
 from pathlib import Path
 
 from ...scenarios import scenario as make_scenario
-from ..reproduce.interruption import sigint_at_next_line
-from ..reproduce.runner import RunFailed
+from ..reproduce.runner import (close_client, dask_executor, make_progress,
+                                run_grid)
 from ..reproduce.staging import StagedOutput
-from .grids import _SIM_SECONDS, _comparison, _sec_v
+from .grids import comparison_files, sec_v_files
+from .tasks import build_p3dx_tasks, p3dx_task_cost, run_p3dx_task
 
 
 # ------------------------------------------------------------------ entry
-def reproduce_p3dx(out, controllers, scenarios, seeds, log=None):
+def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
+                   jobs=None, executor=None, scheduler=None, progress=None):
     """Run the physics-plant experiments and write their files into `out`.
 
     Parameters
@@ -25,15 +28,26 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None):
     seeds : int
         Number of seeds of each noisy level.
     log : callable, optional
-        Called with one progress line per run (and a line for each
-        leftover of a killed run found in `out`).
+        Called with one line for each phase (and for each leftover of a
+        killed run found in `out`).
+    jobs : int, optional
+        Local worker processes (default: the CPUs available; 1 runs in
+        this process). Ignored when `executor` or `scheduler` is given.
+    executor : concurrent.futures.Executor, optional
+        Where to run the grid.
+    scheduler : str, optional
+        Address of a Dask scheduler; needs ``dask.distributed``.
+    progress : bool or Progress-like, optional
+        As in :func:`~zfl_analysis.paper.reproduce.reproduce`: a bar on a
+        terminal, a few lines elsewhere, False silent.
 
     Returns
     -------
     dict
         ``runs``, ``rows`` (metric rows of the Sec. V grid), ``files``
-        (paths written) and ``seconds`` (simulation and total time), like
-        :func:`zfl_analysis.paper.reproduce.reproduce`.
+        (paths written), ``executor`` and ``seconds`` (``simulation``: run
+        time summed over workers; ``grid``: its wall time; ``total``).
+        The files do not depend on `jobs`, `executor` or `scheduler`.
 
     Raises
     ------
@@ -41,6 +55,8 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None):
         On Ctrl-C, saying what was running; `out` is untouched.
     RunFailed
         If a run raises (a :class:`RuntimeError` naming it).
+    SchedulerError
+        If `scheduler` is not a usable address.
     OSError
         If `out` cannot be created or written (checked first).
     """
@@ -48,34 +64,60 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None):
     out = Path(out)
     for s in scenarios:
         make_scenario(s)                         # refuse unknown names early
+    if jobs is None:
+        try:
+            jobs = len(os.sched_getaffinity(0))
+        except AttributeError:                   # pragma: no cover - macOS
+            jobs = os.cpu_count() or 1
     start = time.perf_counter()
-    _SIM_SECONDS[0] = 0.0
+    grids = build_p3dx_tasks(list(controllers), list(scenarios), seeds)
+    flat = [t for tasks in grids.values() for t in tasks]
+    bar = make_progress(progress, len(flat))
+
+    def note(text):
+        log(text)
+        if bar is not None:
+            bar.message(text)
     # Written into stage.dir, moved into `out` only when complete: an
     # interrupted or failed run leaves `out` (and its other files) as it was.
-    with StagedOutput(out, log, "zfl-analysis reproduce --plant p3dx") \
+    with StagedOutput(out, note, "zfl-analysis reproduce --plant p3dx") \
             as stage:
-        def progress(msg):
-            stage.phase = f"during the p3dx grids (last started: {msg})"
-            log(msg)
-
-        # In-process runs: a Ctrl-C inside a CasADi solve (NMPC) would be
-        # swallowed; this raises it at the next line of Python instead.
-        with sigint_at_next_line() as interrupted:
-            try:
-                runs_v, rows, files_v = _sec_v(
-                    stage.dir, list(controllers), list(scenarios), seeds,
-                    progress)
-                runs_c, files_c = _comparison(
-                    stage.dir, list(controllers), list(scenarios), seeds,
-                    progress)
-            except RunFailed:
-                if interrupted.is_set():     # C code made it an error
-                    raise KeyboardInterrupt from None
-                raise
-            if interrupted.is_set():         # swallowed to the end
-                raise KeyboardInterrupt
+        client = None
+        try:
+            if executor is None and scheduler:
+                stage.phase = f"while connecting to the scheduler {scheduler}"
+                client, executor = dask_executor(scheduler)
+            where = ("dask " + scheduler if scheduler else
+                     type(executor).__name__ if executor else
+                     f"{jobs} local process(es)" if jobs > 1
+                     else "in-process")
+            stage.phase = "during the p3dx grids"
+            note(f"p3dx grids: {len(flat)} runs on {where}")
+            t0 = time.perf_counter()
+            results = run_grid(flat, executor=executor, jobs=jobs,
+                               progress=bar, runner=run_p3dx_task,
+                               cost=p3dx_task_cost)
+            grid_seconds = time.perf_counter() - t0
+        except BaseException:
+            if client is not None:
+                close_client(client, abandoned=True)
+            raise
+        if client is not None:
+            close_client(client)
+        by_grid, k = {}, 0
+        for name, tasks in grids.items():
+            by_grid[name] = results[k:k + len(tasks)]
+            k += len(tasks)
+        stage.phase = "while writing the p3dx tables and figures"
+        rows, files_v = sec_v_files(stage.dir, by_grid["sec_v"], seeds)
+        files_c = comparison_files(stage.dir, list(controllers),
+                                   list(scenarios), seeds,
+                                   by_grid["comparison"],
+                                   by_grid["sensitivity"])
         stage.phase = "while moving the files into place"
         files = stage.commit(files_v + files_c)
     total = time.perf_counter() - start
-    return {"runs": runs_v + runs_c, "rows": len(rows), "files": files,
-            "seconds": {"simulation": _SIM_SECONDS[0], "total": total}}
+    return {"runs": len(flat), "rows": len(rows), "files": files,
+            "executor": where,
+            "seconds": {"simulation": sum(r.seconds for r in results),
+                        "grid": grid_seconds, "total": total}}

@@ -1,6 +1,7 @@
 """Tables and figures of the physics-plant experiments (Markdown, figures)."""
 import numpy as np
 
+from ..._numbers import format_number
 from ...noise import NOISE_LEVELS
 from .settings import COMPARISON_METRICS, CONFIGURATIONS
 
@@ -46,10 +47,6 @@ def kendall_tau(a, b):
 
 
 # ------------------------------------------------------------- reporting
-def _fmt(x):
-    return f"{x:.3g}" if abs(x) < 1e4 else f"{x:.3e}"
-
-
 def _lookup(table):
     return {(r["configuration"], r["scenario"], r["controller"], r["noise"],
              r["metric"]): r for r in table}
@@ -77,7 +74,7 @@ def _sensitivity_md(table, controllers, scenarios):
     for label, row in table.items():
         order = sorted(controllers, key=lambda c: (row[c], c))
         lines.append(f"| {label} | " + " | ".join(
-            f"{_fmt(row[c])} ({order.index(c) + 1})" for c in controllers)
+            f"{format_number(row[c])} ({order.index(c) + 1})" for c in controllers)
             + " |")
     lines.append("")
     return "\n".join(lines)
@@ -124,7 +121,7 @@ def _comparison_md(table, controllers, scenarios, seeds, geometry):
                 phy = sum(index[config, s, c, noise, "IAE_D"]["physics"]
                           for s in scenarios)
                 lines.append(
-                    f"| {c} | {noise} | {_fmt(kin)} | {_fmt(phy)} | "
+                    f"| {c} | {noise} | {format_number(kin)} | {format_number(phy)} | "
                     f"{phy / kin:.2f} | "
                     f"{np.mean(ranks[c, noise, 'kinematic']):.1f} | "
                     f"{np.mean(ranks[c, noise, 'physics']):.1f} |")
@@ -152,7 +149,7 @@ def _comparison_md(table, controllers, scenarios, seeds, geometry):
                 cells = []
                 for m in COMPARISON_METRICS:
                     r = index[config, s, c, "none", m]
-                    cells += [_fmt(r["kinematic"]), _fmt(r["physics"])]
+                    cells += [format_number(r["kinematic"]), format_number(r["physics"])]
                 lines.append(f"| {s} | {c} | " + " | ".join(cells)
                              + f" | {rk.index(c) + 1} | {rp.index(c) + 1} |")
         lines.append("")

@@ -4,7 +4,7 @@ from pathlib import Path
 import numpy as np
 
 from ..catalog import marked_name
-from .tables import format_number
+from ..._numbers import format_number
 
 # -------------------------------------------------------------- ablation
 def steady_speed_bound(kappa, omega_max, P=1.0, F=0.5):

@@ -12,10 +12,11 @@ from ..catalog import (default_controllers, default_scenarios, is_extra,
 from .ablation import write_ablation_md
 from .figure_files import FIGURE_FORMATS, draw_figures, tracking_stem
 from .grid import CONFIGS, QUICK, build_tasks
-from .runner import Progress, close_client, dask_executor, rows_of, run_grid
+from .runner import (close_client, dask_executor, make_progress, rows_of,
+                     run_grid)
 from .staging import MARKER_PREFIX, StagedOutput
-from .tables import (write_metrics_csv, write_run_statistics,
-                     write_statistics, write_summary_md)
+from .tables import (TIMINGS_FILE, write_metrics_csv, write_run_statistics,
+                     write_statistics, write_summary_md, write_timings)
 
 # ------------------------------------------------------------- reproduce
 def reproduce(out="paper_figures", controllers=None, scenarios=None,
@@ -50,8 +51,10 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
     quick : bool
         Small grid for tests and CI.
     progress : bool or Progress-like, optional
-        Default: a bar on stderr when it is a terminal, a few lines
-        otherwise. False: silent.
+        Default: a ``tqdm`` bar on stderr (count, ETA) when it is a
+        terminal and the grid takes over 2 s, a few lines otherwise
+        (:class:`~zfl_analysis.paper.reproduce.runner.Progress`). False:
+        silent.
     configs : sequence of str
         Grids to run (keys of :data:`CONFIGS`); ``"sim"`` always runs.
     formats : sequence of str
@@ -96,12 +99,7 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
     tasks = {cfg: build_tasks(controllers, scenarios, seeds, cfg,
                               extra=run_options) for cfg in configs}
     flat = [t for cfg in configs for t in tasks[cfg]]
-    if progress is None or progress is True:
-        bar = Progress(len(flat))
-    elif progress is False:
-        bar = None
-    else:
-        bar = progress
+    bar = make_progress(progress, len(flat))
 
     def note(text):
         if bar is not None:
@@ -134,7 +132,7 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
         stage.phase = "while writing the tables"
         files, verdicts, stats_seconds, fig_seconds = _outputs(
             stage, results, tasks, configs, controllers, scenarios, seeds,
-            formats, figures, note)
+            formats, figures, note, jobs)
         stage.phase = "while writing the index"
         files.append(_write_index(stage.dir, files, controllers, scenarios,
                                   seeds, configs, quick, final=out))
@@ -154,7 +152,7 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
 
 
 def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
-             formats, figures, note):
+             formats, figures, note, jobs=1):
     """Write the tables, statistics, claims and figures into ``stage.dir``.
 
     Returns ``(files, verdicts, statistics seconds, figure seconds)``;
@@ -170,6 +168,7 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
     for cfg in configs:
         files.append(write_metrics_csv(out / CONFIGS[cfg]["csv"], rows[cfg]))
     files.append(write_run_statistics(out / "run_statistics.csv", results))
+    files.append(write_timings(out / TIMINGS_FILE, results))
     files.append(write_summary_md(out / "summary.md", rows["sim"],
                                   controllers, scenarios,
                                   CONFIGS["sim"]["title"], seeds))
@@ -217,7 +216,7 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
     if figures:
         stage.phase = "while drawing the figures"
         files += draw_figures(out, by_cfg["sim"], rows["sim"], controllers,
-                               scenarios, seeds, formats, note)
+                              scenarios, seeds, formats, note, jobs=jobs)
     fig_seconds = time.perf_counter() - t0
     return files, verdicts, stats_seconds, fig_seconds
 
@@ -238,7 +237,9 @@ def _write_index(out, files, controllers, scenarios, seeds, configs, quick,
         "metrics_real_robot.csv": "the same for the Sec. V stand-in (h = 1 s)",
         "metrics_omega_rpm.csv": "noise-free runs with omega_max = 6 rpm",
         "run_statistics.csv": "what controllers report besides metrics "
-                              "(NMPC solver statistics; timings vary)",
+                              "and timings (NMPC solver failures)",
+        TIMINGS_FILE: "wall-clock seconds and worker of every run, NMPC "
+                      "solve times: differs from run to run, not committed",
         "summary.md": "mean ± 95 % CI over seeds, Sec. IV grid",
         "summary_real_robot.md": "the same, Sec. V stand-in",
         "statistics.md": "paired Wilcoxon tests of Z-FL vs each rival, Holm",
@@ -268,7 +269,11 @@ def _write_index(out, files, controllers, scenarios, seeds, configs, quick,
              f"controllers {', '.join(controllers)}; scenarios "
              f"{', '.join(scenarios)}; noise none (seed 0) and low/high "
              f"(seeds 0…{seeds - 1}); grids {', '.join(configs)}. "
-             "Deterministic: the same command writes the same numbers.", "",
+             "Deterministic: the same command writes the same numbers. "
+             "Every CSV value has 6 significant digits, so a run on "
+             "another machine writes the same bytes wherever the closed "
+             f"loop is well conditioned; `{TIMINGS_FILE}` (wall-clock "
+             "times) is the one file that differs from run to run.", "",
              "| file | what |", "|---|---|"]
     seen = set()
     for f in files:

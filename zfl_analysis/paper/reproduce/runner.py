@@ -44,59 +44,98 @@ def run_task(task):
 
 
 # --------------------------------------------------------------- progress
+#: Seconds before the terminal bar appears: shorter grids stay quiet.
+PROGRESS_DELAY = 2.0
+
+
 class Progress:
-    """A progress bar on a terminal, a few plain lines elsewhere.
+    """Progress of a grid: a ``tqdm`` bar on a terminal, a few lines elsewhere.
+
+    On a terminal (or with ``enabled=True``) a :class:`tqdm.tqdm` bar
+    with the count, rate and ETA, shown once the grid has run for `delay`
+    seconds (so short grids print nothing); elsewhere (a log, CI) one
+    plain line at every tenth of the total, so logs stay short.
 
     Parameters
     ----------
     total : int
+        Number of runs.
     stream : file, default sys.stderr
     label : str
+        What is counted (``"runs"``).
     enabled : bool, optional
-        Default: draw the bar when `stream` is a terminal; otherwise print
-        a line at every tenth of the total (logs stay short).
+        Draw the bar; default: when `stream` is a terminal.
+    delay : float, default :data:`PROGRESS_DELAY`
+        Seconds before the bar appears.
+
+    Examples
+    --------
+    >>> import io
+    >>> bar = Progress(4, stream=io.StringIO())
+    >>> for _ in range(4):
+    ...     bar.update(1, "a run")
+    >>> bar.close()
     """
 
-    def __init__(self, total, stream=None, label="runs", enabled=None):
+    def __init__(self, total, stream=None, label="runs", enabled=None,
+                 delay=PROGRESS_DELAY):
         self.total, self.done, self.label = total, 0, label
         self.stream = sys.stderr if stream is None else stream
         isatty = getattr(self.stream, "isatty", lambda: False)()
         self.bar = isatty if enabled is None else enabled
         self.start = time.perf_counter()
-        self._last_draw = 0.0
         self._next_line = 0
+        self._tqdm = None
+        if self.bar:
+            from tqdm.auto import tqdm
+
+            self._tqdm = tqdm(total=total, file=self.stream, unit=" " + label,
+                              delay=delay, mininterval=0.1, leave=True,
+                              dynamic_ncols=True, smoothing=0.1)
 
     def update(self, n=1, what=""):
+        """Count `n` more runs done; `what`: the last one's label."""
         self.done += n
-        now = time.perf_counter()
-        elapsed = now - self.start
-        rate = self.done / elapsed if elapsed > 0 else 0.0
-        eta = (self.total - self.done) / rate if rate > 0 else math.inf
-        if self.bar:
-            if now - self._last_draw < 0.1 and self.done < self.total:
-                return
-            self._last_draw = now
-            width = 28
-            fill = int(width * self.done / max(self.total, 1))
-            line = (f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] "
-                    f"{self.done}/{self.total} {elapsed:5.1f} s "
-                    f"{rate:5.1f}/s ETA {eta:4.0f} s  {what[:40]:<40}")
-            self.stream.write(line)
+        if self._tqdm is not None:
+            self._tqdm.set_postfix_str(what[:40], refresh=False)
+            self._tqdm.update(n)
             if self.done >= self.total:
-                self.stream.write("\n")
-            self.stream.flush()
-        elif self.done >= self._next_line or self.done >= self.total:
+                self.close()
+            return
+        if self.done >= self._next_line or self.done >= self.total:
+            elapsed = time.perf_counter() - self.start
+            rate = self.done / elapsed if elapsed > 0 else 0.0
+            eta = (self.total - self.done) / rate if rate > 0 else math.inf
             self.stream.write(
                 f"[{self.done}/{self.total}] {self.label}: {elapsed:.1f} s, "
-                f"{rate:.1f}/s{', last ' + what if what else ''}\n")
+                f"{rate:.1f}/s, ETA {eta:.0f} s"
+                f"{', last ' + what if what else ''}\n")
             self.stream.flush()
             self._next_line = self.done + max(1, self.total // 10)
 
     def message(self, text):
-        if self.bar:
-            self.stream.write("\r" + " " * 110 + "\r")
-        self.stream.write(text + "\n")
+        """Print one line of text (above the bar on a terminal)."""
+        if self._tqdm is not None:
+            self._tqdm.write(text, file=self.stream)
+        else:
+            self.stream.write(text + "\n")
         self.stream.flush()
+
+    def close(self):
+        """Close the bar (left on the terminal); lines need no closing."""
+        if self._tqdm is not None:
+            self._tqdm.close()
+
+
+def make_progress(progress, total, label="runs"):
+    """The progress object of a grid of `total` runs from a ``progress=``
+    argument: None or True -> :class:`Progress`, False -> None (silent),
+    anything else (an object with ``update`` and ``message``) itself."""
+    if progress is None or progress is True:
+        return Progress(total, label=label)
+    if progress is False:
+        return None
+    return progress
 
 
 # ------------------------------------------------------------------- grid
@@ -199,17 +238,24 @@ def close_client(client, abandoned=False):
             logging.disable(muted)
 
 
-def run_grid(tasks, executor=None, jobs=1, progress=None):
+def run_grid(tasks, executor=None, jobs=1, progress=None, runner=None,
+             cost=None):
     """Run every task; results in the order of `tasks`.
 
     Parameters
     ----------
     tasks : sequence of Task
+        Or any picklable tasks with a ``label`` that `runner` takes.
     executor : concurrent.futures.Executor, optional
         Where to run (it is not shut down). Default: `jobs` local
         processes, or in this process when ``jobs == 1``.
     jobs : int, default 1
     progress : Progress, optional
+    runner : callable, default :func:`run_task`
+        ``runner(task) -> result``, a top-level function (executors ship
+        it by name), e.g. the p3dx experiments' ``run_p3dx_task``.
+    cost : callable, default :func:`task_cost`
+        ``cost(task) -> float``: tasks are submitted costliest first.
 
     Returns
     -------
@@ -227,8 +273,10 @@ def run_grid(tasks, executor=None, jobs=1, progress=None):
         were done.
     """
     tasks = list(tasks)
+    runner = run_task if runner is None else runner
+    cost = task_cost if cost is None else cost
     if executor is None and (jobs <= 1 or len(tasks) <= 1):
-        return _run_here(tasks, progress)
+        return _run_here(tasks, progress, runner)
     # While waiting on an executor, a Ctrl-C only sets this flag: a
     # KeyboardInterrupt raised inside concurrent.futures' waits could
     # leave one of its locks held. Installed before a local pool starts,
@@ -236,7 +284,8 @@ def run_grid(tasks, executor=None, jobs=1, progress=None):
     # only sets its own copy of the flag.
     with sigint_flag() as interrupted:
         if executor is not None:
-            results = _run_on(executor, tasks, progress, interrupted)
+            results = _run_on(executor, tasks, progress, interrupted,
+                              runner, cost)
         else:
             from concurrent.futures import ProcessPoolExecutor
 
@@ -244,7 +293,8 @@ def run_grid(tasks, executor=None, jobs=1, progress=None):
             pool = ProcessPoolExecutor(max_workers=jobs,
                                        initializer=_ignore_sigint)
             try:
-                results = _run_on(pool, tasks, progress, interrupted)
+                results = _run_on(pool, tasks, progress, interrupted,
+                                  runner, cost)
             except BaseException:
                 _stop_pool(pool, before)
                 raise
@@ -258,7 +308,7 @@ def _grid_interrupted(done, total):
     return Interrupted(f"during the grid ({done}/{total} runs done)")
 
 
-def _run_here(tasks, progress):
+def _run_here(tasks, progress, runner):
     results, done = [None] * len(tasks), 0
     try:
         # A Ctrl-C inside a CasADi solve would be swallowed (a failed
@@ -268,7 +318,7 @@ def _run_here(tasks, progress):
                 if interrupted.is_set():    # swallowed by C code after all
                     raise KeyboardInterrupt
                 try:
-                    results[i] = run_task(task)
+                    results[i] = runner(task)
                 except Exception as exc:
                     if interrupted.is_set():  # C code made it an error
                         raise KeyboardInterrupt from exc
@@ -295,17 +345,17 @@ def _ignore_sigint():
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _run_on(executor, tasks, progress, interrupted):
+def _run_on(executor, tasks, progress, interrupted, runner, cost):
     """Run `tasks` on `executor`, polling the Event `interrupted`."""
     results, done = [None] * len(tasks), 0
     # Slowest first, so the last tasks to finish are short ones.
-    order = sorted(range(len(tasks)), key=lambda i: -task_cost(tasks[i]))
+    order = sorted(range(len(tasks)), key=lambda i: -cost(tasks[i]))
     futures = {}
     try:
         for i in order:
             if interrupted.is_set():
                 break
-            futures[executor.submit(run_task, tasks[i])] = i
+            futures[executor.submit(runner, tasks[i])] = i
         pending = set(futures)
         while pending and not interrupted.is_set():
             finished, pending = wait(pending, timeout=_POLL,

@@ -3,21 +3,28 @@ import csv
 import math
 from pathlib import Path
 
+from ..._numbers import format_number, format_value
 from ...metrics import PAPER_METRICS
 from ...noise import NOISE_LEVELS
 from ..catalog import marked_name
 from .grid import CSV_HEADER
 from .transient import UNITS
 
+#: The file of wall-clock timings (in ``.gitignore``; every other table is
+#: a pure function of the grid).
+TIMINGS_FILE = "timings.csv"
+
+
 # ----------------------------------------------------------------- writing
 def write_metrics_csv(path, rows):
-    """Long-form table; values as ``repr`` of the float (round-trips)."""
+    """Long-form table; values with 6 significant digits
+    (:func:`~zfl_analysis._numbers.format_value`)."""
     with open(path, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(CSV_HEADER)
         for r in rows:
             w.writerow([r["scenario"], r["controller"], r["noise"],
-                        r["seed"], r["metric"], repr(float(r["value"]))])
+                        r["seed"], r["metric"], format_value(r["value"])])
     return Path(path)
 
 
@@ -28,34 +35,47 @@ def read_metrics_csv(path):
                 for r in csv.DictReader(fh)]
 
 
+def is_timing(key):
+    """Whether a controller statistic is a wall-clock time (e.g. NMPC's
+    ``solve_time_median_ms``): those go to the uncommitted timings file."""
+    return "time" in key
+
+
 def write_run_statistics(path, results):
-    keys = list(dict.fromkeys(k for r in results for k in r.statistics))
+    """What controllers report besides metrics, without wall-clock times
+    (e.g. NMPC's ``solver_failures``), one row per run that reports any."""
+    keys = list(dict.fromkeys(k for r in results for k in r.statistics
+                              if not is_timing(k)))
     with open(path, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(["config", "scenario", "controller", "noise", "seed"]
                    + keys)
         for r in results:
-            if r.statistics:
+            if any(k in r.statistics for k in keys):
                 t = r.task
                 w.writerow([t.config, t.scenario, t.controller, t.noise,
-                            t.seed] + [repr(r.statistics.get(k, math.nan))
-                                       for k in keys])
+                            t.seed] + [format_value(r.statistics.get(
+                                k, math.nan)) for k in keys])
     return Path(path)
 
 
-def format_number(value, digits=3):
-    """`value` with `digits` significant digits for a Markdown table."""
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return "–"
-    if isinstance(value, float) and math.isinf(value):
-        return "∞" if value > 0 else "−∞"
-    if value == 0:
-        return "0"
-    mag = abs(value)
-    if mag >= 1000 or mag < 1e-3:
-        return f"{value:.{digits}g}"
-    decimals = max(0, digits - 1 - int(math.floor(math.log10(mag))))
-    return f"{value:.{decimals}f}"
+def write_timings(path, results):
+    """Wall-clock record of every run: its seconds, worker (``host:pid``)
+    and the controller's own timings (NMPC solve times, ms). It differs
+    from run to run, so it is not committed (``.gitignore``)."""
+    keys = list(dict.fromkeys(k for r in results for k in r.statistics
+                              if is_timing(k)))
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(["config", "scenario", "controller", "noise", "seed",
+                    "seconds", "worker"] + keys)
+        for r in results:
+            t = r.task
+            w.writerow([t.config, t.scenario, t.controller, t.noise, t.seed,
+                        f"{r.seconds:.4g}", r.worker]
+                       + [format_value(r.statistics.get(k, math.nan))
+                          for k in keys])
+    return Path(path)
 
 
 def _ordered_metrics(rows):
@@ -135,8 +155,8 @@ def write_statistics(csv_path, md_path, comparisons, title, seeds):
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(STATISTICS_HEADER)
         for c in comparisons:
-            w.writerow([c[k] if isinstance(c[k], (str, int)) else repr(c[k])
-                        for k in STATISTICS_HEADER])
+            w.writerow([c[k] if isinstance(c[k], (str, int))
+                        else format_value(c[k]) for k in STATISTICS_HEADER])
     rivals = list(dict.fromkeys(c["b"] for c in comparisons))
     heads = [marked_name(b) for b in rivals]
     lines = [f"# Paired tests: Z-FL against every other controller — {title}",

@@ -1,0 +1,70 @@
+"""How numbers are written: the one formatter of every table and report.
+
+Two precisions, both from :func:`format_number`:
+
+- **tables** (the CSV files of ``zfl-analysis reproduce`` and ``reproduce
+  --plant p3dx``, the text table of ``zfl-analysis run``):
+  :data:`TABLE_DIGITS` = 6 significant digits, ``format_value``. A metric
+  that another machine computes to within ~1e-10 relative (a
+  well-conditioned closed loop; BLAS and libm differ in the last bits)
+  then prints the same text, so a user's run can be compared with the
+  committed files byte for byte; a difference in the 6th digit is a real
+  one. Values are read back with ``float()``.
+- **reports** (Markdown tables): 3 significant digits, fixed-point between
+  1e-3 and 1000 (``0.0123``, ``12.3``), exponent notation outside.
+
+>>> format_value(6.37533686758341)
+'6.37534'
+>>> format_number(0.012345)
+'0.0123'
+"""
+import math
+
+__all__ = ["TABLE_DIGITS", "format_number", "format_value"]
+
+#: Significant digits of every number written to a CSV table.
+TABLE_DIGITS = 6
+
+
+def format_number(value, digits=3):
+    """`value` with `digits` significant digits, for people.
+
+    Parameters
+    ----------
+    value : float, int or None
+    digits : int, default 3
+
+    Returns
+    -------
+    str
+        ``"–"`` for None or nan, ``"∞"``/``"−∞"``, ``"0"``; fixed-point
+        between 1e-3 and 1000, ``"%.{digits}g"`` outside.
+
+    Examples
+    --------
+    >>> format_number(12.345), format_number(1.5e-6), format_number(None)
+    ('12.3', '1.5e-06', '–')
+    """
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "–"
+    if isinstance(value, float) and math.isinf(value):
+        return "∞" if value > 0 else "−∞"
+    if value == 0:
+        return "0"
+    mag = abs(value)
+    if mag >= 1000 or mag < 1e-3:
+        return f"{value:.{digits}g}"
+    decimals = max(0, digits - 1 - int(math.floor(math.log10(mag))))
+    return f"{value:.{decimals}f}"
+
+
+def format_value(value):
+    """`value` as written to a CSV table: :data:`TABLE_DIGITS` significant
+    digits (``%.6g``); ``nan``, ``inf``, ``-inf`` as Python spells them.
+
+    Examples
+    --------
+    >>> format_value(0.1 + 0.2), format_value(float("nan")), format_value(2)
+    ('0.3', 'nan', '2')
+    """
+    return f"{float(value):.{TABLE_DIGITS}g}"

@@ -1,0 +1,168 @@
+"""The runs of the physics-plant experiments as tasks an executor can ship.
+
+Every run of :func:`~zfl_analysis.paper.p3dx_experiments.reproduce_p3dx`
+is a :class:`P3dxTask` (names, a seed, flags: a pure function of its
+fields) and :func:`run_p3dx_task` runs one, so the grid goes through the
+same executors as ``reproduce``'s
+(:func:`zfl_analysis.paper.reproduce.run_grid`: in-process, local
+processes, Dask) and its results do not depend on where or in which order
+the tasks ran.
+"""
+from dataclasses import dataclass, replace
+import functools
+import time
+
+from ...experiment import run
+from ...noise import NOISE_LEVELS
+from ...scenarios import scenario as make_scenario
+from ..catalog import step_cost
+from ..reproduce.grid import TaskResult
+from ..reproduce.runner import _host
+from .settings import CONFIGURATIONS, SENSITIVITY_VARIANTS, sec_v_options
+
+__all__ = ["P3dxTask", "run_p3dx_task", "p3dx_task_cost", "build_p3dx_tasks"]
+
+#: Relative cost of a step on the MuJoCo plant (RK4 substeps) against the
+#: kinematic unicycle, for the order in which tasks are submitted.
+PHYSICS_COST = 20.0
+
+
+@dataclass(frozen=True)
+class P3dxTask:
+    """One run of the physics-plant experiments, by value (picklable).
+
+    Attributes
+    ----------
+    grid : {"sec_v", "comparison", "sensitivity"}
+    controller, scenario, noise : str
+    seed : int
+    real_robot : bool
+        Sec. V settings (h = 1 s, start heading 0, :func:`sec_v_options`).
+    plant : {"p3dx", "unicycle"}
+        In ``"comparison"`` both plants get the Pioneer's wheels.
+    variant : int
+        Index into :data:`SENSITIVITY_VARIANTS` (``"sensitivity"`` only).
+    keep : bool
+        Return the full run (for the tracking figures).
+    """
+
+    grid: str
+    controller: str
+    scenario: str
+    noise: str = "none"
+    seed: int = 0
+    real_robot: bool = False
+    plant: str = "p3dx"
+    variant: int = 0
+    keep: bool = False
+
+    @property
+    def label(self):
+        """E.g. ``"Sec. V: fl1 line noise low seed 1 on p3dx"``."""
+        where = {"sec_v": "Sec. V",
+                 "comparison": CONFIGURATIONS[int(self.real_robot)][0],
+                 "sensitivity": "sensitivity: "
+                 + SENSITIVITY_VARIANTS[self.variant][0]}[self.grid]
+        return (f"{where}: {self.controller} {self.scenario} noise "
+                f"{self.noise} seed {self.seed} on {self.plant}")
+
+
+@functools.lru_cache(maxsize=None)
+def pioneer_wheels():
+    """The physics plant's wheels as a unicycle ``WheelGeometry``."""
+    from ...systems.p3dx import p3dx_plant
+    from ...systems.unicycle import WheelGeometry
+
+    g = p3dx_plant(dt=0.05).physics.geometry
+    return WheelGeometry(g.track, g.wheel_radius, g.wheel_speed_limit)
+
+
+def run_p3dx_task(task):
+    """Run one :class:`P3dxTask` (top level, so executors can ship it).
+
+    Returns
+    -------
+    TaskResult
+        Its metrics (floats; no statistics) and, when ``task.keep``, the
+        :class:`~zfl_analysis.RunResult`.
+    """
+    from ...systems.p3dx import p3dx_plant
+
+    start = time.perf_counter()
+    c, s = task.controller, task.scenario
+    if task.grid == "sensitivity":
+        _, options, dx = SENSITIVITY_VARIANTS[task.variant]
+        sc = make_scenario(s)
+        x0, y0, th0 = sc.initial_pose
+        sc = replace(sc, initial_pose=(x0 + dx, y0, th0))
+        res = run(c, sc, plant=p3dx_plant(dt=sc.h, **options))
+    else:
+        kwargs = dict(noise=task.noise, seed=task.seed,
+                      real_robot=task.real_robot, plant=task.plant,
+                      **(sec_v_options(c) if task.real_robot else {}))
+        if task.grid == "comparison":
+            kwargs["geometry"] = pioneer_wheels()
+        res = run(c, s, **kwargs)
+    metrics = {m: float(v) for m, v in res.metrics.items()}
+    return TaskResult(task, metrics, {}, res if task.keep else None,
+                      time.perf_counter() - start, _host())
+
+
+def p3dx_task_cost(task):
+    """Relative cost of a task (steps x controller x plant)."""
+    sc = make_scenario(task.scenario, real_robot=task.real_robot)
+    return sc.H * step_cost(task.controller) * (
+        PHYSICS_COST if task.plant == "p3dx" else 1.0)
+
+
+def _seeds_of(noise, seeds):
+    return [0] if NOISE_LEVELS[noise] == 0 else list(range(seeds))
+
+
+def build_p3dx_tasks(controllers, scenarios, seeds):
+    """Every task of :func:`reproduce_p3dx`, by grid.
+
+    Parameters
+    ----------
+    controllers, scenarios : sequence of str
+    seeds : int
+        Seeds ``0 .. seeds - 1`` of each noisy level (noise-free: seed 0).
+
+    Returns
+    -------
+    dict of str -> list of P3dxTask
+        ``"sec_v"``, ``"comparison"`` and ``"sensitivity"``, each in the
+        order of its tables (configuration, scenario, controller, noise,
+        seed, plant; the sensitivity by variant, scenario, controller).
+
+    Examples
+    --------
+    >>> grids = build_p3dx_tasks(["fl1"], ["line"], 1)
+    >>> [len(grids[g]) for g in ("sec_v", "comparison", "sensitivity")]
+    [3, 12, 8]
+    """
+    grids = {"sec_v": [], "comparison": [], "sensitivity": []}
+    for s in scenarios:
+        for c in controllers:
+            for noise in NOISE_LEVELS:
+                for seed in _seeds_of(noise, seeds):
+                    grids["sec_v"].append(P3dxTask(
+                        "sec_v", c, s, noise, seed, True, "p3dx",
+                        keep=NOISE_LEVELS[noise] == 0))
+    for _, real_robot in CONFIGURATIONS:
+        for s in scenarios:
+            for c in controllers:
+                for noise in NOISE_LEVELS:
+                    for seed in _seeds_of(noise, seeds):
+                        for plant in ("unicycle", "p3dx"):
+                            grids["comparison"].append(P3dxTask(
+                                "comparison", c, s, noise, seed, real_robot,
+                                plant, keep=(plant == "p3dx" and not
+                                             real_robot and
+                                             NOISE_LEVELS[noise] == 0)))
+    for k in range(len(SENSITIVITY_VARIANTS)):
+        for s in scenarios:
+            for c in controllers:
+                grids["sensitivity"].append(P3dxTask("sensitivity", c, s,
+                                                     variant=k))
+    return grids
