@@ -83,7 +83,7 @@ class FigureJob:
 
     @property
     def label(self):
-        return f"figure {self.stem} ({self.what})"
+        return f"{self.what} ({self.stem})"
 
 
 def draw_figure_job(job):
@@ -136,7 +136,7 @@ class _Notes:
         self.note = note
 
     def update(self, n=1, what=""):
-        self.note(f"figure: {what} done")
+        self.note(f"figure: {what}")
 
     def message(self, text):
         self.note(text)
