@@ -141,7 +141,10 @@ def test_reproduce_small_grid(capsys, tmp_path):
     for r in rows:
         if (r["controller"], r["noise"], r["seed"]) == ("fl1", "high", "1"):
             if r["metric"] in expected:
-                assert float(r["value"]) == expected[r["metric"]]
+                # written with 6 significant digits
+                assert float(r["value"]) == pytest.approx(
+                    expected[r["metric"]], rel=5e-6, abs=1e-300)
+                assert r["value"] == f"{expected[r['metric']]:.6g}"
     assert_png(out_dir / "fig08_tracking_line.png")
     for noise in ("noise_free", "low_noise", "high_noise"):
         assert_png(next(out_dir.glob(f"fig1?_metrics_{noise}.png")))

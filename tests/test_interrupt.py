@@ -62,7 +62,8 @@ WRITTEN_P3DX = ["p3dx_metrics.csv", "p3dx_fig_tracking_line.png",
                 "p3dx_fig_kinematic_vs_physics.png",
                 "p3dx_fig_tracking_line_50ms.png", "p3dx_sensitivity.csv"]
 # Lines the command may print besides its last one.
-PROGRESS = re.compile(r"^(\[|grid: |statistics: |figure: |note: )")
+PROGRESS = re.compile(r"^(\[|grid: |p3dx grids: |statistics: |figures?: "
+                      r"|note: )")
 
 
 def tree(folder):
@@ -188,7 +189,7 @@ def test_ctrl_c_mid_grid_on_local_processes(out, i):
 @pytest.mark.parametrize("when, what", [
     (r"^grid: ", r"during the grid( \(\d+/22 runs done\))?"),
     (r"^statistics: ", r"while computing the statistics"),
-    (r"^figure: Fig\. 5", r"while drawing the figures"),
+    (r"^figures: ", r"while drawing the figures"),
 ])
 def test_ctrl_c_at_other_moments(out, when, what):
     folder, before = out
@@ -266,7 +267,7 @@ def test_ctrl_c_mid_grid_on_dask(out, scheduler):
 
 
 # ---------------------------------------------------------------- SIGKILL
-@pytest.mark.parametrize("when", [r"^statistics: ", r"^figure: tracking"])
+@pytest.mark.parametrize("when", [r"^statistics: ", r"^figure: "])
 def test_sigkill_after_the_grid_leaves_the_previous_results(out, when):
     folder, before = out
     status, after = interrupt(["reproduce", *SMALL, "--jobs", "2", "--out",
@@ -293,16 +294,16 @@ def p3dx_out(tmp_path_factory):
 
 
 @pytest.mark.parametrize("when, sig", [
-    (r"^\[Sec\. V, p3dx\]", signal.SIGINT),
-    (r"^\[h = 0\.05 s", signal.SIGINT),        # after its first files
-    (r"^\[sensitivity", signal.SIGKILL),
+    (r"^p3dx grids: ", signal.SIGINT),
+    (r"^\[1/\d+\]", signal.SIGINT),             # after its first run
+    (r"^\[3/\d+\]", signal.SIGKILL),
 ])
 def test_interrupting_reproduce_p3dx(p3dx_out, when, sig):
     folder, before = p3dx_out
     status, after = interrupt([*P3DX, "--out", folder], when, sig)
     if sig == signal.SIGINT:
-        assert_one_line(status, after, r"during the p3dx grids \(last "
-                        r"started: .*\); " + untouched(folder, before))
+        assert_one_line(status, after, r"during the (p3dx grids|grid \(\d+/"
+                        r"\d+ runs done\)); " + untouched(folder, before))
         assert leftovers(folder) == []
     else:
         assert status == -signal.SIGKILL

@@ -373,7 +373,44 @@ def test_reproduce_plant_p3dx_smoke(tmp_path, capsys):
                   omega_max="rpm")
     got = {r["metric"]: float(r["value"]) for r in rows
            if r["noise"] == "none"}
-    assert got["IAE_D"] == res.metrics["IAE_D"]
+    assert got["IAE_D"] == float(f"{res.metrics['IAE_D']:.6g}")  # 6 digits
     md = (tmp_path / "p3dx_kinematic_vs_physics.md").read_text("utf-8")
     assert "## h = 0.05 s (Sec. IV)" in md and "## Sensitivity" in md
     assert "runs on the MuJoCo Pioneer 3DX" in capsys.readouterr().out
+
+
+def test_p3dx_grid_does_not_depend_on_the_number_of_jobs(tmp_path):
+    """``reproduce --plant p3dx`` runs its tasks through reproduce's
+    executors: one process and two local processes write the same files,
+    and the progress counts every run."""
+    from zfl_analysis.paper.p3dx_experiments import (build_p3dx_tasks,
+                                                     reproduce_p3dx)
+
+    class Count:
+        def __init__(self):
+            self.done, self.labels, self.lines = 0, [], []
+
+        def update(self, n=1, what=""):
+            self.done += n
+            self.labels.append(what)
+
+        def message(self, text):
+            self.lines.append(text)
+
+    args = (["fl1"], ["line"], 1)
+    n_runs = sum(len(v) for v in build_p3dx_tasks(*args).values())
+    one = reproduce_p3dx(tmp_path / "one", *args, jobs=1, progress=False)
+    counted = Count()
+    two = reproduce_p3dx(tmp_path / "two", *args, jobs=2, progress=counted)
+    assert one["runs"] == two["runs"] == n_runs == counted.done
+    assert two["executor"] == "2 local process(es)"
+    assert any(label.startswith("sensitivity: ") for label in counted.labels)
+    names = sorted(p.name for p in one["files"])
+    assert names == sorted(p.name for p in two["files"])
+    for name in names:
+        assert ((tmp_path / "one" / name).read_bytes()
+                == (tmp_path / "two" / name).read_bytes()), name
+    # 6 significant digits, as every table
+    with open(tmp_path / "one" / "p3dx_metrics.csv", encoding="utf-8") as fh:
+        values = [line.rsplit(",", 1)[1] for line in fh.read().split()[1:]]
+    assert all(v == f"{float(v):.6g}" for v in values)

@@ -249,11 +249,22 @@ def test_progress_lines_without_a_terminal():
     lines = buf.getvalue().splitlines()
     assert 2 <= len(lines) <= 12
     assert lines[-1].startswith("[20/20]")
+    assert all("ETA" in line for line in lines)
+    # a terminal: tqdm's bar, with the count and the time left
     tty = io.StringIO()
-    bar = rp.Progress(3, stream=tty, enabled=True)
+    bar = rp.Progress(3, stream=tty, enabled=True, delay=0)
+    for _ in range(3):
+        bar.update(1, "last")
+    text = tty.getvalue()
+    assert "\r" in text and "3/3" in text and "<00:00" in text
+    # a grid shorter than the delay draws nothing
+    quiet = io.StringIO()
+    bar = rp.Progress(3, stream=quiet, enabled=True)
     for _ in range(3):
         bar.update(1)
-    assert "\r" in tty.getvalue() and "3/3" in tty.getvalue()
+    assert quiet.getvalue() == ""
+    from zfl_analysis.paper.reproduce.runner import make_progress
+    assert make_progress(False, 3) is None
 
 
 # ------------------------------------------------------------- end to end
@@ -329,7 +340,7 @@ def test_quick_reproduce_rows(quick_run):
            if (r["scenario"], r["noise"], r["seed"]) == ("circle", "high", 1)}
     expected = zfl.run("fl1", "circle", noise="high", seed=1).metrics
     for metric, value in expected.items():
-        assert got["fl1", metric] == value
+        assert got["fl1", metric] == float(f"{value:.6g}")   # 6 digits
 
 
 @QUICK_RUN

@@ -256,9 +256,11 @@ def bca_mean_interval(d, confidence=0.95, n_resamples=BOOTSTRAP_RESAMPLES,
         jack = np.stack([_fixed_order_sum(x[:, keep[i]]) / (n - 1)
                          for i in range(n)], axis=1)                # (k, n)
         u = (n - 1) * (_fixed_order_sum(jack)[:, None] / n - jack)
-        a_hat = (_fixed_order_sum(u ** 3) / n ** 3
-                 / (_fixed_order_sum(u ** 2) / n ** 2) ** 1.5 / 6)
         with np.errstate(invalid="ignore", divide="ignore"):
+            # 0/0 where every jackknife mean is equal: then the levels are
+            # nan and the percentile interval is used
+            a_hat = (_fixed_order_sum(u ** 3) / n ** 3
+                     / (_fixed_order_sum(u ** 2) / n ** 2) ** 1.5 / 6)
             levels = np.stack([ndtr(z0 + (z0 + z) / (1 - a_hat * (z0 + z)))
                                for z in (z_alpha, -z_alpha)], axis=1)
         for k, alphas in enumerate(levels):
