@@ -12,7 +12,9 @@ controllers (zfl, fl1, fl2, flpid; those registered) x noise none (seed 0)
 * in one process (the sequential baseline, and the per-controller cost);
 
 then profiles one run of each controller (cProfile, by function) to say
-where the time goes, and (unless ``quick``) times the whole ``reproduce``
+where the time goes, times the paired statistics of the grid vectorised
+against one comparison at a time (same run, same comparisons), and
+(unless ``quick``) times the whole ``reproduce``
 of that grid into a temporary folder (grid, statistics, figures).
 ``quick=True`` shrinks the grid to one scenario and two seeds.
 """
@@ -126,6 +128,7 @@ def measure(quick=False):
     runs_per = {c: sum(1 for t in tasks if t.controller == c)
                 for c in controllers}
     profile = {c: _profile(c, "circle") for c in controllers}
+    stats_bench = _statistics_speedup(rp.rows_of(sequential), controllers)
     result = {
         "name": "reproduce_grid",
         "quick": quick,
@@ -148,6 +151,7 @@ def measure(quick=False):
             c: round(1e6 * by_controller[c] / steps[c], 1)
             for c in by_controller},
         "profile": profile,
+        "statistics": stats_bench,
         "target_s": TARGET_SECONDS,
         "met": wall <= TARGET_SECONDS,
         "machine": {"cpus": jobs, "loadavg_before": load,
@@ -162,6 +166,55 @@ def measure(quick=False):
         result["reproduce_s"] = {k: round(v, 3)
                                  for k, v in summary["seconds"].items()}
     return result
+
+
+def _statistics_speedup(rows, controllers):
+    """The paired statistics of `rows` (Z-FL against the other
+    controllers): the vectorised ``compare`` against the code before it,
+    one comparison at a time with ``scipy.stats.wilcoxon`` and
+    ``scipy.stats.bootstrap`` (BCa, same resamples), on the same
+    comparisons in this run. ``equal``: same p-values, intervals within
+    1e-3 of their width (docs/method.md §15)."""
+    import warnings
+
+    import numpy as np
+    from scipy import stats
+
+    from zfl_analysis import statistics as zst
+
+    rivals = [c for c in controllers if c != "zfl"]
+    t0 = time.perf_counter()
+    batch = zst.compare(rows, "zfl", rivals)
+    t_batch = time.perf_counter() - t0
+    table = zst._index(rows)
+    t0 = time.perf_counter()
+    equal = True
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for c in batch:
+            if c["n"] < 2:
+                continue
+            mine = table[c["scenario"], "zfl", c["noise"], c["metric"]]
+            theirs = table[c["scenario"], c["b"], c["noise"], c["metric"]]
+            d = np.array([mine[k] - theirs[k] for k in sorted(mine)])
+            if np.any(d):
+                p = float(stats.wilcoxon(d).pvalue)
+                equal &= p == c["p"] or not np.isfinite(p)
+            if np.ptp(d) > 0:
+                ci = stats.bootstrap((d,), np.mean, method="BCa",
+                                     n_resamples=zst.BOOTSTRAP_RESAMPLES,
+                                     rng=np.random.default_rng(
+                                         zst.BOOTSTRAP_SEED),
+                                     vectorized=True).confidence_interval
+                width = ci.high - ci.low
+                if np.isfinite(width):
+                    equal &= (abs(ci.low - c["ci_low"]) <= 1e-3 * width
+                              and abs(ci.high - c["ci_high"]) <= 1e-3 * width)
+    t_single = time.perf_counter() - t0
+    return {"comparisons": len(batch), "vectorised_s": round(t_batch, 3),
+            "per_pair_scipy_s": round(t_single, 3),
+            "speedup": round(t_single / t_batch, 2) if t_batch else None,
+            "equal": bool(equal)}
 
 
 def main(argv=None):
@@ -184,6 +237,11 @@ def main(argv=None):
         print(f"  {c:<8} {ms:7.1f} ms/run  "
               f"{res['us_per_step_by_controller'][c]:6.1f} us/step  "
               f"{res['seconds_by_controller'][c]:6.2f} s total")
+    st = res["statistics"]
+    print(f"  statistics: {st['comparisons']} paired comparisons in "
+          f"{st['vectorised_s']:.2f} s vectorised, "
+          f"{st['per_pair_scipy_s']:.2f} s one by one with scipy "
+          f"({st['speedup']}x; equal: {st['equal']})")
     if "reproduce_s" in res:
         print("  reproduce (this grid): " + ", ".join(
             f"{k} {v:.1f} s" for k, v in res["reproduce_s"].items()))
