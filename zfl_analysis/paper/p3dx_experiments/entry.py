@@ -99,6 +99,8 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
                                cost=p3dx_task_cost)
             grid_seconds = time.perf_counter() - t0
         except BaseException:
+            # end the bar's line, so the error starts on its own line
+            getattr(bar, "close", lambda: None)()
             if client is not None:
                 close_client(client, abandoned=True)
             raise

@@ -124,6 +124,8 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
                                progress=bar)
             grid_seconds = time.perf_counter() - t0
         except BaseException:
+            # end the bar's line, so the error starts on its own line
+            getattr(bar, "close", lambda: None)()
             if client is not None:
                 close_client(client, abandoned=True)
             raise
