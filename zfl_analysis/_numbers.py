@@ -5,9 +5,9 @@ Two precisions, both from :func:`format_number`:
 - **tables** (the CSV files of ``zfl-analysis reproduce`` and ``reproduce
   --plant p3dx``, the text table of ``zfl-analysis run``):
   :data:`TABLE_DIGITS` = 6 significant digits, ``format_value``. A metric
-  that another machine computes to within ~1e-10 relative (a
-  well-conditioned closed loop; BLAS and libm differ in the last bits)
-  then prints the same text, so a user's run can be compared with the
+  that another machine computes a few ulps apart (BLAS and libm differ in
+  the last bits; a well-conditioned closed loop keeps it far below the
+  6th digit) then prints the same text, so a user's run can be compared with the
   committed files byte for byte; a difference in the 6th digit is a real
   one. Values are read back with ``float()``.
 - **reports** (Markdown tables): 3 significant digits, fixed-point between

@@ -47,7 +47,7 @@ def bca_mean_interval(d, confidence=0.95, n_resamples=BOOTSTRAP_RESAMPLES,
     permutation of the sample then ties *exactly* with the sample mean
     (scipy's ``np.mean`` of the permuted values may miss it by an ulp and
     move the bias correction z0 by ~1/(2 n_resamples); docs/method.md
-    §13).
+    §15).
 
     Parameters
     ----------
