@@ -14,8 +14,9 @@ For each comparison :func:`paired_comparison` reports
   dropped as in Wilcoxon's original method; no non-zero difference gives
   p = 1). With 10 seeds the smallest possible p is 2 / 2^10 = 0.00195;
 - a **paired bootstrap** 95 % confidence interval of the mean difference
-  (``scipy.stats.bootstrap``, BCa, 9 999 resamples, fixed seed, so the
-  interval is reproducible);
+  (BCa, 9 999 resamples, fixed seed, so the interval is reproducible;
+  :func:`bca_mean_interval`, the algorithm of ``scipy.stats.bootstrap``
+  vectorised over comparisons);
 - **effect sizes**: the matched-pairs rank-biserial correlation
   ``r = (R+ - R-) / (R+ + R-)`` (in [-1, 1]; -1: Z-FL lower on every seed
   and by the largest margins), Cohen's ``d_z = mean(d) / sd(d)``, and the
@@ -42,15 +43,15 @@ import warnings
 import numpy as np
 from scipy import stats
 
-__all__ = ["PairedComparison", "paired_comparison", "holm", "mean_ci",
-           "compare", "ALPHA", "BOOTSTRAP_RESAMPLES"]
+from .resampling import (BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED,
+                         bca_mean_interval, ranks as _ranks,
+                         sign_flip_wilcoxon, wilcoxon_key)
+
+__all__ = ["PairedComparison", "paired_comparison", "paired_comparisons",
+           "bca_mean_interval", "holm", "mean_ci", "compare", "ALPHA", "BOOTSTRAP_RESAMPLES"]
 
 #: Family-wise significance level of the Holm-adjusted tests.
 ALPHA = 0.05
-#: Resamples of the paired bootstrap.
-BOOTSTRAP_RESAMPLES = 9999
-#: Seed of the bootstrap's generator (one fresh generator per comparison).
-BOOTSTRAP_SEED = 20200121
 
 
 @dataclass(frozen=True)
@@ -175,22 +176,105 @@ def paired_comparison(a, b, *, confidence=0.95,
     if np.ptp(d) == 0:
         lo = hi = float(d[0])
     else:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            boot = stats.bootstrap((d,), np.mean, confidence_level=confidence,
-                                   n_resamples=n_resamples, method="BCa",
-                                   vectorized=True,
-                                   rng=np.random.default_rng(seed))
-        lo, hi = (float(boot.confidence_interval.low),
-                  float(boot.confidence_interval.high))
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            # BCa degenerates for some tiny samples: percentile interval
-            q = (1 - confidence) / 2
-            means = np.random.default_rng(seed).choice(
-                d, size=(n_resamples, n)).mean(axis=1)
-            lo, hi = (float(v) for v in np.quantile(means, [q, 1 - q]))
+        lo, hi = (float(v[0]) for v in
+                  bca_mean_interval(d[None, :], confidence, n_resamples,
+                                    seed))
     return PairedComparison(n, mean_a, mean_b, mean_d, rel, lo, hi, w, p,
                             rank_biserial, dz, int(np.sum(d < 0)), p)
+
+
+def paired_comparisons(a, b, *, confidence=0.95,
+                       n_resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED):
+    """:func:`paired_comparison` of many pairs of samples at once.
+
+    Row ``k`` of the result equals ``paired_comparison(a[k], b[k])``
+    exactly (``tests/test_statistics_batch.py``): every row's bootstrap
+    draws the same resamples (one generator seeded `seed`, as there), so
+    all rows are resampled in one pass of :func:`bca_mean_interval`; the
+    Wilcoxon test runs once per distinct signed-rank pattern
+    (:func:`~zfl_analysis.resampling.wilcoxon_key`), not once per row.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (K, n)
+        Row k: the metric values of the two controllers on the same n
+        seeds.
+    confidence, n_resamples, seed
+        As in :func:`paired_comparison`.
+
+    Returns
+    -------
+    list of PairedComparison
+        One per row.
+
+    Raises
+    ------
+    ValueError
+        If the arrays are not 2-D of one shape with n >= 1, or a row holds
+        a non-finite value (the row is named).
+
+    Examples
+    --------
+    >>> res = paired_comparisons([[1.0, 2.0, 3.5]], [[2.0, 2.5, 3.0]])
+    >>> res[0] == paired_comparison([1.0, 2.0, 3.5], [2.0, 2.5, 3.0])
+    True
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    if a.ndim != 2 or a.shape != b.shape or a.shape[1] == 0:
+        raise ValueError(f"paired samples need two (K, n) arrays of one "
+                         f"shape with n >= 1; got {a.shape} and {b.shape}")
+    bad = ~(np.isfinite(a).all(axis=1) & np.isfinite(b).all(axis=1))
+    if bad.any():
+        raise ValueError(f"paired samples must be finite (row "
+                         f"{int(np.flatnonzero(bad)[0])} is not)")
+    K, n = a.shape
+    d = a - b
+    if n < 2:
+        return [paired_comparison(a[k], b[k]) for k in range(K)]
+    lo, hi = np.empty(K), np.empty(K)
+    spread = np.ptp(d, axis=1) > 0
+    lo[~spread] = hi[~spread] = d[~spread, 0]
+    lo[spread], hi[spread] = bca_mean_interval(d[spread], confidence,
+                                               n_resamples, seed)
+    tests = {}
+    out = []
+    for k in range(K):
+        dk = d[k]
+        nz = dk[dk != 0]
+        ranks = _ranks(np.abs(nz))
+        r_plus, r_minus = float(ranks[nz > 0].sum()), float(
+            ranks[nz < 0].sum())
+        total = r_plus + r_minus
+        if total == 0:
+            p, w = 1.0, 0.0
+        else:
+            key = wilcoxon_key(n, nz, ranks)
+            if key not in tests and key[0] != "exact" and n <= 13:
+                tests[key] = sign_flip_wilcoxon(n, nz, ranks)
+            if key not in tests:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    res = stats.wilcoxon(dk, zero_method="wilcox",
+                                         alternative="two-sided")
+                tests[key] = (float(res.pvalue), float(res.statistic))
+            p, w = tests[key]
+            if not math.isfinite(p):
+                p = 1.0
+        mean_a, mean_b = float(a[k].mean()), float(b[k].mean())
+        mean_d = float(dk.mean())
+        sd = float(np.std(dk, ddof=1))
+        if sd > 0:
+            dz = mean_d / sd
+        else:
+            dz = 0.0 if mean_d == 0 else math.copysign(math.inf, mean_d)
+        low, high = float(lo[k]), float(hi[k])
+        out.append(PairedComparison(
+            n, mean_a, mean_b, mean_d,
+            mean_a / mean_b - 1.0 if mean_b != 0 else math.nan, low, high,
+            w, p, (r_plus - r_minus) / total if total else 0.0, dz,
+            int(np.sum(dk < 0)), p))
+    return out
 
 
 def holm(pvalues):
@@ -281,7 +365,7 @@ def compare(rows, a="zfl", rivals=(), groups=None, metrics=None,
     cells = list(dict.fromkeys(
         (s, n, m) for (s, c, n, m) in table if c == a
         and (metrics is None or m in metrics)))
-    out = []
+    out, samples = [], []
     for s, noise, m in cells:
         mine = table[s, a, noise, m]
         for b in rivals:
@@ -291,12 +375,20 @@ def compare(rows, a="zfl", rivals=(), groups=None, metrics=None,
             seeds = sorted(set(mine) & set(theirs))
             if not seeds:
                 continue
-            res = paired_comparison([mine[k] for k in seeds],
-                                    [theirs[k] for k in seeds],
-                                    n_resamples=n_resamples)
+            samples.append(([mine[k] for k in seeds],
+                            [theirs[k] for k in seeds]))
             out.append({"scenario": s, "noise": noise, "metric": m, "a": a,
-                        "b": b, "group": groups.get(b, "paper"),
-                        **res.as_dict()})
+                        "b": b, "group": groups.get(b, "paper")})
+    # all comparisons of one sample size in one vectorised pass
+    by_size = defaultdict(list)
+    for i, (x, _) in enumerate(samples):
+        by_size[len(x)].append(i)
+    for members in by_size.values():
+        results = paired_comparisons([samples[i][0] for i in members],
+                                     [samples[i][1] for i in members],
+                                     n_resamples=n_resamples)
+        for i, res in zip(members, results):
+            out[i].update(res.as_dict())
     families = defaultdict(list)
     for i, row in enumerate(out):
         families[row["scenario"], row["noise"], row["metric"],
