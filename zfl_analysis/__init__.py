@@ -14,6 +14,7 @@ from importlib.metadata import PackageNotFoundError, version as _version
 
 from . import fuzzy, metrics, noise, scenarios, signals, systems
 from .experiment import RunResult, run
+from .batch import BatchResult, run_batch
 from .maps import FuzzyMap, OMEGA_MAX_PRESETS, P_PRESETS, fuzzy_map
 from .metrics import tracking_metrics
 from .noise import NOISE_LEVELS, wheel_noise
@@ -43,7 +44,7 @@ __all__ = [
     "P_PRESETS", "unicycle", "unicycle_continuous", "WheelGeometry",
     "p3dx_plant", "tracking_error", "tracking_error_system", "fuzzy_controller",
     "fuzzy_map_system", "closed_loop", "ClosedLoop", "simulate", "run",
-    "RunResult", "tracking_metrics", "wheel_noise", "NOISE_LEVELS",
+    "RunResult", "run_batch", "BatchResult", "tracking_metrics", "wheel_noise", "NOISE_LEVELS",
     "load_rule_base", "default_rule_base_path", "RuleBaseError",
     "fuzzy", "metrics", "noise", "scenarios", "signals", "systems",
     "analysis",

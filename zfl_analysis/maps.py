@@ -198,6 +198,16 @@ class FuzzyMap:
         """
         return self._batch(X, wrap=True)
 
+    def rows(self, X):
+        """As :meth:`__call__`, each row bit-identical to :meth:`evaluate`.
+
+        For the lock-step batch simulator: an engine whose batch path
+        orders its sums differently from its one-observation path offers
+        ``evaluate_rows`` (the Z-FL engine); the others' ``__call__`` is
+        already bit-identical row by row.
+        """
+        return self._batch(X, wrap=True, rows=True)
+
     def on_universe(self, X):
         """The rule base's function on its closed universe, for analysis.
 
@@ -210,7 +220,7 @@ class FuzzyMap:
         """
         return self._batch(X, wrap=False)
 
-    def _batch(self, X, wrap):
+    def _batch(self, X, wrap, rows=False):
         what = "observations (" + ", ".join(self.input_names) + ")"
         X = as_finite_array(X, what, shape=(None, len(self.input_names)))
         for j in self._distance_cols:
@@ -229,7 +239,9 @@ class FuzzyMap:
         # engine clips it to the universe edge, which is its meaning
         with np.errstate(over="ignore"):
             Xr = X if self._identity_scale else X * self._scale
-        return self._checked(self.engine(Xr), X)
+        engine = (getattr(self.engine, "evaluate_rows", self.engine) if rows
+                  else self.engine)
+        return self._checked(engine(Xr), X)
 
     def evaluate(self, *x):
         """Commands for one observation, e.g. ``evaluate(D, phi_e)``.

@@ -24,7 +24,8 @@ from ._checks import (HEADING_LIMIT, POSITION_LIMIT, as_finite_array,
 from .signals import (COMMAND, CONTROLLER_INPUTS, LOOP_INPUTS, LOOP_OUTPUTS,
                       POSE, REFERENCE, REFERENCE_OUTPUT, TRACKING_ERROR,
                       WHEEL_DISTURBANCE)
-from .systems.tracking_error import tracking_error_in_block
+from .systems.batch import check_controller_inputs_batch
+from .systems.tracking_error import tracking_error, tracking_error_in_block
 
 __all__ = ["ClosedLoop", "closed_loop", "simulate", "tracking_monitor",
            "LOOP_INPUTS", "LOOP_OUTPUTS", "WIRING", "SIMULATION_METHODS"]
@@ -198,13 +199,35 @@ def tracking_monitor(name="monitor"):
     cannot print an interconnect whose outputs are subsystem inputs), under
     names of their own so that no loop output shadows a loop input.
     """
-    def outfcn(t, state, u, params):
-        D, phi_e = tracking_error_in_block(u, name, t)
-        return D, phi_e, u[0], u[1]
+    return _Monitor(name)
 
-    return ct.nlsys(None, outfcn, inputs=CONTROLLER_INPUTS,
-                    outputs=TRACKING_ERROR + REFERENCE_OUTPUT,
-                    name=name, dt=None)
+
+class _Monitor(ct.NonlinearIOSystem):
+    """The monitor block of :func:`tracking_monitor`, with a lock-step
+    ``batch`` (the vectorised DH block, bit-identical per row)."""
+
+    def __init__(self, name):
+        def outfcn(t, state, u, params):
+            D, phi_e = tracking_error_in_block(u, name, t)
+            return D, phi_e, u[0], u[1]
+
+        super().__init__(None, outfcn, inputs=CONTROLLER_INPUTS,
+                         outputs=TRACKING_ERROR + REFERENCE_OUTPUT,
+                         name=name, dt=None)
+
+    def batch(self, n, params):
+        """Lock-step evaluator: ``output(t, X, U) -> (n, 4)``."""
+        return _MonitorBatch(self.name)
+
+
+class _MonitorBatch:
+    def __init__(self, name):
+        self.name = name
+
+    def output(self, t, X, U):
+        check_controller_inputs_batch(U, self.name, t)
+        D, phi = tracking_error(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
+        return np.column_stack([D, phi, U[:, 0], U[:, 1]])
 
 
 class _FusedLoop:

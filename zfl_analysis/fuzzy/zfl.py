@@ -361,6 +361,38 @@ class ZFLInference:
             out[start:start + _CHUNK] = self._defuzzify(f.T @ moments)
         return out
 
+    def evaluate_rows(self, X):
+        """As :meth:`__call__`, but each row bit-identical to :meth:`evaluate_one`.
+
+        The weighted sums ``f @ [P(B), P(R), 1]`` are one matrix-vector
+        product per observation (NumPy's stacked ``matmul``), as
+        :meth:`evaluate_one` does, instead of one matrix-matrix product
+        whose sums BLAS orders differently depending on N (a few ulps,
+        which a closed loop can amplify). For the lock-step batch
+        simulator (:func:`zfl_analysis.run_batch`).
+
+        Parameters
+        ----------
+        X : ndarray, shape (N, m)
+            Observations in the rule base's units, finite.
+
+        Returns
+        -------
+        ndarray, shape (N, p)
+        """
+        X = np.asarray(X, dtype=float)
+        out = np.empty((X.shape[0], self._n_out))
+        moments = self._moments
+        buffer = np.empty((self.rule_base.n_rules, min(_CHUNK, len(X))))
+        for start in range(0, X.shape[0], _CHUNK):
+            Xc = X[start:start + _CHUNK]
+            d = [t.distances_of_inputs(Xc[:, j])
+                 for j, t in enumerate(self._inputs)]
+            f = self._weights_t(d, out=buffer[:, :len(Xc)])
+            sums = np.matmul(f.T[:, None, :], moments)[:, 0]
+            out[start:start + _CHUNK] = self._defuzzify(sums)
+        return out
+
     def evaluate_one(self, x):
         """Crisp outputs for one observation (sequence of m floats) -> (p,)."""
         d = [t.distances_of_input(xj)[:, None]

@@ -10,12 +10,15 @@ at run time (``control.input_output_response(..., params={"omega_max":
 controller built with that option.
 """
 import control as ct
+import numpy as np
 
 from .._checks import check_timebase
 from ..signals import COMMAND, CONTROLLER_INPUTS, TRACKING_ERROR
-from .tracking_error import tracking_error_in_block
+from .batch import check_controller_inputs_batch, group_rows
+from .tracking_error import tracking_error, tracking_error_in_block
 
-__all__ = ["FuzzyController", "fuzzy_map_system", "fuzzy_controller"]
+__all__ = ["FuzzyController", "FuzzyBatch", "fuzzy_map_system",
+           "fuzzy_controller"]
 
 
 def _variants(fmap):
@@ -57,9 +60,57 @@ class FuzzyController(ct.NonlinearIOSystem):
                          outputs=COMMAND, name=block, dt=dt,
                          params=getattr(fmap, "settings", None))
         self.fuzzy_map = fmap
+        self._variants = variants
+
+    def batch(self, n, params):
+        """Lock-step evaluator for `n` loops (:class:`FuzzyBatch`).
+
+        The map of each loop is chosen by its params once, here; loops
+        with equal settings share one map and one ``(N, 2)`` call.
+        """
+        return FuzzyBatch(self.name, [self._variants(p) for p in params])
 
     def __str__(self):
         return super().__str__() + f"\nFuzzy map: {self.fuzzy_map!r}"
+
+
+class FuzzyBatch:
+    """N fuzzy controllers in lock-step: the DH block on ``(N, 5)`` inputs,
+    then each map's ``(N, 2)`` path on the rows that use it.
+
+    Parameters
+    ----------
+    name : str
+        Controller name, for error messages.
+    maps : sequence of FuzzyMap
+        The map of each loop (its settings resolved).
+
+    Notes
+    -----
+    The DH block is bit-identical to the per-run path
+    (:func:`~zfl_analysis.systems.tracking_error.tracking_error`); the
+    maps' row path (:meth:`~zfl_analysis.maps.FuzzyMap.rows`) is
+    bit-identical to :meth:`~zfl_analysis.maps.FuzzyMap.evaluate` row by
+    row (docs/method.md).
+    """
+
+    def __init__(self, name, maps):
+        self.name = name
+        self.groups = group_rows(maps)
+        self.n = len(maps)
+
+    def output(self, t, X, U):
+        """Commands ``(n, 2)`` (``v`` m/s, ``omega`` rad/s) for inputs
+        ``U`` ``(n, 5)``; raises naming the run for a bad input."""
+        check_controller_inputs_batch(U, self.name, t)
+        D, phi = tracking_error(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
+        obs = np.column_stack([D, phi])
+        if len(self.groups) == 1:
+            return self.groups[0][0].rows(obs)
+        out = np.empty((self.n, 2))
+        for fmap, rows in self.groups:
+            out[rows] = fmap.rows(obs[rows])
+        return out
 
 
 def fuzzy_map_system(fmap, name=None, dt=None):

@@ -17,7 +17,7 @@ False
 from typing import Protocol, runtime_checkable
 
 __all__ = ["HasInitialState", "HasRunStatistics", "HasFuzzyMap",
-           "HasStateFromPose"]
+           "HasStateFromPose", "HasBatch"]
 
 
 @runtime_checkable
@@ -68,3 +68,26 @@ class HasStateFromPose(Protocol):
 
     def state_from_pose(self, pose):
         """The plant's state vector for a pose ``(x, y, theta)``."""
+
+
+@runtime_checkable
+class HasBatch(Protocol):
+    """A block that evaluates N loops in lock-step (:func:`zfl_analysis.run_batch`).
+
+    ``batch(n, params)`` does the set-up once (vectorised closures,
+    per-loop records) and returns an object with ``output(t, X, U) -> (n,
+    noutputs)`` and ``dynamics(t, X, U) -> (n, nstates)`` (called only if
+    the block has states) on ``X`` of shape ``(n, nstates)`` and ``U`` of
+    shape ``(n, ninputs)``, and optionally ``run_statistics(i, response)``
+    (what the block's own ``run_statistics(response)`` reports for loop
+    i). ``params`` is a sequence of n dicts: for loop i, what
+    python-control would pass the block (its params, then the
+    interconnect's, then the run's). Row i must equal the per-run call
+    ``output(t, X[i], U[i], params[i])`` to 1e-12 (bit for bit where the
+    same floating-point operations are done; docs/method.md names the
+    differences). A block without ``batch`` is evaluated row by row
+    (:class:`zfl_analysis.systems.batch.RowwiseBatch`).
+    """
+
+    def batch(self, n, params):
+        """The lock-step evaluator of this block for `n` loops."""

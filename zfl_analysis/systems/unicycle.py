@@ -39,7 +39,7 @@ from ..signals import PLANT_INPUTS, POSE
 __all__ = ["WheelGeometry", "wrap_angle", "wrap_angle_scalar",
            "unicycle_step", "unicycle_step_scalar", "apply_wheel_limits",
            "wheel_speed_fn",
-           "unicycle", "unicycle_continuous"]
+           "unicycle", "unicycle_continuous", "UnicyclePlant"]
 
 # Below this |a|, sinc(a) = 1 - a^2/6 with truncation error a^4/120 < 1e-26,
 # far below one ulp of 1; above it sin(a)/a is accurate to an ulp.  The
@@ -387,8 +387,25 @@ def unicycle(dt=0.05, geometry=None, name="unicycle"):
         return _step(x, y, theta, v, omega, h)
 
     # outfcn=None: python-control returns the state as the output.
-    return ct.nlsys(updfcn, None, inputs=PLANT_INPUTS, outputs=POSE,
-                    states=POSE, dt=h, name=name, params=defaults)
+    return UnicyclePlant(updfcn, h, actual_for, name=name, params=defaults)
+
+
+class UnicyclePlant(ct.NonlinearIOSystem):
+    """The discrete unicycle of :func:`unicycle`, with a lock-step ``batch``
+    (:class:`~zfl_analysis.systems.plant_batch.UnicycleBatch`: the wheel
+    clip and the exact step on ``(N, 3)`` arrays, bit-identical per row).
+    """
+
+    def __init__(self, updfcn, h, actual_for, *, name, params):
+        super().__init__(updfcn, None, inputs=PLANT_INPUTS, outputs=POSE,
+                         states=POSE, dt=h, name=name, params=params)
+        self.h = h
+        self._actual_for = actual_for
+
+    def batch(self, n, params):
+        """Lock-step evaluator for `n` loops with per-loop `params`."""
+        from .plant_batch import UnicycleBatch
+        return UnicycleBatch(self.name, self.h, self._actual_for, params)
 
 
 def unicycle_continuous(geometry=None, name="unicycle"):
