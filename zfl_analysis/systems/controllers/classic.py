@@ -324,6 +324,12 @@ class KanayamaController(ClassicController):
                     "v_min": v_min, "v_max": v_max, "omega_max": omega_max},
             checks=_KANAYAMA_CHECKS, settings=_kanayama_settings)
 
+    def batch(self, n, params):
+        """Lock-step evaluator for `n` loops
+        (:class:`~.classic_batch.KanayamaBatch`)."""
+        from .classic_batch import KanayamaBatch
+        return KanayamaBatch(self, params)
+
     K_x = property(lambda self: self.settings().K_x,
                    doc="Along-track gain of the current settings, 1/s.")
     K_y = property(lambda self: self.settings().K_y,
@@ -417,6 +423,12 @@ class PurePursuitController(ClassicController):
             params={"lookahead_time": lookahead_time, "v_max": v_max,
                     "omega_max": omega_max},
             checks=_PUREPURSUIT_CHECKS, settings=_purepursuit_settings)
+
+    def batch(self, n, params):
+        """Lock-step evaluator for `n` loops
+        (:class:`~.classic_batch.PurePursuitBatch`)."""
+        from .classic_batch import PurePursuitBatch
+        return PurePursuitBatch(self, params)
 
     lookahead_time = property(
         lambda self: self.settings().lookahead_time,

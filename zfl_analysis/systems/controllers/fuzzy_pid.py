@@ -286,6 +286,12 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
         initial.setflags(write=False)
         self.initial_state = initial
 
+    def batch(self, n, params):
+        """Lock-step evaluator for `n` loops
+        (:class:`~.fuzzy_pid_batch.FuzzyPIDBatch`)."""
+        from .fuzzy_pid_batch import FuzzyPIDBatch
+        return FuzzyPIDBatch(self, params)
+
     def _loops(self, params=None):
         return self._resolve(dict(self.params, **(params or {})))
 

@@ -1,0 +1,134 @@
+"""Kanayama and pure pursuit on ``(N, 5)`` inputs: lock-step evaluators.
+
+What :meth:`KanayamaController.batch <.classic.KanayamaController.batch>`
+and :meth:`PurePursuitController.batch
+<.classic.PurePursuitController.batch>` return. Each law is the scalar
+law of :mod:`.classic` written elementwise with the same IEEE operations
+in the same order (``min(max(.))`` as ``minimum(maximum(.))``, the C
+library's ``atan2`` and ``hypot`` through ``numpy.frompyfunc``, because
+NumPy's own differ from them in the last bit on some inputs), so row i is
+bit-identical to the per-run call. Per-run settings (gains, bounds,
+look-ahead) are ``(N,)`` arrays, or scalars when every run shares them;
+the reference's heading, speed, turn rate and preview are functions of
+the time only, computed once per step.
+
+The per-run law caps position errors beyond 1e150 m (``_capped``); the
+loop's inputs are checked to lie within ``POSITION_LIMIT`` = 2**23 m
+first, so the cap never acts there and is omitted here.
+"""
+import math
+
+import numpy as np
+
+from ..._angles import wrap_angle_array
+from ..batch import check_controller_inputs_batch, settings_array
+from ..tracking_error import D_MIN
+
+__all__ = ["KanayamaBatch", "PurePursuitBatch"]
+
+_atan2 = np.frompyfunc(math.atan2, 2, 1)
+_hypot = np.frompyfunc(math.hypot, 2, 1)
+_HALF_PI = 0.5 * math.pi
+
+
+def _libm(fn, a, b):
+    return np.asarray(fn(a, b), dtype=float)
+
+
+def _raise_nan(name, v, omega, t):
+    bad = ~(np.isfinite(v) & np.isfinite(omega)) & ((v != v) | (omega != omega))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise FloatingPointError(
+            f"run {i}: {name}: non-finite command (v={float(v[i])!r}, "
+            f"omega={float(omega[i])!r}) at t = {t} s")
+
+
+class _ClassicBatch:
+    fields = ()
+
+    def __init__(self, ctrl, params):
+        self.name = ctrl.name
+        settings = [ctrl._resolve(p) for p in params]
+        for f in self.fields:
+            setattr(self, f, settings_array(settings, f))
+
+    def _bounded(self, v, omega, t):
+        _raise_nan(self.name, v, omega, t)
+        w = self.omega_max
+        return np.column_stack([np.minimum(np.maximum(v, self.v_min),
+                                           self.v_max),
+                                np.minimum(np.maximum(omega, -w), w)])
+
+
+class KanayamaBatch(_ClassicBatch):
+    """N Kanayama controllers in lock-step (see the module docstring)."""
+
+    fields = ("K_x", "K_y", "K_theta", "v_min", "v_max", "omega_max")
+
+    def __init__(self, ctrl, params):
+        super().__init__(ctrl, params)
+        self.reference_state = ctrl.reference_state
+
+    def output(self, t, X, U):
+        """Commands ``(n, 2)`` (m/s, rad/s) for inputs ``(n, 5)``."""
+        check_controller_inputs_batch(U, self.name, t)
+        t = float(t)
+        xr, yr, x, y, theta = U.T
+        dx, dy = xr - x, yr - y
+        c, s = np.cos(theta), np.sin(theta)
+        theta_r, v_r, omega_r = self.reference_state(t)
+        e_x = c * dx + s * dy
+        e_y = c * dy - s * dx
+        e_theta = wrap_angle_array(theta_r - theta)
+        v = v_r * np.cos(e_theta) + self.K_x * e_x
+        omega = omega_r + v_r * (self.K_y * e_y
+                                 + self.K_theta * np.sin(e_theta))
+        return self._bounded(v, omega, t)
+
+
+class PurePursuitBatch(_ClassicBatch):
+    """N pure-pursuit controllers in lock-step (see the module docstring)."""
+
+    fields = ("lookahead_time", "v_min", "v_max", "omega_max")
+
+    def __init__(self, ctrl, params):
+        super().__init__(ctrl, params)
+        self._preview = ctrl._preview
+        tau = self.lookahead_time
+        if np.ndim(tau):
+            self._taus, self._tau_index = np.unique(tau, return_inverse=True)
+        else:
+            self._taus = None
+
+    def _previews(self, t):
+        if self._taus is None:
+            return self._preview(t, self.lookahead_time)
+        d = np.array([self._preview(t, float(tau)) for tau in self._taus])
+        return d[self._tau_index, 0], d[self._tau_index, 1]
+
+    def output(self, t, X, U):
+        """Commands ``(n, 2)`` (m/s, rad/s) for inputs ``(n, 5)``."""
+        check_controller_inputs_batch(U, self.name, t)
+        t = float(t)
+        xr, yr, x, y, theta = U.T
+        ddx, ddy = self._previews(t)
+        dx = (xr + ddx) - x
+        dy = (yr + ddy) - y
+        L = _libm(_hypot, dx, dy)
+        near = ~(L >= D_MIN)
+        alpha = wrap_angle_array(_libm(_atan2, dy, dx)
+                                 - wrap_angle_array(theta))
+        a = np.abs(alpha)
+        front = a <= _HALF_PI
+        with np.errstate(divide="ignore", invalid="ignore"):
+            kappa = np.where(front, 2.0 * np.sin(alpha) / L,
+                             np.copysign(2.0 / L, alpha))
+            arc = np.where(front, np.where(a == 0.0, L, L * (a / np.sin(a))),
+                           L * _HALF_PI)
+            kappa = np.where(near, 0.0, kappa)
+            arc = np.where(near, 0.0, arc)
+            v = np.minimum(arc / self.lookahead_time, self.v_max)
+            k = np.abs(kappa)
+            v = np.where(k * v > self.omega_max, self.omega_max / k, v)
+        return self._bounded(v, kappa * v, t)
