@@ -16,8 +16,8 @@ import numpy as np
 
 from ._checks import check_choice
 from .experiment import DEFAULT_SEED, RunResult
-from .metrics import tracking_metrics
-from .noise import wheel_noise
+from .metrics import tracking_metrics_rows
+from .noise import wheel_noise_rows
 from .scenarios import Scenario, scenario as make_scenario
 from .signals import REFERENCE_OUTPUT
 from .simulation import _check_params, closed_loop
@@ -337,12 +337,7 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
     reference = sc.reference_inputs()
 
     # the noise of every run, before anything is simulated
-    noise_inputs = np.empty((n, 2, len(t)))
-    for i, (level, seed) in enumerate(zip(per["noise"], per["seeds"])):
-        try:
-            noise_inputs[i] = wheel_noise(t, level, seed=seed)
-        except (TypeError, ValueError, KeyError) as exc:
-            raise in_run(i, exc) from None
+    noise_inputs = wheel_noise_rows(t, per["noise"], per["seeds"])
 
     # group the runs by the system their options build
     try:
@@ -401,11 +396,13 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
             sim = FusedBatchLoop(group.loop, [checked[i] for i in rows])
             states, outs = sim.run(t, U, np.stack([X0[i] for i in rows]))
             ev = sim.evaluators["controller"]
+            sig = {s: outs[:, out_labels.index(s)] for s in
+                   ("x", "y", "v", "omega") + REFERENCE_OUTPUT}
+            xr, yr = (sig[s] for s in REFERENCE_OUTPUT)
+            table = tracking_metrics_rows(t, sig["x"], sig["y"], xr, yr,
+                                          sig["v"], sig["omega"])
             for j, i in enumerate(rows):
-                out = dict(zip(out_labels, outs[j]))
-                xr, yr = (out[s] for s in REFERENCE_OUTPUT)
-                m = tracking_metrics(t, out["x"], out["y"], xr, yr,
-                                     v=out["v"], omega=out["omega"])
+                m = {k: float(a[j]) for k, a in table.items()}
                 if callable(hook):
                     sys = group.loop.system
                     resp = ct.TimeResponseData(

@@ -15,7 +15,8 @@ import numpy as np
 
 from ._checks import as_finite_array
 
-__all__ = ["PAPER_METRICS", "METRIC_UNITS", "tracking_metrics"]
+__all__ = ["PAPER_METRICS", "METRIC_UNITS", "tracking_metrics",
+           "tracking_metrics_rows"]
 
 #: The paper's five metrics, in the order of eqs. 18-22 and its figures.
 PAPER_METRICS = ("IAE_xy", "IAE_D", "MAE_xy", "max_D", "RMSE_D")
@@ -132,3 +133,55 @@ def tracking_metrics(t, x, y, xr, yr, v=None, omega=None):
         result.update(std_omega=float(np.std(omega)),
                       TV_omega=_total_variation(omega))
     return result
+
+
+def tracking_metrics_rows(t, x, y, xr, yr, v, omega):
+    """:func:`tracking_metrics` of N runs at once, one dict of arrays.
+
+    Parameters
+    ----------
+    t : ndarray, shape (H,)
+        Sample times, s (strictly increasing, checked by the caller).
+    x, y, xr, yr, v, omega : ndarray, shape (N, H)
+        Each run's signals (m, m/s, rad/s), finite, C-contiguous rows.
+
+    Returns
+    -------
+    dict of str to ndarray, shape (N,)
+        The keys of :func:`tracking_metrics` with `v` and `omega` given.
+
+    Notes
+    -----
+    Row i equals ``tracking_metrics(t, x[i], ...)`` bit for bit: every
+    reduction runs along the contiguous last axis, where NumPy sums each
+    row with the same pairwise summation as a 1-D array, and the
+    elementwise operations are the same (the tests check it).
+
+    Examples
+    --------
+    >>> m = tracking_metrics_rows(np.array([0., 1, 2]), np.zeros((1, 3)),
+    ...     np.zeros((1, 3)), np.ones((1, 3)), np.zeros((1, 3)),
+    ...     np.zeros((1, 3)), np.zeros((1, 3)))
+    >>> float(m["IAE_D"][0])
+    2.0
+    """
+    x_err, y_err = xr - x, yr - y
+    distance = np.hypot(x_err, y_err)
+    dt = np.diff(t)
+
+    def trapezoid(values):
+        return np.sum(0.5 * (values[:, 1:] + values[:, :-1]) * dt, axis=1)
+
+    ax, ay = np.abs(x_err), np.abs(y_err)
+    return {
+        "IAE_xy": trapezoid(ax + ay),
+        "IAE_D": trapezoid(distance),
+        "MAE_xy": np.maximum(np.max(ax, axis=1), np.max(ay, axis=1)),
+        "max_D": np.max(distance, axis=1),
+        "RMSE_D": np.sqrt(np.mean(distance ** 2, axis=1)),
+        "mean_v": np.mean(v, axis=1),
+        "std_v": np.std(v, axis=1),
+        "TV_v": np.sum(np.abs(np.diff(v, axis=1)), axis=1),
+        "std_omega": np.std(omega, axis=1),
+        "TV_omega": np.sum(np.abs(np.diff(omega, axis=1)), axis=1),
+    }

@@ -12,7 +12,7 @@ import numpy as np
 
 from ._checks import as_finite_array, check_choice
 
-__all__ = ["NOISE_LEVELS", "noise_delta", "wheel_noise"]
+__all__ = ["NOISE_LEVELS", "noise_delta", "wheel_noise", "wheel_noise_rows"]
 
 #: Named noise levels: delta in rad/s of wheel angular velocity (the paper
 #: gives no unit; rad/s of wheel speed is this package's reading).
@@ -146,13 +146,59 @@ def wheel_noise(timepts, level, seed=None, rng=None):
             f"{t[first + 1]!r} follows timepts[{first}] = {t[first]!r}")
     delta = noise_delta(level)
     draws = _generator(seed, rng).standard_normal((2, t.size))
+    # Adding 0.0 turns the -0.0 of delta = 0 times a negative draw into 0.0.
+    return np.where(_phase_mask(t), delta * draws, 0.0) + 0.0
 
+
+def _phase_mask(t):
+    """``(2, H)`` bool: which wheel is disturbed at each sample."""
     thirds = 3.0 * (t - t[0]) / (t[-1] - t[0])
     nearest = np.round(thirds)
     thirds = np.where(np.abs(thirds - nearest) < 3 * _BOUNDARY_TOL,
                       nearest, thirds)
     right_on = (thirds < 1) | (thirds >= 2)
     left_on = thirds >= 1
-    mask = np.vstack([right_on, left_on])
-    # Adding 0.0 turns the -0.0 of delta = 0 times a negative draw into 0.0.
-    return np.where(mask, delta * draws, 0.0) + 0.0
+    return np.vstack([right_on, left_on])
+
+
+def wheel_noise_rows(timepts, levels, seeds):
+    """:func:`wheel_noise` of N runs, ``(N, 2, H)``: row i is
+    ``wheel_noise(timepts, levels[i], seed=seeds[i])`` bit for bit.
+
+    The phase mask is computed once and the scaling is vectorised; the
+    draws are per seed (one generator each, as the per-run call).
+
+    Parameters
+    ----------
+    timepts : array_like, shape (H,)
+    levels : sequence of N noise levels (see :func:`noise_delta`)
+    seeds : sequence of N seeds (int or SeedSequence)
+
+    Returns
+    -------
+    ndarray, shape (N, 2, H)
+        rad/s.
+
+    Raises
+    ------
+    ValueError, TypeError
+        As :func:`wheel_noise`, the message prefixed by ``"run i: "``.
+
+    Examples
+    --------
+    >>> wheel_noise_rows(np.arange(4) * 0.5, ["low", "high"], [1, 2]).shape
+    (2, 2, 4)
+    """
+    t = as_finite_array(timepts, "timepts", ndim=1)
+    if len(levels) != len(seeds):
+        raise ValueError(f"{len(levels)} noise levels for {len(seeds)} seeds")
+    wheel_noise(t, "none")          # checks timepts (errors name them)
+    draws = np.empty((len(seeds), 2, t.size))
+    delta = np.empty((len(seeds), 1, 1))
+    for i, (level, seed) in enumerate(zip(levels, seeds)):
+        try:
+            delta[i] = noise_delta(level)
+            draws[i] = _generator(seed, None).standard_normal((2, t.size))
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"run {i}: {exc}") from None
+    return np.where(_phase_mask(t), delta * draws, 0.0) + 0.0

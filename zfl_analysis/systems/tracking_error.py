@@ -132,7 +132,12 @@ def tracking_error(xr, yr, x, y, theta):
     >>> float(D), float(phi_e)
     (1.0, 1.5707963267948966)
     """
-    xr, yr, x, y, theta = _checked((xr, yr, x, y, theta))
+    return _error_arrays(*_checked((xr, yr, x, y, theta)))
+
+
+def _error_arrays(xr, yr, x, y, theta):
+    """`tracking_error` of finite float arrays (no checks): the lock-step
+    batch path, whose inputs are checked once per step beforehand."""
     shape = np.broadcast_shapes(xr.shape, yr.shape, x.shape, y.shape,
                                 theta.shape)
     with np.errstate(over="ignore", invalid="ignore"):

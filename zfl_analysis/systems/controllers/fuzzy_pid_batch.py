@@ -18,7 +18,7 @@ import numpy as np
 
 from ..._angles import wrap_angle_array
 from ..batch import check_controller_inputs_batch, settings_array
-from ..tracking_error import tracking_error
+from ..tracking_error import _error_arrays
 
 __all__ = ["FuzzyPIDBatch"]
 
@@ -51,7 +51,7 @@ class FuzzyPIDBatch:
                              f" must be finite at t = {t} s, got "
                              f"{float(X[i, j])!r}")
         check_controller_inputs_batch(U, self.name, t)
-        D, phi = tracking_error(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
+        D, phi = _error_arrays(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
         return D * np.cos(phi), phi
 
     def output(self, t, X, U):
