@@ -19,12 +19,23 @@ from .._checks import HEADING_LIMIT, POSITION_LIMIT
 from .tracking_error import _raise_nonfinite
 
 __all__ = ["batch_evaluator", "RowwiseBatch", "check_controller_inputs_batch",
-           "in_run", "group_rows", "settings_array"]
+           "in_run", "resolve_rows", "group_rows", "settings_array"]
 
 
 def in_run(i, exc):
     """`exc` (TypeError/ValueError/...) re-raised with ``"run i: "`` first."""
     return type(exc)(f"run {i}: {exc}")
+
+
+def resolve_rows(resolve, params):
+    """``[resolve(p) for p in params]``, an error naming the run (row)."""
+    out = []
+    for i, p in enumerate(params):
+        try:
+            out.append(resolve(p))
+        except (TypeError, ValueError, KeyError) as exc:
+            raise in_run(i, exc) from None
+    return out
 
 
 class RowwiseBatch:

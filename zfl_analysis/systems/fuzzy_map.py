@@ -14,7 +14,7 @@ import numpy as np
 
 from .._checks import check_timebase
 from ..signals import COMMAND, CONTROLLER_INPUTS, TRACKING_ERROR
-from .batch import check_controller_inputs_batch, group_rows
+from .batch import check_controller_inputs_batch, group_rows, resolve_rows
 from .tracking_error import _error_arrays, tracking_error_in_block
 
 __all__ = ["FuzzyController", "FuzzyBatch", "fuzzy_map_system",
@@ -68,7 +68,7 @@ class FuzzyController(ct.NonlinearIOSystem):
         The map of each loop is chosen by its params once, here; loops
         with equal settings share one map and one ``(N, 2)`` call.
         """
-        return FuzzyBatch(self.name, [self._variants(p) for p in params])
+        return FuzzyBatch(self.name, resolve_rows(self._variants, params))
 
     def __str__(self):
         return super().__str__() + f"\nFuzzy map: {self.fuzzy_map!r}"

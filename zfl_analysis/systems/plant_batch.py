@@ -41,7 +41,10 @@ class UnicycleBatch:
         self.name, self.h = name, h
         geometry = []
         for i, p in enumerate(params):
-            actual_for(p)                       # checks, names the key
+            try:
+                actual_for(p)                   # checks, names the key
+            except (TypeError, ValueError) as exc:
+                raise type(exc)(f"run {i}: {exc}") from None
             values = [p.get(k, actual_for.defaults[k])
                       for k in ("track", "wheel_radius",
                                 "wheel_speed_limit")]

@@ -21,7 +21,8 @@ import math
 import numpy as np
 
 from ..._angles import wrap_angle_array
-from ..batch import check_controller_inputs_batch, settings_array
+from ..batch import (check_controller_inputs_batch, resolve_rows,
+                     settings_array)
 from ..tracking_error import D_MIN
 
 __all__ = ["KanayamaBatch", "PurePursuitBatch"]
@@ -49,7 +50,7 @@ class _ClassicBatch:
 
     def __init__(self, ctrl, params):
         self.name = ctrl.name
-        settings = [ctrl._resolve(p) for p in params]
+        settings = resolve_rows(ctrl._resolve, params)
         for f in self.fields:
             setattr(self, f, settings_array(settings, f))
 

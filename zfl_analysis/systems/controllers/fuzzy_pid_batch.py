@@ -17,7 +17,8 @@ centroid in the scalar path's order is left to do.
 import numpy as np
 
 from ..._angles import wrap_angle_array
-from ..batch import check_controller_inputs_batch, settings_array
+from ..batch import (check_controller_inputs_batch, resolve_rows,
+                     settings_array)
 from ..tracking_error import _error_arrays
 
 __all__ = ["FuzzyPIDBatch"]
@@ -40,7 +41,7 @@ class FuzzyPIDBatch:
 
     def __init__(self, ctrl, params):
         self.name, self.h, self.engine = ctrl.name, ctrl.h, ctrl.engine
-        settings = [ctrl._resolve(p) for p in params]
+        settings = resolve_rows(ctrl._resolve, params)
         self.lin = _LoopArrays([s[0] for s in settings])
         self.ang = _LoopArrays([s[1] for s in settings])
 
