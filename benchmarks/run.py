@@ -489,6 +489,7 @@ EXTRA_PARTS = {
     "nmpc": "bench_nmpc",         # CasADi solve times per solver
     "physics": "bench_p3dx",      # MuJoCo plant real-time factor
     "reproduce": "bench_reproduce",   # the paper grid wall time
+    "batch": "bench_batch",       # run_batch: 1,000-seed Monte Carlo, throughput, memory
 }
 PARTS = ("fuzzy",) + tuple(EXTRA_PARTS)
 

@@ -33,7 +33,7 @@ __all__ = ["run_batch", "BatchResult", "KEEP"]
 KEEP = ("all", "metrics")
 #: Loops stepped together at most (bounds the working memory of one pass:
 #: about 2 kB per loop and sample).
-CHUNK = 4096
+CHUNK = 1024
 
 _PER_RUN = ("seeds", "noise", "initial_poses", "options", "params")
 

@@ -1,0 +1,167 @@
+"""Lock-step batch benchmark: ``zfl.run_batch`` against the per-run paths.
+
+    python benchmarks/bench_batch.py [--quick] [--json]
+
+Measured in one process, one after the other (the machine is shared: the
+load average is reported):
+
+* a Monte Carlo of Z-FL on the circle at high noise, N = 1,000 seeds
+  (``--quick``: 50), ``run_batch`` wall time (target <= 1 s for 1,000);
+* the same N runs on the per-run fused path (``zfl.run`` per seed): a
+  subset of the seeds is timed and scaled to N (stated in the record),
+  target ratio >= 20x;
+* python-control's own ``input_output_response`` on an interconnect of a
+  trivial controller and a simple unicycle (the baseline of
+  ``benchmarks/run.py``), one 501-step run timed and scaled to N, target
+  ratio >= 500x;
+* lock-step throughput, closed-loop steps per second, of every
+  controller (NMPC through the row-by-row fallback, on a short line);
+* peak traced memory (``tracemalloc``: NumPy registers its buffers) of
+  ``run_batch`` for 1,000 and 10,000 runs, with ``keep="all"`` and
+  ``keep="metrics"``.
+
+``measure(quick=False)`` returns ``{"schema", "quick", "results",
+"info"}`` with records of the schema of ``benchmarks/run.py``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import gc
+import importlib
+import os
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import finish, result, script_main  # noqa: E402
+
+SCHEMA = "zfl-bench-batch/1"
+CONTROLLERS = ("zfl", "fl1", "fl2", "flpid", "kanayama", "purepursuit")
+
+
+def _wall(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        gc.collect()
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return sorted(times)[len(times) // 2], min(times), times
+
+
+def _peak(fn):
+    gc.collect()
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def measure(quick=False):
+    import numpy as np
+    import zfl_analysis as zfl
+
+    n = 20 if quick else 1000
+    subset = 2 if quick else 20
+    repeat = 1 if quick else 3
+    sc = zfl.scenario("circle")
+    steps = len(sc.timepts)
+    seeds = list(range(n))
+    results = []
+
+    def batch():
+        return zfl.run_batch("zfl", sc, seeds=seeds, noise="high")
+
+    batch()                                          # warm-up (map build)
+    med, mn, ts = _wall(batch, repeat)
+    per_run = f"per-run fused zfl.run x {n} (timed {subset}, scaled)"
+    results.append(result(
+        f"run_batch zfl circle high, {n} seeds", "lockstep", median=med,
+        minimum=mn, times=ts, per_call_items=n * steps, unit="steps",
+        baseline=per_run,
+        target={"min_ratio": 20.0} if quick else {"max_us": 1e6,
+                                                   "min_ratio": 20.0}))
+    t_runs = [_wall(lambda s=s: zfl.run("zfl", sc, noise="high", seed=s),
+                    1)[0] for s in range(subset)]
+    scale = n / subset
+    scaled = [t * n for t in t_runs]
+    results.append(result(
+        per_run, "lockstep", median=float(np.median(t_runs)) * n,
+        minimum=min(t_runs) * n, times=scaled, per_call_items=n * steps,
+        unit="steps", info={"timed_runs": subset, "scale": scale}))
+
+    base = importlib.import_module("run").baseline_loop()
+    base()
+    b_med, b_min, b_ts = _wall(base, repeat)
+    trivial = (f"python-control interconnect, trivial ctrl, x {n} "
+               "(timed 1 run, scaled)")
+    results.append(result(trivial, "lockstep", median=b_med * n,
+                          minimum=b_min * n, times=[t * n for t in b_ts],
+                          per_call_items=n * steps, unit="steps"))
+    results.append(result(
+        f"run_batch zfl circle high, {n} seeds (vs interconnect)", "lockstep",
+        median=med, minimum=mn, times=ts, per_call_items=n * steps,
+        unit="steps", baseline=trivial, target={"min_ratio": 500.0}))
+
+    # lock-step throughput of every controller, closed-loop steps/s
+    m = 5 if quick else 200
+    for name in CONTROLLERS:
+        k = m if name != "flpid" else max(4, m // 4)
+        fn = (lambda name=name, k=k: zfl.run_batch(
+            name, sc, seeds=range(k), noise="high"))
+        fn()
+        t_med, t_min, t_ts = _wall(fn, repeat)
+        results.append(result(f"lock-step throughput {name}, N = {k}",
+                              "lockstep", median=t_med, minimum=t_min,
+                              times=t_ts, per_call_items=k * steps,
+                              unit="steps"))
+    t_line = 1.0 if quick else 2.0
+    line = dataclasses.replace(zfl.scenario("line"), T=t_line)
+    k = 2 if quick else 4
+    fn = lambda: zfl.run_batch("nmpc", line, seeds=range(k), noise="high")  # noqa: E731
+    t_med, t_min, t_ts = _wall(fn, 1)
+    results.append(result(f"lock-step throughput nmpc (row fallback), N = "
+                          f"{k}, line {t_line:g} s", "lockstep", median=t_med,
+                          minimum=t_min, times=t_ts,
+                          per_call_items=k * len(line.timepts),
+                          unit="steps"))
+
+    # peak memory
+    info = {"loadavg_at_start": [round(x, 2) for x in os.getloadavg()]}
+    sizes = (50, 200) if quick else (1000, 10000)
+    memory = {}
+    for size in sizes:
+        for keep in ("all", "metrics"):
+            peak = _peak(lambda: zfl.run_batch("zfl", sc, seeds=range(size),
+                                               noise="high", keep=keep))
+            memory[f"{size} runs, keep={keep!r}"] = round(peak / 2**20, 1)
+    info["peak_traced_MiB"] = memory
+    finish(results)
+    return {"schema": SCHEMA, "quick": quick, "results": results,
+            "info": info}
+
+
+def format_table(report):
+    lines = [f"{'benchmark':64s} {'median':>10s} {'steps/s':>10s} "
+             f"{'ratio':>8s} target"]
+    for r in report["results"]:
+        ratio = "" if r["ratio"] is None else f"{r['ratio']:.1f}x"
+        lines.append(f"{r['name']:64s} {r['median_us'] / 1e6:9.3f}s "
+                     f"{r['throughput_per_s']:10.3g} {ratio:>8s} "
+                     f"{r['target_text'] or ''} "
+                     f"{'' if r['met'] is None else ('met' if r['met'] else 'MISSED')}")
+    lines.append(f"peak traced memory (MiB): {report['info']['peak_traced_MiB']}")
+    lines.append(f"load average at start: {report['info']['loadavg_at_start']}")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    return script_main(argv, __doc__, measure, format_table)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
