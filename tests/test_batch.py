@@ -296,3 +296,24 @@ def test_metrics_and_noise_rows_are_bit_identical():
     for i, (level, seed) in enumerate(zip(levels, seeds)):
         np.testing.assert_array_equal(noise[i],
                                       zfl.wheel_noise(t, level, seed=seed))
+
+
+# ------------------------------------------------- the grid runner's entry
+def test_run_tasks_batched_equals_run_task():
+    from zfl_analysis.paper.reproduce.batch_runner import (batch_key,
+                                                           run_tasks_batched)
+    from zfl_analysis.paper.reproduce.grid import build_tasks
+    from zfl_analysis.paper.reproduce.runner import run_task
+    tasks = [t for t in build_tasks(["zfl", "kanayama"], ["line"], 2)]
+    groups = {}
+    for task in tasks:
+        groups.setdefault(batch_key(task), []).append(task)
+    assert len(groups) == 2
+    for group in groups.values():
+        for got, task in zip(run_tasks_batched(group), group):
+            ref = run_task(task)
+            assert got.task is task
+            assert got.metrics.keys() == ref.metrics.keys()
+            assert got.statistics == ref.statistics
+            for k, v in ref.metrics.items():
+                assert got.metrics[k] == pytest.approx(v, rel=0, abs=ATOL), k

@@ -1,0 +1,94 @@
+"""Grid tasks in lock-step: :func:`run_tasks_batched`, for the grid runner.
+
+Tasks that share controller, scenario and run configuration (plant, real
+robot, h) and differ in seed, noise or controller options are run as one
+:func:`zfl_analysis.run_batch`; each gets the :class:`TaskResult` that
+:func:`~.runner.run_task` would return (the same metrics, transient and
+ground-speed metrics included, to 1e-12: the batch's runs equal
+``zfl.run``'s).
+"""
+import time
+
+from ...batch import run_batch
+from .grid import TaskResult
+from .runner import _host
+from .transient import UNITS, ground_speed_metrics, transient_metrics
+
+__all__ = ["run_tasks_batched", "batch_key"]
+
+#: ``zfl.run`` keywords that configure the run rather than the controller;
+#: tasks batched together must agree on them.
+_RUN_KEYS = ("real_robot", "h", "plant", "geometry", "params", "method")
+
+
+def _split(task):
+    options = task.options()
+    run_kw = {k: options.pop(k) for k in _RUN_KEYS if k in options}
+    return run_kw, options
+
+
+def batch_key(task):
+    """Tasks with equal keys can share one :func:`run_tasks_batched` call:
+    ``(controller, scenario, run configuration)``."""
+    run_kw, _ = _split(task)
+    return (task.controller, task.scenario,
+            tuple(sorted((k, repr(v)) for k, v in run_kw.items())))
+
+
+def run_tasks_batched(tasks):
+    """Run tasks of one controller and scenario in lock-step.
+
+    Parameters
+    ----------
+    tasks : sequence of Task
+        Sharing :func:`batch_key`; seeds, noise levels and controller
+        options may differ.
+
+    Returns
+    -------
+    list of TaskResult
+        In the order of `tasks`, each as :func:`~.runner.run_task` returns
+        it; ``seconds`` is the batch's wall time divided by the number of
+        tasks.
+
+    Raises
+    ------
+    ValueError
+        If the tasks do not share one :func:`batch_key`, or a task asks
+        for the interconnect simulator.
+    """
+    tasks = list(tasks)
+    if not tasks:
+        return []
+    keys = {batch_key(t) for t in tasks}
+    if len(keys) > 1:
+        raise ValueError(f"run_tasks_batched needs tasks of one controller, "
+                         f"scenario and run configuration, got {sorted(keys)}")
+    for task in tasks:
+        task.register()
+    run_kw, _ = _split(tasks[0])
+    if run_kw.pop("method", "fused") != "fused":
+        raise ValueError("run_tasks_batched runs the fused lock-step "
+                         "simulator; a task asks for method='interconnect'")
+    start = time.perf_counter()
+    res = run_batch(tasks[0].controller, tasks[0].scenario,
+                    seeds=[t.seed for t in tasks],
+                    noise=[t.noise for t in tasks],
+                    options=[_split(t)[1] for t in tasks],
+                    plant=run_kw.pop("plant", None) or "unicycle", **run_kw)
+    seconds = (time.perf_counter() - start) / len(tasks)
+    host = _host()
+    out = []
+    for i, task in enumerate(tasks):
+        r = res[i]
+        t = r.response.time
+        x_err = r.signal("xr_out") - r.signal("x")
+        y_err = r.signal("yr_out") - r.signal("y")
+        metrics, statistics = {}, {}
+        for key, value in r.metrics.items():
+            (metrics if key in UNITS else statistics)[key] = float(value)
+        metrics.update(transient_metrics(t, x_err, y_err))
+        metrics.update(ground_speed_metrics(t, r.signal("x"), r.signal("y")))
+        out.append(TaskResult(task, metrics, statistics,
+                              r if task.keep else None, seconds, host))
+    return out
