@@ -16,7 +16,6 @@ import math
 import numpy as np
 
 from .._angles import wrap_angle_array
-from .unicycle import _SINC_SERIES_BELOW, _plant_signals
 
 __all__ = ["UnicycleBatch"]
 
@@ -35,10 +34,16 @@ class UnicycleBatch:
         value, here).
     params : sequence of n dicts
         Each loop's params.
+    check : callable
+        ``check(name, t, state, u)``: the per-run plant's input check
+        (raises naming the signal); called on a bad row only.
+    sinc_below : float
+        ``|a|`` below which the per-run step uses the series of sinc(a).
     """
 
-    def __init__(self, name, h, actual_for, params):
+    def __init__(self, name, h, actual_for, params, check, sinc_below):
         self.name, self.h = name, h
+        self._check, self._sinc_below = check, sinc_below
         geometry = []
         for i, p in enumerate(params):
             try:
@@ -74,7 +79,7 @@ class UnicycleBatch:
             i = int(np.argmin(np.isfinite(X).all(axis=1)
                               & np.isfinite(U).all(axis=1)))
             try:
-                _plant_signals(self.name, t, X[i], U[i])
+                self._check(self.name, t, X[i], U[i])
             except ValueError as exc:
                 raise ValueError(f"run {i}: {exc}") from None
         v, omega, dwr, dwl = U[:, 0], U[:, 1], U[:, 2], U[:, 3]
@@ -91,7 +96,7 @@ class UnicycleBatch:
         turn = omega * h
         half = 0.5 * turn
         with np.errstate(invalid="ignore", divide="ignore"):
-            sinc = np.where(np.abs(half) < _SINC_SERIES_BELOW,
+            sinc = np.where(np.abs(half) < self._sinc_below,
                             1.0 - half * half / 6.0, np.sin(half) / half)
         chord = v * h * sinc
         heading = X[:, 2] + half

@@ -35,6 +35,7 @@ from .._angles import wrap_angle_scalar
 from .._checks import as_finite_array, check_positive
 from .._params import ParamCheck, RuntimeParams
 from ..signals import PLANT_INPUTS, POSE
+from .plant_batch import UnicycleBatch
 
 __all__ = ["WheelGeometry", "wrap_angle", "wrap_angle_scalar",
            "unicycle_step", "unicycle_step_scalar", "apply_wheel_limits",
@@ -404,8 +405,8 @@ class UnicyclePlant(ct.NonlinearIOSystem):
 
     def batch(self, n, params):
         """Lock-step evaluator for `n` loops with per-loop `params`."""
-        from .plant_batch import UnicycleBatch
-        return UnicycleBatch(self.name, self.h, self._actual_for, params)
+        return UnicycleBatch(self.name, self.h, self._actual_for, params,
+                             _plant_signals, _SINC_SERIES_BELOW)
 
 
 def unicycle_continuous(geometry=None, name="unicycle"):
