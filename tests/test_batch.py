@@ -317,3 +317,18 @@ def test_run_tasks_batched_equals_run_task():
             assert got.statistics == ref.statistics
             for k, v in ref.metrics.items():
                 assert got.metrics[k] == pytest.approx(v, rel=0, abs=ATOL), k
+
+
+def test_lockstep_dh_equals_the_scalar_dh_on_and_near_the_target():
+    from zfl_analysis.systems.tracking_error import _error, _error_rows
+    rng = np.random.default_rng(9)
+    P = rng.uniform(-5, 5, (500, 5))
+    P[:3, 2:4] = P[:3, :2]                    # on the target: D = 0
+    P[3, 2] = P[3, 0] + 1e-150                # squares underflow
+    P[4, 2:4] = P[4, :2] + 1e-10              # below D_MIN
+    P[5] = [1.0, 0.0, 2.0, 0.0, 0.0]          # target exactly behind
+    D, phi = _error_rows(*(P[:, j].copy() for j in range(5)))
+    ref = np.array([_error(*p) for p in P.tolist()])
+    np.testing.assert_array_equal(np.column_stack([D, phi]), ref)
+    D, phi = _error_rows(*(P[3:5, j].copy() for j in range(5)))
+    np.testing.assert_array_equal(np.column_stack([D, phi]), ref[3:5])

@@ -25,7 +25,7 @@ from .signals import (COMMAND, CONTROLLER_INPUTS, LOOP_INPUTS, LOOP_OUTPUTS,
                       POSE, REFERENCE, REFERENCE_OUTPUT, TRACKING_ERROR,
                       WHEEL_DISTURBANCE)
 from .systems.batch import check_controller_inputs_batch
-from .systems.tracking_error import _error_arrays, tracking_error_in_block
+from .systems.tracking_error import _error_rows, tracking_error_in_block
 
 __all__ = ["ClosedLoop", "closed_loop", "simulate", "tracking_monitor",
            "LOOP_INPUTS", "LOOP_OUTPUTS", "WIRING", "SIMULATION_METHODS"]
@@ -226,7 +226,7 @@ class _MonitorBatch:
 
     def output(self, t, X, U):
         check_controller_inputs_batch(U, self.name, t)
-        D, phi = _error_arrays(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
+        D, phi = _error_rows(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
         return np.column_stack([D, phi, U[:, 0], U[:, 1]])
 
 

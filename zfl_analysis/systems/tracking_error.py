@@ -135,6 +135,31 @@ def tracking_error(xr, yr, x, y, theta):
     return _error_arrays(*_checked((xr, yr, x, y, theta)))
 
 
+def _error_rows(xr, yr, x, y, theta):
+    """`tracking_error` of 1-D float arrays of one length whose entries are
+    within the loop's limits (checked by the caller): the lock-step path.
+
+    The same operations as `_error_arrays` without its broadcasting and
+    overflow guards (differences of positions below ``POSITION_LIMIT``
+    cannot overflow); a sum of squares that underflowed (a robot within
+    1e-144 m of its target) takes `_error_arrays` for the whole call.
+    """
+    xe = xr - x
+    ye = yr - y
+    cos_t = np.cos(theta)
+    sin_t = np.sin(theta)
+    along = cos_t * xe + sin_t * ye
+    q_z = cos_t * ye - sin_t * xe
+    squares = xe * xe + ye * ye
+    if not (squares >= _TINY).all():
+        return _error_arrays(xr, yr, x, y, theta)
+    dist = np.sqrt(squares)
+    phi = np.asarray(_atan2_libm(q_z, along), dtype=float)
+    phi[phi == -_PI] = _PI
+    phi[dist < D_MIN] = 0.0
+    return dist, phi
+
+
 def _error_arrays(xr, yr, x, y, theta):
     """`tracking_error` of finite float arrays (no checks): the lock-step
     batch path, whose inputs are checked once per step beforehand."""

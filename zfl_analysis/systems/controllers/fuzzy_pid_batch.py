@@ -19,7 +19,7 @@ import numpy as np
 from ..._angles import wrap_angle_array
 from ..batch import (check_controller_inputs_batch, resolve_rows,
                      settings_array)
-from ..tracking_error import _error_arrays
+from ..tracking_error import _error_rows
 
 __all__ = ["FuzzyPIDBatch"]
 
@@ -52,7 +52,7 @@ class FuzzyPIDBatch:
                              f" must be finite at t = {t} s, got "
                              f"{float(X[i, j])!r}")
         check_controller_inputs_batch(U, self.name, t)
-        D, phi = _error_arrays(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
+        D, phi = _error_rows(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
         return D * np.cos(phi), phi
 
     def output(self, t, X, U):
