@@ -41,6 +41,10 @@ SCHEMA = "zfl-bench-batch/1"
 CONTROLLERS = ("zfl", "fl1", "fl2", "flpid", "kanayama", "purepursuit")
 
 
+def _log(msg):
+    print(f"bench_batch: {msg}", file=sys.stderr, flush=True)
+
+
 def _wall(fn, repeat):
     times = []
     for _ in range(repeat):
@@ -76,6 +80,7 @@ def measure(quick=False):
     def batch():
         return zfl.run_batch("zfl", sc, seeds=seeds, noise="high")
 
+    _log(f"{n}-seed Monte Carlo ...")
     batch()                                          # warm-up (map build)
     med, mn, ts = _wall(batch, repeat)
     per_run = f"per-run fused zfl.run x {n} (timed {subset}, scaled)"
@@ -107,6 +112,7 @@ def measure(quick=False):
         median=med, minimum=mn, times=ts, per_call_items=n * steps,
         unit="steps", baseline=trivial, target={"min_ratio": 500.0}))
 
+    _log("throughput per controller ...")
     # lock-step throughput of every controller, closed-loop steps/s
     m = 5 if quick else 200
     for name in CONTROLLERS:
@@ -136,6 +142,7 @@ def measure(quick=False):
     memory = {}
     for size in sizes:
         for keep in ("all", "metrics"):
+            _log(f"peak memory, {size} runs, keep={keep!r} ...")
             peak = _peak(lambda: zfl.run_batch("zfl", sc, seeds=range(size),
                                                noise="high", keep=keep))
             memory[f"{size} runs, keep={keep!r}"] = round(peak / 2**20, 1)
