@@ -11,7 +11,14 @@ travels as about a hundred tasks, not 1,500.
 Every run of a batch equals its per-run simulation
 (``tests/test_batch.py``), so results do not depend on the chunking.
 """
-__all__ = ["chunk_key", "chunk_tasks"]
+from dataclasses import dataclass
+
+from .batch_runner import batch_key, run_tasks_batched
+from .grid import task_cost
+from .runner import run_grid
+
+__all__ = ["chunk_key", "chunk_tasks", "Chunk", "run_chunk",
+           "run_grid_chunked", "MAX_RUNS"]
 
 #: Largest chunk by default: large enough to amortise the per-step Python
 #: of the lock-step loop, small enough that two workers share a grid's
@@ -20,8 +27,10 @@ MAX_RUNS = 64
 
 
 def chunk_key(task):
-    """What tasks of one chunk share: grid, controller, scenario, options."""
-    return (task.config, task.controller, task.scenario, task.extra)
+    """What tasks of one chunk share: grid, controller, scenario and run
+    configuration (:func:`~.batch_runner.batch_key`); controller options
+    that differ become per-run parameters of the batch."""
+    return (task.config, batch_key(task))
 
 
 def chunk_tasks(tasks, max_runs=MAX_RUNS):
@@ -57,3 +66,72 @@ def chunk_tasks(tasks, max_runs=MAX_RUNS):
         groups.setdefault(chunk_key(task), []).append(i)
     return [members[at:at + max_runs] for members in groups.values()
             for at in range(0, len(members), max_runs)]
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Tasks run as one lock-step batch: what an executor receives.
+
+    Attributes
+    ----------
+    tasks : tuple of Task
+    """
+
+    tasks: tuple
+
+    @property
+    def runs(self):
+        """Number of runs (the grid's progress counts runs, not chunks)."""
+        return len(self.tasks)
+
+    @property
+    def label(self):
+        first, last = self.tasks[0], self.tasks[-1]
+        span = (f"seed {first.seed}" if len(self.tasks) == 1 else
+                f"{len(self.tasks)} runs, {first.noise} seed {first.seed} "
+                f"... {last.noise} seed {last.seed}")
+        return (f"{first.config} {first.controller} {first.scenario} "
+                f"({span})")
+
+    def cost(self):
+        return sum(task_cost(t) for t in self.tasks)
+
+
+def run_chunk(chunk):
+    """Run a :class:`Chunk` (a top-level function, so executors ship it).
+
+    Returns
+    -------
+    list of TaskResult
+        In the order of ``chunk.tasks``.
+    """
+    return run_tasks_batched(chunk.tasks)
+
+
+def run_grid_chunked(tasks, executor=None, jobs=1, progress=None,
+                     max_runs=MAX_RUNS):
+    """:func:`~.runner.run_grid` of lock-step chunks; results per task.
+
+    Parameters
+    ----------
+    tasks : sequence of Task
+    executor, jobs, progress
+        As :func:`~.runner.run_grid` (the progress counts runs).
+    max_runs : int, default :data:`MAX_RUNS`
+
+    Returns
+    -------
+    list of TaskResult
+        In the order of `tasks`, equal to ``run_grid(tasks)``'s whatever
+        the chunking (every run of a batch equals its per-run simulation).
+    """
+    tasks = list(tasks)
+    groups = chunk_tasks(tasks, max_runs)
+    chunks = [Chunk(tuple(tasks[i] for i in g)) for g in groups]
+    done = run_grid(chunks, executor=executor, jobs=jobs, progress=progress,
+                    runner=run_chunk, cost=Chunk.cost)
+    results = [None] * len(tasks)
+    for members, chunk_results in zip(groups, done):
+        for i, result in zip(members, chunk_results):
+            results[i] = result
+    return results

@@ -11,6 +11,7 @@ from ..catalog import (default_controllers, default_scenarios, is_extra,
                        scenario_title, tracking_figure_number)
 from .ablation import write_ablation_md
 from .figure_files import FIGURE_FORMATS, draw_figures, tracking_stem
+from .chunks import run_grid_chunked
 from .grid import CONFIGS, QUICK, build_tasks
 from .runner import (close_client, dask_executor, make_progress, rows_of,
                      run_grid)
@@ -120,8 +121,9 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
             stage.phase = "during the grid"
             note(f"grid: {len(flat)} runs on {where}")
             t0 = time.perf_counter()
-            results = run_grid(flat, executor=executor, jobs=jobs,
-                               progress=bar)
+            # lock-step chunks of runs that share a closed loop
+            results = run_grid_chunked(flat, executor=executor, jobs=jobs,
+                                       progress=bar)
             grid_seconds = time.perf_counter() - t0
         except BaseException:
             # end the bar's line, so the error starts on its own line

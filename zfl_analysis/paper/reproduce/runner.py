@@ -300,12 +300,18 @@ def run_grid(tasks, executor=None, jobs=1, progress=None, runner=None,
                 raise
             pool.shutdown(wait=True)           # idle workers: prompt
         if interrupted.is_set():               # as the last run came in
-            raise _grid_interrupted(len(tasks), len(tasks))
+            total = sum(map(_runs, tasks))
+            raise _grid_interrupted(total, total)
     return results
 
 
 def _grid_interrupted(done, total):
     return Interrupted(f"during the grid ({done}/{total} runs done)")
+
+
+def _runs(task):
+    """How many runs `task` stands for (a lock-step chunk: several)."""
+    return getattr(task, "runs", 1)
 
 
 def _run_here(tasks, progress, runner):
@@ -323,13 +329,13 @@ def _run_here(tasks, progress, runner):
                     if interrupted.is_set():  # C code made it an error
                         raise KeyboardInterrupt from exc
                     raise RunFailed(task.label, exc, task) from exc
-                done += 1
+                done += _runs(task)
                 if progress:
-                    progress.update(1, task.label)
+                    progress.update(_runs(task), task.label)
             if interrupted.is_set():
                 raise KeyboardInterrupt
     except KeyboardInterrupt as exc:
-        raise _grid_interrupted(done, len(tasks)) from exc
+        raise _grid_interrupted(done, sum(map(_runs, tasks))) from exc
     return results
 
 
@@ -366,11 +372,11 @@ def _run_on(executor, tasks, progress, interrupted, runner, cost):
                     results[i] = fut.result()
                 except Exception as exc:
                     raise RunFailed(tasks[i].label, exc, tasks[i]) from exc
-                done += 1
+                done += _runs(tasks[i])
                 if progress:
-                    progress.update(1, tasks[i].label)
+                    progress.update(_runs(tasks[i]), tasks[i].label)
         if interrupted.is_set():
-            raise _grid_interrupted(done, len(tasks))
+            raise _grid_interrupted(done, sum(map(_runs, tasks)))
     except BaseException:
         for fut in futures:
             fut.cancel()
