@@ -23,6 +23,7 @@ from ._params import ParamCheck, RuntimeParams
 from .fuzzy import SugenoInference, ZFLInference, load_rule_base
 from .fuzzy.type2 import IntervalType2Inference, check_fou
 from .fuzzy.type_reduction import TYPE_REDUCERS
+from .signals import TRACKING_ERROR as TRACKING_INPUTS
 
 #: Angular-velocity bound presets, rad/s (docs/method.md, "omega_max").
 OMEGA_MAX_PRESETS = {"rad_s": 6.0, "rpm": 6.0 * 2.0 * math.pi / 60.0}
@@ -345,6 +346,14 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
     from_file = rule_base is None or not hasattr(rule_base, "n_rules")
     if from_file:
         rule_base = load_rule_base(rule_base, scales={"omega_max": w_max})
+    if tuple(rule_base.input_names) != TRACKING_INPUTS:
+        # the controllers, the analysis and the loop feed (D, phi_e) in
+        # this order; a file declaring them otherwise would be mis-wired
+        raise ValueError(
+            f"rule base {rule_base.source} has inputs "
+            f"{tuple(rule_base.input_names)}; a tracking map takes "
+            f"{TRACKING_INPUTS} in this order: declare [inputs.D] before "
+            "[inputs.phi_e] (and no other input)")
     scales = rule_base.scales
     if "omega_max" not in scales and not (isinstance(omega_max, str)
                                           and omega_max == "rad_s"):
