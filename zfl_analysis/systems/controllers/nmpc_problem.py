@@ -24,6 +24,7 @@ sin`` of the reference at the N predicted instants).
 
 This module knows nothing of python-control; :mod:`.nmpc` wraps it.
 """
+import copy
 import math
 import time
 
@@ -234,9 +235,30 @@ class NMPCProblem:
             ubx[i * _STAGE + NX: i * _STAGE + _STAGE] = (v_max, omega_max)
         self.lbx, self.ubx = lbx, ubx
         self.box = (lbx, ubx)
+        # the constant solver arguments as CasADi matrices, converted once
+        # (a NumPy -> DM conversion costs ~70 us a vector: 4 a step)
+        self._g_bounds = (ca.DM(self.lbg), ca.DM(self.ubg))
+        self._box_dm = self.solver_box(self.box)
         nlp = {"x": w, "p": P, "f": ca.dot(res, res), "g": g}
+        self._symbolic = (nlp, w, P, res, g)
         self._solvers = self._build(nlp, w, P, res, g, solver)
         self.cold_solver = self._solvers[1]
+
+    def replica(self):
+        """A copy with its own solver instances (and time-limit callback).
+
+        The NLP is shared (symbolic, immutable); the CasADi solvers are
+        built afresh (~0.1 s), so a replica can solve in another thread
+        while this one solves: a CasADi ``Function`` called from two
+        Python threads at once is not safe (measured: a segmentation
+        fault). Solutions equal this problem's bit for bit (the same
+        solver, options and inputs).
+        """
+        new = copy.copy(self)
+        new._time_limit = None
+        new._solvers = new._build(*self._symbolic, self.solver)
+        new.cold_solver = new._solvers[1]
+        return new
 
     # -- construction -----------------------------------------------------
     def _build(self, nlp, w, P, res, g, solver):
@@ -306,6 +328,17 @@ class NMPCProblem:
             ubx[i * _STAGE + NX: i * _STAGE + _STAGE] = (v_max, omega_max)
         return lbx, ubx
 
+    @staticmethod
+    def solver_box(box):
+        """`box` ``(lbx, ubx)`` as the CasADi matrices a solve passes.
+
+        Convert once per setting (:class:`~.nmpc_system._Bounds` does), not
+        per step; the values are the same doubles.
+        """
+        lbx, ubx = box
+        return (lbx if isinstance(lbx, ca.DM) else ca.DM(lbx),
+                ubx if isinstance(ubx, ca.DM) else ca.DM(ubx))
+
     # -- per step ------------------------------------------------------------
     def parameters(self, pose, u_held, ref):
         """Parameter vector: pose (3), held command (2), window (N, 4)."""
@@ -324,7 +357,8 @@ class NMPCProblem:
         """One solve from the primal guess `w0`; never raises for a failure.
 
         `box` is ``(lbx, ubx)`` from :meth:`control_box` (default the
-        problem's own bounds).
+        problem's own bounds), as arrays or, cheaper, as
+        :meth:`solver_box` made them.
 
         Multipliers start at zero: warm-starting them from the shifted
         previous solution gains nothing measurable for IPOPT and FATROP,
@@ -336,15 +370,15 @@ class NMPCProblem:
         SolveResult
         """
         solver = self.cold_solver if cold else self._solvers[0]
-        lbx, ubx = self.box if box is None else box
+        lbx, ubx = self._box_dm if box is None else self.solver_box(box)
+        lbg, ubg = self._g_bounds
         limit = None if cold else self._time_limit
         if limit is not None:
             limit.arm()
         start, cpu = time.perf_counter(), time.thread_time()
         try:
             out = solver.call({"x0": w0, "p": p, "lbx": lbx,
-                               "ubx": ubx, "lbg": self.lbg,
-                               "ubg": self.ubg})
+                               "ubx": ubx, "lbg": lbg, "ubg": ubg})
             seconds = time.perf_counter() - start
             cpu = time.thread_time() - cpu
             stats = solver.stats()

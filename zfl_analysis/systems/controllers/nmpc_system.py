@@ -28,7 +28,7 @@ _REFERENCE_TOL = 1e-9                # m, input vs previewed reference
 class _Bounds:
     """Command bounds of one setting: the solver's box and the projection."""
 
-    __slots__ = ("v_max", "omega_max", "box", "project")
+    __slots__ = ("v_max", "omega_max", "box", "box_dm", "project")
 
     def __init__(self, problem, v_max, omega_max):
         pb = problem
@@ -38,6 +38,7 @@ class _Bounds:
                              f"rim-speed limit {rim} m/s")
         self.v_max, self.omega_max = v_max, omega_max
         self.box = pb.control_box(v_max, omega_max)
+        self.box_dm = pb.solver_box(self.box)      # converted once
         w_max = omega_max
 
         def project(v, omega):
@@ -96,15 +97,19 @@ class NMPCController(ct.NonlinearIOSystem):
         pb = problem
         nw, N = pb.nw, pb.N
         self._window = self._reference_table(scenario, pb.h, N)
-        prefix = f"{name}: "
-        h = pb.h
-        n_ref = scenario.H
-        xs, ys = self._window[:n_ref, 0], self._window[:n_ref, 1]
+        # the window of every sample of the scenario, flattened, once:
+        # row k previews the reference at t_{k+2} ... t_{k+N+1}
+        last = len(self._window) - 1
+        self._preview = np.stack([
+            self._window[np.minimum(np.arange(k + 2, k + 2 + N), last)]
+            .reshape(-1) for k in range(scenario.H)])
         defaults = {"v_max": pb.v_max, "omega_max": pb.omega_max}
-        resolve = RuntimeParams(
+        self._resolve = resolve = RuntimeParams(
             name, defaults, _NMPC_CHECKS,
             lambda v_max, omega_max: _Bounds(pb, v_max, omega_max))
-        self._resolve = resolve
+        self._label = name                  # for errors, as built
+        prefix = f"{name}: "
+        records = self._records
 
         def outfcn(t, state, u, params):
             v, omega = state[0], state[1]
@@ -116,32 +121,17 @@ class NMPCController(ct.NonlinearIOSystem):
 
         def updfcn(t, state, u, params):
             start = time.perf_counter()
-            xr, yr, x, y, theta = u.tolist()
-            check_controller_inputs(xr, yr, x, y, theta, name, t)
-            if not np.all(np.isfinite(state)):
-                raise ValueError(f"{prefix}state at t = {t} s is not finite; "
-                                 "start from initial_state")
-            k = round(t / h)
-            if not (k >= 0 and abs(t - k * h) <= 1e-9 * max(1.0, abs(t))):
-                raise ValueError(f"{prefix}t = {t} s is not a sample time "
-                                 f"k * h of the scenario (h = {h} s)")
-            if k < n_ref and (abs(xr - xs[k]) > _REFERENCE_TOL
-                              or abs(yr - ys[k]) > _REFERENCE_TOL):
-                raise ValueError(
-                    f"{prefix}reference input (xr, yr) = ({xr}, {yr}) at "
-                    f"t = {t} s differs from scenario {scenario.name!r} "
-                    f"({xs[k]}, {ys[k]}) that the controller previews; "
-                    "build it with the scenario being run")
-            new, res = self._step(k, state, (x, y, theta), resolve(params))
-            self._records.add(t, state, u, (res.seconds, res.cpu_seconds,
-                                            time.perf_counter() - start,
-                                            res.status, res.ok))
+            k, pose = self._check_step(t, state, u)
+            new, res = self._step(k, state, pose, resolve(params))
+            records.add(t, state, u, (res.seconds, res.cpu_seconds,
+                                      time.perf_counter() - start,
+                                      res.status, res.ok))
             return new
 
         labels = (["v_held", "omega_held", "solver_failures", "warm_started"]
                   + [f"w[{i}]" for i in range(nw)])
         super().__init__(updfcn, outfcn, inputs=CONTROLLER_INPUTS,
-                         outputs=COMMAND, states=labels, name=name, dt=h,
+                         outputs=COMMAND, states=labels, name=name, dt=pb.h,
                          params=defaults)
 
     def bounds(self, params=None):
@@ -151,6 +141,40 @@ class NMPCController(ct.NonlinearIOSystem):
         return self._resolve(dict(self.params, **(params or {})))
 
     # -- the step ----------------------------------------------------------
+    def _check_step(self, t, state, u, where=""):
+        """Sample index k and measured pose of an update call, or an error
+        naming the signal and the time (`where`: e.g. " (loop 3)")."""
+        prefix = f"{self._label}{where}: "
+        xr, yr, x, y, theta = u.tolist()
+        check_controller_inputs(xr, yr, x, y, theta, self._label + where, t)
+        if not np.all(np.isfinite(state)):
+            raise ValueError(f"{prefix}state at t = {t} s is not finite; "
+                             "start from initial_state")
+        h = self.problem.h
+        k = round(t / h)
+        if not (k >= 0 and abs(t - k * h) <= 1e-9 * max(1.0, abs(t))):
+            raise ValueError(f"{prefix}t = {t} s is not a sample time "
+                             f"k * h of the scenario (h = {h} s)")
+        if k < self.scenario.H:
+            xs, ys = self._window[k, 0], self._window[k, 1]
+            if (abs(xr - xs) > _REFERENCE_TOL
+                    or abs(yr - ys) > _REFERENCE_TOL):
+                raise ValueError(
+                    f"{prefix}reference input (xr, yr) = ({xr}, {yr}) at "
+                    f"t = {t} s differs from scenario "
+                    f"{self.scenario.name!r} ({xs}, {ys}) that the "
+                    "controller previews; build it with the scenario being "
+                    "run")
+        return k, (x, y, theta)
+
+    def _preview_at(self, k):
+        """Reference window of sample k, flattened (N x (x, y, cos, sin))."""
+        if k < len(self._preview):
+            return self._preview[k]
+        j = np.minimum(np.arange(k + 2, k + 2 + self.problem.N),
+                       len(self._window) - 1)
+        return self._window[j].reshape(-1)
+
     @staticmethod
     def _reference_table(sc, h, N):
         """(x, y, cos, sin) of the reference at t_j = j h, held beyond T.
@@ -174,10 +198,12 @@ class NMPCController(ct.NonlinearIOSystem):
                     "reference")
         return np.column_stack([x, y, np.cos(heading), np.sin(heading)])
 
-    def _step(self, k, state, pose, bounds):
+    def _step(self, k, state, pose, bounds, problem=None):
         """Next state from the state and measured pose at sample k, with
-        the command bounds `bounds` (a :class:`_Bounds`)."""
-        pb = self.problem
+        the command bounds `bounds` (a :class:`_Bounds`), solved by
+        `problem` (default :attr:`problem`; a replica in another thread).
+        A pure function of its arguments."""
+        pb = self.problem if problem is None else problem
         u_held = state[0:2]
         failures, warm = state[2], state[3] > 0.5
         pose = np.asarray(pose)
@@ -185,9 +211,8 @@ class NMPCController(ct.NonlinearIOSystem):
             guess = pb.align_heading(state[_HEADER:], pose[2] + pb.h * u_held[1])
         else:
             guess = pb.cold_guess(pose, u_held)
-        j = np.minimum(np.arange(k + 2, k + 2 + pb.N), len(self._window) - 1)
-        p = pb.parameters(pose, u_held, self._window[j])
-        res = pb.solve(p, guess, cold=not warm, box=bounds.box)
+        p = np.concatenate([pose, u_held, self._preview_at(k)])
+        res = pb.solve(p, guess, cold=not warm, box=bounds.box_dm)
         if res.ok:
             command = pb.first_control(res.w)
             nxt = pb.shift(res.w)
@@ -203,6 +228,32 @@ class NMPCController(ct.NonlinearIOSystem):
         new[0:4] = v, omega, failures, 1.0 if (res.ok or warm) else 0.0
         new[_HEADER:] = nxt
         return new, res
+
+    # -- lock-step batches (nmpc_batch) -------------------------------------
+    def batch(self, n, params, *, threads=1):
+        """A lock-step evaluator of this controller for `n` loops.
+
+        Parameters
+        ----------
+        n : int
+            Number of loops.
+        params : sequence of n dicts
+            Loop i's run-time parameters, as python-control would pass
+            them to this block (``v_max`` m/s, ``omega_max`` rad/s; other
+            blocks' keys are ignored).
+        threads : int, default 1
+            Solver threads (see :mod:`.nmpc_batch`; equal results, no CPU
+            time saved).
+
+        Returns
+        -------
+        NMPCBatch
+            ``output(t, X, U)``, ``dynamics(t, X, U)`` on ``(n, .)``
+            arrays and ``run_statistics(i, response)``; row i equals this
+            controller's per-run path for loop i bit for bit.
+        """
+        from .nmpc_batch import NMPCBatch
+        return NMPCBatch(self, n, params, threads=threads)
 
     # -- side record (nmpc_stats) -------------------------------------------
     def solve_log(self, response):
