@@ -69,15 +69,18 @@ def trajectory(ctrl, response):
     return X, U
 
 
-def solve_log(ctrl, response):
+def solve_log(ctrl, response, records=None):
     """Per-sample solver record of a response (see
-    :meth:`~.nmpc.NMPCController.solve_log`)."""
+    :meth:`~.nmpc.NMPCController.solve_log`); `records` is the
+    :class:`SolveRecord` to read (default the controller's own; a lock-step
+    batch keeps one per loop)."""
+    records = ctrl._records if records is None else records
     X, U = trajectory(ctrl, response)
     T = len(response.time)
     times = np.full((3, T), np.nan)
     status, failed = [None] * T, [None] * T
     for k, t in enumerate(response.time):
-        rec = ctrl._records.get(SolveRecord.key(t, X[:, k], U[:, k]))
+        rec = records.get(SolveRecord.key(t, X[:, k], U[:, k]))
         if rec is not None:
             times[:, k] = rec[:3]
             status[k], failed[k] = rec[3], not rec[4]
@@ -90,8 +93,13 @@ def solve_log(ctrl, response):
             "solver_failures": int(X[_FAILURES, -1])}
 
 
-def run_statistics(ctrl, response, warn_share=WARN_FAILURE_SHARE):
+def run_statistics(ctrl, response, warn_share=WARN_FAILURE_SHARE,
+                   records=None, where=""):
     """Solver statistics of a run, warning if too many solves failed.
+
+    `records` is the :class:`SolveRecord` of the run (default the
+    controller's own; see :func:`solve_log`); `where` (e.g. ``" (loop
+    3)"``) follows the controller's name in the warning.
 
     Returns
     -------
@@ -114,7 +122,7 @@ def run_statistics(ctrl, response, warn_share=WARN_FAILURE_SHARE):
         If ``solver_failure_share`` exceeds `warn_share`, with the share,
         the count and the most common status of the failed solves.
     """
-    log = solve_log(ctrl, response)
+    log = solve_log(ctrl, response, records)
     ms = log["solve_ms"][np.isfinite(log["solve_ms"])]
     times = (np.median(ms), np.percentile(ms, 99), ms.max()) if ms.size \
         else (math.nan,) * 3
@@ -129,7 +137,7 @@ def run_statistics(ctrl, response, warn_share=WARN_FAILURE_SHARE):
         common, n = (reasons.most_common(1)[0] if reasons
                      else ("unknown", failures))
         warnings.warn(
-            f"{ctrl.name}: {failures} of {applied} solves failed "
+            f"{ctrl.name}{where}: {failures} of {applied} solves failed "
             f"({100 * share:.1f} % > {100 * warn_share:g} %) and fell back "
             f"on the previous plan; most common status {common!r} ({n} "
             "times). The run's statistics list every step's status "
