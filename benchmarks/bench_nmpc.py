@@ -23,6 +23,17 @@ max of ``step``. Targets: IPOPT median <= 3 ms; the fast options (FATROP,
 SQP-RTI) median <= 1 ms and p99 <= 5 ms. ``sqp`` (GN-SQP to convergence)
 has no target. The machine is shared (2 cores): read medians first.
 
+**Lock-step** (issue 12): ``NMPCController.batch(n, params)`` steps N
+loops of the high-noise circle (seeds 0 .. N-1) in lock-step, N = 1, 10,
+21 (quick: 1, 10 on 1 s of the circle), against the same N runs by
+``zfl.run`` one after the other in the same process (baseline, repeats
+taken in turn); records ``nmpc ipopt lock-step N=n`` with the ratio
+(per-run time / lock-step time: > 1 means the batch is faster) and the
+closed-loop steps per second. The two do the same solves, so the ratio
+measures the per-run overheads the batch removes (building the NLP once
+per batch instead of once per run, the per-run simulator's set-up);
+``threads=2`` is reported alongside (``info.threads2_ratio``).
+
 ``measure(quick=False)`` returns ``{"schema", "machine", "results",
 "nmpc"}``; ``results`` uses the record schema of ``benchmarks/run.py``
 (``name, group, median_us, min_us, ..., target, target_text, met``) with
@@ -143,7 +154,104 @@ def machine_info():
             "casadi": casadi.__version__, "control": control.__version__}
 
 
-def measure(quick=False, solvers=SOLVERS, log=None):
+def _lockstep_run(ctrl, sc, seeds, noise, threads=1):
+    """N loops (one per seed) in lock-step through ``ctrl.batch``; the
+    plant rows stepped by the per-run unicycle (as tests/test_nmpc_batch.py
+    does until ``zfl.run_batch`` lands). Returns the outputs (n, 5, T)."""
+    import zfl_analysis as zfl
+    from zfl_analysis.noise import wheel_noise
+    from zfl_analysis.simulation import closed_loop
+
+    plant = zfl.unicycle(dt=sc.h)
+    loop = closed_loop(ctrl, plant)
+    n, t = len(seeds), sc.timepts
+    params = dict(loop.system.params)
+    b = ctrl.batch(n, [dict(ctrl.params, **params)] * n, threads=threads)
+    pp = dict(plant.params, **params)
+    ref = sc.reference_inputs()
+    dist = np.stack([wheel_noise(t, noise, seed=s) for s in seeds])
+    x0 = loop.initial_state(sc.initial_pose)
+    Xc = np.tile(x0[:ctrl.nstates], (n, 1))
+    Xp = np.tile(x0[ctrl.nstates:ctrl.nstates + plant.nstates], (n, 1))
+    out = np.empty((n, 5, len(t)))
+    zero = np.zeros(plant.ninputs)
+    for k, tk in enumerate(t):
+        pose = np.stack([plant.output(tk, Xp[i], zero, pp) for i in range(n)])
+        Uc = np.column_stack([np.tile(ref[:, k], (n, 1)), pose])
+        cmd = b.output(tk, Xc, Uc)
+        out[:, :, k] = np.column_stack([pose, cmd])
+        Up = np.column_stack([cmd, dist[:, :, k]])
+        Xp = np.stack([plant.dynamics(tk, Xp[i], Up[i], pp) for i in range(n)])
+        Xc = b.dynamics(tk, Xc, Uc)
+    return out
+
+
+def measure_lockstep(quick=False, solver="ipopt", sizes=None, log=None,
+                     T=None):
+    """Lock-step NMPC against N per-run runs, same process, in turn.
+
+    Returns a list of run.py records (group ``nmpc``).
+    """
+    import warnings
+
+    import zfl_analysis as zfl
+    from _common import finish, result
+
+    sc = zfl.scenario("circle", T=T or (1 if quick else 5))
+    sizes = sizes or ((1, 10) if quick else (1, 10, 21))
+    repeat = 1 if quick else 3
+    records = []
+    for n in sizes:
+        if log:
+            log(f"nmpc: lock-step {solver} N = {n} vs {n} per-run runs")
+        seeds = list(range(n))
+        per, lock, lock2, cpu_per, cpu_lock = [], [], [], [], []
+        equal = True
+        for _ in range(repeat):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                c0, w0 = time.process_time(), time.perf_counter()
+                runs = [zfl.run("nmpc", sc, "high", s, solver=solver)
+                        for s in seeds]
+                per.append(time.perf_counter() - w0)
+                cpu_per.append(time.process_time() - c0)
+                c0, w0 = time.process_time(), time.perf_counter()
+                ctrl = zfl.controller("nmpc", scenario=sc, solver=solver)
+                out = _lockstep_run(ctrl, sc, seeds, "high")
+                lock.append(time.perf_counter() - w0)
+                cpu_lock.append(time.process_time() - c0)
+                w0 = time.perf_counter()
+                ctrl = zfl.controller("nmpc", scenario=sc, solver=solver)
+                out2 = _lockstep_run(ctrl, sc, seeds, "high", threads=2)
+                lock2.append(time.perf_counter() - w0)
+            for i, r in enumerate(runs):
+                ref = np.stack([r.signal(s) for s in
+                                ("x", "y", "theta", "v", "omega")])
+                equal &= bool(np.array_equal(out[i], ref)
+                              and np.array_equal(out2[i], ref))
+        steps = n * sc.H
+        base = f"nmpc {solver} per-run x{n}"
+        records.append(result(base, "nmpc", median=float(np.median(per)) / steps,
+                              minimum=min(per) / steps,
+                              times=[t / steps for t in per],
+                              unit="loop-steps",
+                              info={"cpu_s": float(np.median(cpu_per)),
+                                    "loops": n, "steps": sc.H}))
+        r = result(f"nmpc {solver} lock-step N={n}", "nmpc",
+                   median=float(np.median(lock)) / steps,
+                   minimum=min(lock) / steps, times=[t / steps for t in lock],
+                   unit="loop-steps", baseline=base,
+                   info={"cpu_s": float(np.median(cpu_lock)),
+                         "threads2_ratio": float(np.median(per)
+                                                 / np.median(lock2)),
+                         "equal_to_per_run": equal, "loops": n,
+                         "steps": sc.H})
+        r["paired"] = True
+        records.append(r)
+    return finish(records)
+
+
+def measure(quick=False, solvers=SOLVERS, log=None, lockstep=True):
     """Solve-time statistics of every solver option on the circle.
 
     Parameters
@@ -151,6 +259,8 @@ def measure(quick=False, solvers=SOLVERS, log=None):
     quick : bool
         5 s of the circle, one run per solver (seconds in all) instead of
         the full 25 s circle, three runs per solver.
+    lockstep : bool, default True
+        Also measure the lock-step NMPC (:func:`measure_lockstep`).
 
     Returns
     -------
@@ -167,9 +277,11 @@ def measure(quick=False, solvers=SOLVERS, log=None):
         if log:
             log(f"nmpc: {solver} x {repeat} on {sc.name} (T = {sc.T:g} s)")
         details.append(measure_solver(solver, sc, repeat))
+    lockstep = measure_lockstep(quick, log=log) if lockstep else []
     return {"schema": SCHEMA, "quick": quick, "machine": machine_info(),
             "period_ms": PERIOD_MS,
-            "results": [_record(d) for d in details], "nmpc": details}
+            "results": [_record(d) for d in details] + lockstep,
+            "nmpc": details, "lockstep": lockstep}
 
 
 def format_table(report):
@@ -194,6 +306,19 @@ def format_table(report):
                 "solver; margin = period / p99 of the whole step; cold = "
                 "first solve from rest (IPOPT); targets judged on the solve "
                 "wall time")
+    rows.append("")
+    rows.append("lock-step (high-noise circle, seeds 0..N-1) vs N per-run "
+                "runs; us per loop-step; ratio = per-run / lock-step")
+    for r in report.get("lockstep", []):
+        info = r.get("info", {})
+        extra = ""
+        if r["baseline"]:
+            extra = (f"  ratio {r['ratio']:.2f}x  threads=2 "
+                     f"{info['threads2_ratio']:.2f}x  equal "
+                     f"{info['equal_to_per_run']}")
+        rows.append(f"{r['name']:28s} {r['median_us']:9.0f} us  "
+                    f"{r['throughput_per_s']:7.0f} steps/s  cpu "
+                    f"{info['cpu_s']:6.2f} s{extra}")
     load = report["machine"].get("loadavg")
     if load:
         rows.append(f"load average {load[0]:.2f} on "

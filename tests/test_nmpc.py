@@ -313,12 +313,27 @@ def test_benchmark_measure_smoke():
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
     import bench_nmpc
 
-    report = bench_nmpc.measure(quick=True, solvers=("sqp-rti",))
+    report = bench_nmpc.measure(quick=True, solvers=("sqp-rti",),
+                                lockstep=False)
     (rec,), (d,) = report["results"], report["nmpc"]
     assert rec["name"] == "nmpc sqp-rti solve" and rec["median_us"] > 0
     assert d["solve_ms"]["n"] == zfl.scenario("circle", T=5).H - 1
     assert d["margin_p99_x"] > 1 and d["solver_failures"] == 0
     assert "sqp-rti" in bench_nmpc.format_table(report)
+
+
+def test_benchmark_lockstep_smoke():
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import bench_nmpc
+
+    per, lock = bench_nmpc.measure_lockstep(solver="sqp-rti", sizes=(2,),
+                                            T=0.5, quick=True)
+    assert per["name"] == "nmpc sqp-rti per-run x2"
+    assert lock["baseline"] == per["name"] and lock["ratio"] > 0
+    # the lock-step rows were the per-run runs (serial and two threads)
+    assert lock["info"]["equal_to_per_run"] is True
 
 
 # --- solver caps and statuses (real CasADi solvers; no wall time asserted) --

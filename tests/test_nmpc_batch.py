@@ -235,3 +235,27 @@ def test_bad_inputs_name_the_loop(ctrl, short):
         b.output(0.0, Xbad, U)
     # nothing was solved or recorded by the refused calls
     assert all(len(r) == 0 for r in b.records)
+
+
+@pytest.mark.parametrize("dynamics", ["exact", "rk4"])
+@pytest.mark.parametrize("h", [0.05, 1.0])
+def test_float_model_of_the_shift_is_the_casadi_model(dynamics, h):
+    """The warm-start shift propagates the last state with a float twin of
+    the NLP's model; the oracle is CasADi's own evaluation of that model
+    (the prediction the NLP makes), bit for bit, on random states and
+    controls (small and large turns, the |h omega / 2| = 0.25 branch
+    point, omega = 0)."""
+    from zfl_analysis.systems.controllers.nmpc_problem import (_model,
+                                                               _model_float)
+    rng = np.random.default_rng(12)
+    n = 4000
+    S = np.column_stack([rng.normal(0, 10, (n, 3)), rng.uniform(-1, 1, (n, 2))])
+    S[:50, 2] = rng.normal(0, 1e4, 50)
+    U = np.column_stack([rng.uniform(0, 1, n), rng.uniform(-12, 12, n)])
+    U[:400, 1] = rng.normal(0, 1e-3, 400)
+    U[400:420, 1] = 0.0
+    U[420:440, 1] = 0.5 / h
+    want = np.asarray(_model(h, dynamics).map(n)(S.T, U.T)).T
+    f = _model_float(h, dynamics)
+    got = np.array([f(*s[:3], *u) for s, u in zip(S.tolist(), U.tolist())])
+    assert np.array_equal(got, want)
