@@ -24,6 +24,13 @@ from zfl_analysis.simulation import closed_loop, simulate
 from zfl_analysis.systems.controllers.nmpc_batch import NMPCBatch
 
 
+# The solves' CPU- and wall-time caps make a run depend on the machine's
+# load (a solve that overruns on a busy machine fails and falls back); the
+# caps are not under test here, so they are lifted: every outcome is then
+# a function of the inputs alone, in the batch and per run.
+NO_TIME_CAP = {"max_cpu_time": 3600.0, "max_wall_time": 3600.0}
+
+
 @pytest.fixture(scope="module")
 def short():
     return zfl.scenario("circle", T=2)
@@ -112,7 +119,7 @@ LOOPS = [{"noise": "none"}, {"noise": "high", "seed": 1},
 
 @pytest.mark.parametrize("solver", ["ipopt", "fatrop", "sqp-rti"])
 def test_every_row_equals_its_per_run_run(short, solver):
-    opts = {"solver": solver, "horizon": 8}
+    opts = {"solver": solver, "horizon": 8, **NO_TIME_CAP}
     ctrl = zfl.controller("nmpc", scenario=short, **opts)
     b, states, outputs = lockstep(ctrl, short, LOOPS)
     runs = [per_run(opts, short, lp) for lp in LOOPS]
@@ -129,7 +136,7 @@ def test_every_row_equals_its_per_run_run(short, solver):
 
 
 def test_threads_give_the_same_rows(short):
-    opts = {"solver": "ipopt", "horizon": 8}
+    opts = {"solver": "ipopt", "horizon": 8, **NO_TIME_CAP}
     ctrl = zfl.controller("nmpc", scenario=short, **opts)
     _, s1, o1 = lockstep(ctrl, short, LOOPS)
     b2, s2, o2 = lockstep(ctrl, short, LOOPS, threads=2)
@@ -142,7 +149,7 @@ def test_a_failing_loop_does_not_disturb_the_others(short):
     cap (deterministic, unlike a time cap) one of its FATROP solves fails
     and it falls back on its previous plan; the other loops' solves all
     succeed. Every row is still its own per-run run, statuses included."""
-    opts = {"solver": "fatrop", "horizon": 8, "max_iter": 12}
+    opts = {"solver": "fatrop", "horizon": 8, "max_iter": 12, **NO_TIME_CAP}
     loops = [{"noise": "high", "seed": 0}, {"pose": (20.0, 5.0, -1.0)},
              {"noise": "low", "seed": 1}, {}]
     ctrl = zfl.controller("nmpc", scenario=short, **opts)
@@ -159,7 +166,7 @@ def test_a_failing_loop_does_not_disturb_the_others(short):
 
 
 def test_a_loop_over_the_failure_share_warns_naming_it(short):
-    opts = {"solver": "ipopt", "horizon": 8, "max_iter": 3}
+    opts = {"solver": "ipopt", "horizon": 8, "max_iter": 3, **NO_TIME_CAP}
     ctrl = zfl.controller("nmpc", scenario=short, **opts)
     b, states, outputs = lockstep(ctrl, short, [{}, {"noise": "high"}])
     _, res = per_run(opts, short, {"noise": "high"})
@@ -170,11 +177,10 @@ def test_a_loop_over_the_failure_share_warns_naming_it(short):
 
 
 def test_batch_of_one_is_the_per_run_controller(short):
-    ctrl = zfl.controller("nmpc", scenario=short, solver="sqp-rti",
-                          horizon=8)
+    opts = {"solver": "sqp-rti", "horizon": 8, **NO_TIME_CAP}
+    ctrl = zfl.controller("nmpc", scenario=short, **opts)
     b, states, outputs = lockstep(ctrl, short, [{"noise": "high"}])
-    runs = [per_run({"solver": "sqp-rti", "horizon": 8}, short,
-                    {"noise": "high"})]
+    runs = [per_run(opts, short, {"noise": "high"})]
     _assert_rows_equal(ctrl, b, states, outputs, runs)
 
 
