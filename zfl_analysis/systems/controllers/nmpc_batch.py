@@ -36,7 +36,6 @@ import numpy as np
 
 from ..._checks import HEADING_LIMIT, POSITION_LIMIT
 from . import nmpc_stats
-from .nmpc_system import _REFERENCE_TOL
 
 __all__ = ["NMPCBatch", "BATCH_THREADS_LIMIT"]
 
@@ -135,6 +134,7 @@ class NMPCBatch:
         self._n_ref = ctrl.scenario.H
         self._ref_xy = ctrl._window[:self._n_ref, :2]
         self._h = ctrl.problem.h
+        self._reference_tol = ctrl.reference_tol
         self.threads = min(threads, self.n)
         self._pool = None
         if self.threads > 1:
@@ -223,7 +223,7 @@ class NMPCBatch:
               and bool(np.isfinite(X).all()))
         if ok and k < self._n_ref:
             ok = bool((np.abs(U[:, :2] - self._ref_xy[k])
-                       <= _REFERENCE_TOL).all())
+                       <= self._reference_tol).all())
         if not ok:
             for i in range(self.n):
                 self.controller._check_step(t, X[i], U[i], f" (loop {i})")

@@ -18,6 +18,7 @@ from ...maps import OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS, resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import check_controller_inputs
 from . import nmpc_stats
+from .nmpc_batch import NMPCBatch
 
 __all__ = ["NMPCController", "check_v_max"]
 
@@ -90,6 +91,10 @@ class NMPCController(ct.NonlinearIOSystem):
         ``warn_failure_share``, fixed when it was built.
     """
 
+    #: Largest difference, m, between the reference inputs and the
+    #: previewed reference at a sample.
+    reference_tol = _REFERENCE_TOL
+
     def __init__(self, scenario, problem, *, name, options):
         self.scenario, self.problem = scenario, problem
         self.options = dict(options)
@@ -157,8 +162,8 @@ class NMPCController(ct.NonlinearIOSystem):
                              f"k * h of the scenario (h = {h} s)")
         if k < self.scenario.H:
             xs, ys = self._window[k, 0], self._window[k, 1]
-            if (abs(xr - xs) > _REFERENCE_TOL
-                    or abs(yr - ys) > _REFERENCE_TOL):
+            if (abs(xr - xs) > self.reference_tol
+                    or abs(yr - ys) > self.reference_tol):
                 raise ValueError(
                     f"{prefix}reference input (xr, yr) = ({xr}, {yr}) at "
                     f"t = {t} s differs from scenario "
@@ -252,7 +257,6 @@ class NMPCController(ct.NonlinearIOSystem):
             arrays and ``run_statistics(i, response)``; row i equals this
             controller's per-run path for loop i bit for bit.
         """
-        from .nmpc_batch import NMPCBatch
         return NMPCBatch(self, n, params, threads=threads)
 
     # -- side record (nmpc_stats) -------------------------------------------
