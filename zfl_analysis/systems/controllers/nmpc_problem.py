@@ -24,6 +24,7 @@ sin`` of the reference at the N predicted instants).
 
 This module knows nothing of python-control; :mod:`.nmpc` wraps it.
 """
+import copy
 import math
 import time
 
@@ -113,6 +114,49 @@ def _model(h, dynamics):
     return ca.Function("nmpc_model", [s, u], [ca.vertcat(pose, u)])
 
 
+def _sinc_float(a):
+    """:func:`_sinc` on a float: the same operations in the same order."""
+    if abs(a) < 0.25:
+        a2 = a * a
+        return 1 - a2 / 6 * (1 - a2 / 20 * (1 - a2 / 42 * (1 - a2 / 72 * (
+            1 - a2 / 110 * (1 - a2 / 156)))))
+    return math.sin(a) / a
+
+
+def _model_float(h, dynamics):
+    """The model of :func:`_model` on floats, for the warm-start shift.
+
+    The same floating-point operations in the same order as CasADi's
+    evaluation of the SX graph (constants ``0.5 h`` and ``h / 6`` folded
+    as Python folds them when the graph is built; libm's sin and cos in
+    both), so the results are equal bit for bit (tested on random inputs
+    against the CasADi model). A CasADi call costs ~0.1-0.4 ms a step in
+    NumPy <-> DM conversions; this costs ~2 us.
+    """
+    c = 0.5 * h
+    if dynamics == "exact":
+        def model(x, y, th, v, w):
+            half = c * w
+            chord = v * h * _sinc_float(half)
+            return (x + chord * math.cos(th + half),
+                    y + chord * math.sin(th + half), th + 2 * half, v, w)
+        return model
+    d = h / 6
+
+    def model(x, y, th, v, w):
+        vc, vs = v * math.cos(th), v * math.sin(th)
+        t2 = th + c * w
+        vc2, vs2 = v * math.cos(t2), v * math.sin(t2)
+        t3 = th + c * w
+        vc3, vs3 = v * math.cos(t3), v * math.sin(t3)
+        t4 = th + h * w
+        vc4, vs4 = v * math.cos(t4), v * math.sin(t4)
+        return (x + d * (vc + 2 * vc2 + 2 * vc3 + vc4),
+                y + d * (vs + 2 * vs2 + 2 * vs3 + vs4),
+                th + d * (w + 2 * w + 2 * w + w), v, w)
+    return model
+
+
 class SolveResult:
     """Outcome of one :meth:`NMPCProblem.solve`.
 
@@ -191,6 +235,7 @@ class NMPCProblem:
         self.v_max, self.omega_max, self.wheel = v_max, omega_max, wheel
         self.weights, self.dynamics, self.solver = weights, dynamics, solver
         self.model = F = _model(h, dynamics)
+        self._model_float = _model_float(h, dynamics)
         P = ca.SX.sym("p", 5 + 4 * N)
         S = [ca.SX.sym(f"s{i}", NX) for i in range(N + 1)]
         U = [ca.SX.sym(f"u{i}", NU) for i in range(N)]
@@ -234,9 +279,30 @@ class NMPCProblem:
             ubx[i * _STAGE + NX: i * _STAGE + _STAGE] = (v_max, omega_max)
         self.lbx, self.ubx = lbx, ubx
         self.box = (lbx, ubx)
+        # the constant solver arguments as CasADi matrices, converted once
+        # (a NumPy -> DM conversion costs ~70 us a vector: 4 a step)
+        self._g_bounds = (ca.DM(self.lbg), ca.DM(self.ubg))
+        self._box_dm = self.solver_box(self.box)
         nlp = {"x": w, "p": P, "f": ca.dot(res, res), "g": g}
+        self._symbolic = (nlp, w, P, res, g)
         self._solvers = self._build(nlp, w, P, res, g, solver)
         self.cold_solver = self._solvers[1]
+
+    def replica(self):
+        """A copy with its own solver instances (and time-limit callback).
+
+        The NLP is shared (symbolic, immutable); the CasADi solvers are
+        built afresh (~0.1 s), so a replica can solve in another thread
+        while this one solves: a CasADi ``Function`` called from two
+        Python threads at once is not safe (measured: a segmentation
+        fault). Solutions equal this problem's bit for bit (the same
+        solver, options and inputs).
+        """
+        new = copy.copy(self)
+        new._time_limit = None
+        new._solvers = new._build(*self._symbolic, self.solver)
+        new.cold_solver = new._solvers[1]
+        return new
 
     # -- construction -----------------------------------------------------
     def _build(self, nlp, w, P, res, g, solver):
@@ -306,6 +372,17 @@ class NMPCProblem:
             ubx[i * _STAGE + NX: i * _STAGE + _STAGE] = (v_max, omega_max)
         return lbx, ubx
 
+    @staticmethod
+    def solver_box(box):
+        """`box` ``(lbx, ubx)`` as the CasADi matrices a solve passes.
+
+        Convert once per setting (:class:`~.nmpc_system._Bounds` does), not
+        per step; the values are the same doubles.
+        """
+        lbx, ubx = box
+        return (lbx if isinstance(lbx, ca.DM) else ca.DM(lbx),
+                ubx if isinstance(ubx, ca.DM) else ca.DM(ubx))
+
     # -- per step ------------------------------------------------------------
     def parameters(self, pose, u_held, ref):
         """Parameter vector: pose (3), held command (2), window (N, 4)."""
@@ -324,7 +401,8 @@ class NMPCProblem:
         """One solve from the primal guess `w0`; never raises for a failure.
 
         `box` is ``(lbx, ubx)`` from :meth:`control_box` (default the
-        problem's own bounds).
+        problem's own bounds), as arrays or, cheaper, as
+        :meth:`solver_box` made them.
 
         Multipliers start at zero: warm-starting them from the shifted
         previous solution gains nothing measurable for IPOPT and FATROP,
@@ -336,15 +414,15 @@ class NMPCProblem:
         SolveResult
         """
         solver = self.cold_solver if cold else self._solvers[0]
-        lbx, ubx = self.box if box is None else box
+        lbx, ubx = self._box_dm if box is None else self.solver_box(box)
+        lbg, ubg = self._g_bounds
         limit = None if cold else self._time_limit
         if limit is not None:
             limit.arm()
         start, cpu = time.perf_counter(), time.thread_time()
         try:
             out = solver.call({"x0": w0, "p": p, "lbx": lbx,
-                               "ubx": ubx, "lbg": self.lbg,
-                               "ubg": self.ubg})
+                               "ubx": ubx, "lbg": lbg, "ubg": ubg})
             seconds = time.perf_counter() - start
             cpu = time.thread_time() - cpu
             stats = solver.stats()
@@ -392,7 +470,7 @@ class NMPCProblem:
         """
         w_new = np.empty_like(w)
         w_new[:-_STAGE] = w[_STAGE:]
-        last_s, last_u = w[-NX:], w[-NX - NU:-NX]
-        w_new[-_STAGE:-NX] = last_u
-        w_new[-NX:] = self.predict(last_s, last_u)
+        v, om, x, y, th, _, _ = w[-NX - NU:].tolist()    # u_{N-1}, s_N
+        w_new[-_STAGE:-NX] = v, om
+        w_new[-NX:] = self._model_float(x, y, th, v, om)
         return w_new
