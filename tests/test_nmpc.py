@@ -317,7 +317,10 @@ def test_benchmark_measure_smoke():
     (rec,), (d,) = report["results"], report["nmpc"]
     assert rec["name"] == "nmpc sqp-rti solve" and rec["median_us"] > 0
     assert d["solve_ms"]["n"] == zfl.scenario("circle", T=5).H - 1
-    assert d["margin_p99_x"] > 1 and d["solver_failures"] == 0
+    # the real-time margin is a wall-time ratio: reported, never asserted
+    # against a bound (it falls below 1 on a loaded machine)
+    assert math.isfinite(d["margin_p99_x"]) and d["margin_p99_x"] > 0
+    assert d["solver_failures"] == 0
     assert "sqp-rti" in bench_nmpc.format_table(report)
 
 

@@ -117,8 +117,8 @@ def _locked_branches(nonlinearity, loop, H, A, omega, w_max, gain, cycles,
         def N_of(a, nl=nl, G_M=G_M):
             return float(abs(nl.sampled_gain([a])[0])) * G_M / gain
 
-        _, found = _intersections(H, nl, A, omega, N_of, gain, w_M, w_max,
-                                  [])
+        resp, found = _intersections(H, nl, A, omega, N_of, gain, w_M,
+                                     w_max, [])
         if not any(abs(a / a_star - 1) < 1e-2 and abs(w / w_M - 1) < 1e-2
                    for a, w in found):
             continue
@@ -131,7 +131,6 @@ def _locked_branches(nonlinearity, loop, H, A, omega, w_max, gain, cycles,
                abs(c.orbit.amplitude / orbit.amplitude - 1) < 1e-6
                for c in cycles):
             continue
-        resp = _intersections(H, nl, A, omega, N_of, gain, w_M, w_max, [])[0]
         branches.append(DFBranch("locked", nl, resp,
                                  np.abs(nl.sampled_gain(A)) * G_M / gain))
         cycles.append(LimitCycle(

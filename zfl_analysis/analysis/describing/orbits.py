@@ -132,41 +132,85 @@ def _step_terms(loop):
 
 
 def _rates(applied, e):
-    """Periodic solution of ``w_{k+1} = e w_k + (1 - e) a_k``."""
-    N = applied.size
-    w0 = sum(e ** (N - 1 - j) * (1 - e) * applied[j] for j in range(N))
-    w0 /= 1 - e ** N
-    w = np.empty(N)
-    w[0] = w0
+    """Periodic solution of ``w_{k+1} = e w_k + (1 - e) a_k``.
+
+    `applied` is one period, shape (N,), or a batch of periods, shape
+    (M, N) (one per row).
+    """
+    a = np.asarray(applied, dtype=float)
+    N = a.shape[-1]
+    coef = e ** (N - 1 - np.arange(N)) * (1 - e)
+    w = np.empty(a.shape)
+    w[..., 0] = (a @ coef) / (1 - e ** N)
     for k in range(N - 1):
-        w[k + 1] = e * w[k] + (1 - e) * applied[k]
+        w[..., k + 1] = e * w[..., k] + (1 - e) * a[..., k]
     return w
 
 
 def _rotate(v, shift):
-    """``np.roll(v, shift)`` of a 1-D array, without its generic overhead.
+    """``np.roll(v, shift, axis=-1)``, without its generic overhead.
 
-    The root search calls :func:`_residual` tens of thousands of times on
-    2-12 samples, where ``np.roll`` costs more than the arithmetic; the
-    values are the same (a copy in the same order).
+    The root search evaluates :func:`_residual_rows` thousands of times
+    on 2-12 samples, where ``np.roll`` costs more than the arithmetic;
+    the values are the same (a copy in the same order).
     """
-    k = shift % v.size
-    return v.copy() if k == 0 else np.concatenate((v[-k:], v[:-k]))
+    k = shift % v.shape[-1]
+    return v.copy() if k == 0 else np.concatenate((v[..., -k:], v[..., :-k]),
+                                                  axis=-1)
 
 
-def _residual(x, F, loop):
+def _residual_rows(X, F, loop):
+    """``x_{k+1} - map(x_k)`` of every row of `X`, shape (M, N).
+
+    The nonlinearity is called once for all ``M N`` samples (it is
+    elementwise, and a fuzzy map pays a fixed cost per call).
+    """
     h, d = loop.h, loop.delay
-    u = np.asarray(F(x), dtype=float)
+    u = np.asarray(F(X.ravel()), dtype=float).reshape(X.shape)
     applied = _rotate(u, d)
     step = h * applied
     if loop.lag > 0:
         e, c = _step_terms(loop)
         w = _rates(applied, e)
         step = step + (w - applied) * c
-    return _rotate(x, -1) - x + step
+    return _rotate(X, -1) - X + step
+
+
+def _residual(x, F, loop):
+    return _residual_rows(np.asarray(x, dtype=float)[None, :], F, loop)[0]
+
+
+#: MINPACK's forward-difference step for hybrd with scipy's default
+#: ``epsfcn`` (machine epsilon): ``sqrt(eps) |x_j|``, or ``sqrt(eps)`` at 0.
+_FD_EPS = math.sqrt(np.finfo(float).eps)
+
+
+def _jacobian(x, F, loop):
+    """The forward-difference Jacobian of :func:`_residual`, in one F call.
+
+    Exactly the difference quotients MINPACK's ``hybrd`` forms itself
+    (``fdjac1``: step ``sqrt(eps) |x_j|``, ``sqrt(eps)`` where ``x_j =
+    0``, one column per perturbed sample), so ``root(..., jac=)`` takes
+    the same path as without it; but the base point and the ``N``
+    perturbed points are evaluated as one batch of ``N + 1`` rows
+    instead of ``N + 1`` calls.
+    """
+    x = np.asarray(x, dtype=float)
+    n = x.size
+    steps = _FD_EPS * np.abs(x)
+    steps[steps == 0.0] = _FD_EPS
+    X = np.repeat(x[None, :], n + 1, axis=0)
+    X[1 + np.arange(n), np.arange(n)] += steps
+    R = _residual_rows(X, F, loop)
+    return ((R[1:] - R[0]) / steps[:, None]).T
 
 
 def _slope(F, x):
+    # scalar calls on purpose: a fuzzy map's array path can differ from
+    # its scalar path in the last bit, which this difference quotient
+    # magnifies to ~1e-10 in the multipliers -- enough to move a
+    # multiplier across the flip test of orbit_of_cycle in a marginal
+    # case (zfl, p = 2, h = 0.05 s, D = 0.1 m, one-sample delay)
     eps = 1e-7 * max(1.0, abs(x))
     return (float(F(x + eps)) - float(F(x - eps))) / (2 * eps)
 
@@ -233,7 +277,7 @@ def periodic_orbit(nonlinearity, loop, guess, tol=1e-10):
     best_res = float(np.max(np.abs(_residual(x0, F, loop))))
     if best_res > tol:
         sol = root(_residual, x0, args=(F, loop), method="hybr",
-                   options={"xtol": 1e-14})
+                   jac=_jacobian, options={"xtol": 1e-14})
         res = float(np.max(np.abs(_residual(sol.x, F, loop))))
         if res < best_res:
             best, best_res = sol.x, res
