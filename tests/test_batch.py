@@ -67,7 +67,7 @@ def test_a_full_length_high_noise_batch_equals_zfl_run():
 
 
 @pytest.mark.xdist_group("batch_fallback")
-def test_nmpc_through_the_row_fallback_equals_zfl_run():
+def test_nmpc_lockstep_equals_zfl_run():
     sc = _short("line", T=1.5)
     res = zfl.run_batch("nmpc", sc, seeds=[0, 1], noise=["low", "high"])
     for i, noise in enumerate(["low", "high"]):
@@ -78,7 +78,7 @@ def test_nmpc_through_the_row_fallback_equals_zfl_run():
 
 
 @pytest.mark.xdist_group("batch_fallback")
-def test_p3dx_plant_through_the_row_fallback_equals_zfl_run():
+def test_p3dx_plant_lockstep_equals_zfl_run():
     pytest.importorskip("mujoco")
     sc = _short("circle", T=1.0)
     res = zfl.run_batch("zfl", sc, seeds=[0, 1], noise="high", plant="p3dx")
@@ -239,9 +239,14 @@ def test_blocks_offer_the_batch_protocol():
             "kanayama", "purepursuit", "flpid") else {}))
         assert isinstance(ctrl, HasBatch), name
     assert isinstance(zfl.unicycle(dt=0.05), HasBatch)
+    # NMPC and the MuJoCo plant have their own lock-step evaluators
     nmpc = zfl.controller("nmpc", scenario=_short("line", T=1.0))
-    assert not isinstance(nmpc, HasBatch)
-    assert isinstance(batch_evaluator(nmpc, 2, [{}, {}]), RowwiseBatch)
+    assert isinstance(nmpc, HasBatch)
+    assert not isinstance(batch_evaluator(nmpc, 2, [{}, {}]), RowwiseBatch)
+    # a system without batch() (an interconnect) gets the row fallback
+    composed = zfl.controller("zfl", composed=True)
+    assert not isinstance(composed, HasBatch)
+    assert isinstance(batch_evaluator(composed, 2, [{}, {}]), RowwiseBatch)
 
 
 @pytest.mark.parametrize("name", ["zfl", "fl1", "fl2"])

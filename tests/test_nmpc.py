@@ -382,8 +382,10 @@ def test_default_caps_and_their_options():
     ctrl = zfl.controller("nmpc", scenario=sc, solver="fatrop")
     assert ctrl.options["max_iter"] == 300            # FATROP's tuned cap
     assert ctrl.options["max_iter_cold"] == 200       # IPOPT's, cold start
-    assert ctrl.options["max_cpu_time"] == sc.h       # the control period
-    assert ctrl.options["max_wall_time"] == 20 * sc.h
+    # backstops, not the period: a cap that binds makes results depend on
+    # the machine's load (method.md §14)
+    assert ctrl.options["max_cpu_time"] == 10 * sc.h
+    assert ctrl.options["max_wall_time"] == 30.0
     assert ctrl.options["warn_failure_share"] == 0.05
     with pytest.raises(ValueError, match="'sqp-rti' takes one SQP iteration"):
         zfl.controller("nmpc", scenario=sc, solver="sqp-rti", max_iter=5)

@@ -150,12 +150,14 @@ def nmpc(*, scenario=None, dt=None, horizon=20, solver="ipopt",
         start keeps 200 iterations (capped lower the controller would
         never start); the time caps apply to it too.
     max_cpu_time : float, optional
-        CPU-time cap of each solve, s (default the sample time ``h``: a
-        step's computation fits in the step). Not available for FATROP,
-        which is bounded by `max_iter`.
+        CPU-time cap of each solve, s (default ``10 h``, a backstop; the
+        sample time ``h`` emulates a real-time controller whose late solves
+        fail, at the price of results that depend on the machine). Not
+        available for FATROP, which is bounded by `max_iter`.
     max_wall_time : float, optional
-        Wall-time cap of each solve, s (default ``20 h``, a backstop that
-        binds only on a stalled machine; see :mod:`.nmpc_limits`).
+        Wall-time cap of each solve, s (default 30 s, a backstop against a
+        hung solve that no solve of the paper's runs comes near; see
+        :mod:`.nmpc_limits`).
     warn_failure_share : float in [0, 1], default 0.05
         ``zfl.run`` (:meth:`NMPCController.run_statistics`) warns when
         more than this share of a run's solves failed.
@@ -271,10 +273,10 @@ SPECS = (
                    "solver's)", kind="int", low=1, high=MAX_ITER_LIMIT,
                    allow_none=True),
             Option("max_cpu_time", "CPU-time cap of each solve, s (None: "
-                   "h)", kind="float", low=0.0, high=SOLVE_TIME_LIMIT,
+                   "10 h)", kind="float", low=0.0, high=SOLVE_TIME_LIMIT,
                    open_low=True, allow_none=True),
             Option("max_wall_time", "wall-time cap of each solve, s (None: "
-                   "20 h)", kind="float", low=0.0, high=SOLVE_TIME_LIMIT,
+                   "30 s)", kind="float", low=0.0, high=SOLVE_TIME_LIMIT,
                    open_low=True, allow_none=True),
             Option("warn_failure_share", "warn when more than this share of"
                    " the solves failed", kind="float", low=0.0, high=1.0)),

@@ -6,17 +6,27 @@ Every solve of :class:`~.nmpc_problem.NMPCProblem` is capped three ways
 - **iterations**, ``max_iter``: IPOPT's and FATROP's ``max_iter``,
   ``sqpmethod``'s ``max_iter`` (the real-time iteration keeps its one; the
   IPOPT cold start from rest keeps IPOPT's 200);
-- **CPU time of the solving thread**, ``max_cpu_time`` (default the
-  control period ``h``: the computation of a step fits in the step on a
-  dedicated core): IPOPT's ``max_cpu_time``; for ``sqpmethod`` an
-  iteration callback (:class:`TimeLimit`) that stops the solve after the
-  iteration that crossed it;
-- **wall time**, ``max_wall_time`` (default ``20 h``): IPOPT's
-  ``max_wall_time``, the same callback for ``sqpmethod``. A backstop
-  against a stalled machine, set far above any solve the paper's runs
-  need, because a wall-time cap that binds makes results depend on the
-  machine's load (measured: a 12 ms-CPU IPOPT solve took 111 ms of wall
-  time on the shared 2-core machine).
+- **CPU time**, ``max_cpu_time`` (default :data:`CPU_CAP_PERIODS` control
+  periods, ``10 h``): IPOPT's
+  ``max_cpu_time``; for ``sqpmethod`` an iteration callback
+  (:class:`TimeLimit`) that stops the solve after the iteration that
+  crossed it. Set it to the control period ``h`` to emulate a real-time
+  controller whose late solves fail;
+- **wall time**, ``max_wall_time`` (default :data:`BACKSTOP_WALL_TIME`):
+  IPOPT's ``max_wall_time``, the same callback for ``sqpmethod``.
+
+Why the default time caps are backstops, not the period [choice,
+docs/method.md §14]: a cap on a
+clock makes a simulation's result depend on the machine and its load,
+and results must be reproducible from a seed. Measured on the shared
+2-core machine at load 8-15: with a CPU cap of ``h`` and a wall cap of
+``20 h`` the high-noise circle gave IAE_D 0.713817 and 0.713943 in two
+runs (0.713793 unloaded), and a 1 s run failed 9 of 20 solves on
+``Maximum_WallTime_Exceeded``. The deterministic bound on a step's work
+is the iteration cap; the CPU backstop (10 h: 75 times the slowest warm
+IPOPT solve measured quiet, ~18 times under load) stops a runaway solve
+(GN-SQP from an unreachable start: 18.7 s a step uncapped), and the
+wall-time backstop one that hangs.
 
 FATROP (CasADi 3.8.2) has no time option and does not call iteration
 callbacks: its iteration cap bounds it (300 iterations at ~0.1-0.3 ms).
@@ -29,7 +39,8 @@ import time
 
 import casadi as ca
 
-__all__ = ["DEFAULT_MAX_ITER", "MAX_ITER_LIMIT", "TimeLimit", "status_name",
+__all__ = ["DEFAULT_MAX_ITER", "MAX_ITER_LIMIT", "CPU_CAP_PERIODS",
+           "BACKSTOP_WALL_TIME", "TimeLimit", "status_name",
            "FATROP_STATUS"]
 
 #: Iteration cap of each solver when ``max_iter`` is not given: the values
@@ -37,6 +48,11 @@ __all__ = ["DEFAULT_MAX_ITER", "MAX_ITER_LIMIT", "TimeLimit", "status_name",
 #: change. ``"sqp-rti"`` is one iteration by definition; every cold start
 #: (IPOPT) uses IPOPT's cap.
 DEFAULT_MAX_ITER = {"ipopt": 200, "fatrop": 300, "sqp": 100, "sqp-rti": 1}
+#: Default CPU-time cap of each solve, in control periods.
+CPU_CAP_PERIODS = 10
+#: Default wall-time cap of each solve, s: a backstop against a hung
+#: solve, 300 times the slowest solve of the paper's runs under load.
+BACKSTOP_WALL_TIME = 30.0
 #: Largest ``max_iter`` accepted (a sanity bound: 50 times the defaults).
 MAX_ITER_LIMIT = 10_000
 

@@ -31,7 +31,8 @@ import time
 import casadi as ca
 import numpy as np
 
-from .nmpc_limits import DEFAULT_MAX_ITER, TimeLimit, status_name
+from .nmpc_limits import (BACKSTOP_WALL_TIME, CPU_CAP_PERIODS,
+                          DEFAULT_MAX_ITER, TimeLimit, status_name)
 
 __all__ = ["SOLVERS", "DYNAMICS", "DEFAULT_WEIGHTS", "NMPCProblem",
            "SolveResult"]
@@ -209,7 +210,10 @@ class NMPCProblem:
         never start.
     max_cpu_time, max_wall_time : float, optional
         CPU-time (solving thread) and wall-time caps of each solve, s
-        (default `h` and ``20 h``); see :mod:`.nmpc_limits`.
+        (default ``CPU_CAP_PERIODS * h`` and
+        :data:`~.nmpc_limits.BACKSTOP_WALL_TIME` s: backstops far above any
+        solve of the paper's runs, so results do not depend on the
+        machine's load); see :mod:`.nmpc_limits`.
 
     Attributes
     ----------
@@ -228,8 +232,9 @@ class NMPCProblem:
             "max_iter": (DEFAULT_MAX_ITER[solver] if solver == "sqp-rti"
                          or max_iter is None else int(max_iter)),
             "max_iter_cold": DEFAULT_MAX_ITER["ipopt"],
-            "max_cpu_time": h if max_cpu_time is None else float(max_cpu_time),
-            "max_wall_time": (20.0 * h if max_wall_time is None
+            "max_cpu_time": (CPU_CAP_PERIODS * h if max_cpu_time is None
+                             else float(max_cpu_time)),
+            "max_wall_time": (BACKSTOP_WALL_TIME if max_wall_time is None
                               else float(max_wall_time))}
         self._time_limit = None
         self.v_max, self.omega_max, self.wheel = v_max, omega_max, wheel
