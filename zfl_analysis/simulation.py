@@ -230,6 +230,62 @@ class _MonitorBatch:
         return np.column_stack([D, phi, U[:, 0], U[:, 1]])
 
 
+class BusLayout:
+    """Where every signal and state of a closed loop lives, from :data:`WIRING`.
+
+    Signals live on one "bus" vector: the loop's inputs, then each block's
+    outputs (in the order of evaluation), then a constant 0 for block
+    inputs the wiring leaves open (as the interconnect does); states are
+    laid out as in the interconnect (its syslist order). The per-run and
+    the lock-step simulators share it.
+
+    Attributes
+    ----------
+    zero, size : int
+        Index of the constant 0; length of the bus.
+    nstates : int
+    states : dict of str -> slice
+        Each block's states in the loop state.
+    outputs_of : dict of str -> slice
+        Each block's outputs on the bus.
+    loop_outputs : ndarray of int
+        Bus indices of the loop's outputs (:data:`OUTPUT_WIRING`).
+    """
+
+    def __init__(self, loop):
+        self.blocks = blocks = loop.blocks
+        self._bus = bus = {("loop", s): i for i, s in enumerate(LOOP_INPUTS)}
+        at = len(LOOP_INPUTS)
+        self.outputs_of = {}
+        for b in _ORDER:
+            labels = blocks[b].output_labels
+            self.outputs_of[b] = slice(at, at + len(labels))
+            bus.update({(b, s): at + j for j, s in enumerate(labels)})
+            at += len(labels)
+        self.zero, self.size = at, at + 1
+        self._source = {(b, s): src for b, signals, src in WIRING
+                        for s in signals}
+        self.states, at = {}, 0
+        for b in ("controller", "plant", "monitor"):
+            self.states[b] = slice(at, at + blocks[b].nstates)
+            at += blocks[b].nstates
+        self.nstates = at
+        self.loop_outputs = np.array(
+            [bus[(b, s)] for _, b, s in OUTPUT_WIRING], dtype=int)
+
+    def ordered(self):
+        """``(block name, system)`` in the order of evaluation."""
+        return [(b, self.blocks[b]) for b in _ORDER]
+
+    def gather(self, block):
+        """Bus indices of `block`'s inputs, in its input order."""
+        source = self._source
+        return np.array(
+            [self._bus[(source[(block, s)], s)] if (block, s) in source
+             else self.zero for s in self.blocks[block].input_labels],
+            dtype=int)
+
+
 class _FusedLoop:
     """Per-step evaluation plan of a closed loop, from :data:`WIRING`.
 
@@ -242,37 +298,16 @@ class _FusedLoop:
     """
 
     def __init__(self, loop, params=None):
-        blocks = loop.blocks
-        bus = {("loop", s): i for i, s in enumerate(LOOP_INPUTS)}
-        at = len(LOOP_INPUTS)
-        out_slices = {}
-        for b in _ORDER:
-            labels = blocks[b].output_labels
-            out_slices[b] = slice(at, at + len(labels))
-            bus.update({(b, s): at + j for j, s in enumerate(labels)})
-            at += len(labels)
-        self.zero = at
-        self.size = at + 1
-        source = {(b, s): src for b, signals, src in WIRING for s in signals}
+        layout = BusLayout(loop)
+        self.zero, self.size, self.nstates = (layout.zero, layout.size,
+                                              layout.nstates)
         # python-control's rule: the block's own params, then the
         # interconnect's (the union of all blocks'), then the call's
         shared = dict(loop.system.params, **(params or {}))
-        # states are laid out as in the interconnect: in its syslist order
-        offsets, at = {}, 0
-        for b in ("controller", "plant", "monitor"):
-            offsets[b] = slice(at, at + blocks[b].nstates)
-            at += blocks[b].nstates
-        self.nstates = at
-        self.plan = []
-        for b in _ORDER:
-            sys = blocks[b]
-            gather = np.array(
-                [bus[(source[(b, s)], s)] if (b, s) in source else self.zero
-                 for s in sys.input_labels], dtype=int)
-            self.plan.append((sys, offsets[b], gather, out_slices[b],
-                              dict(sys.params, **shared)))
-        self.outputs = np.array([bus[(b, s)] for _, b, s in OUTPUT_WIRING],
-                                dtype=int)
+        self.plan = [(sys, layout.states[b], layout.gather(b),
+                      layout.outputs_of[b], dict(sys.params, **shared))
+                     for b, sys in layout.ordered()]
+        self.outputs = layout.loop_outputs
 
     def run(self, timepts, U, X0):
         T = len(timepts)

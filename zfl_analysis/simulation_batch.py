@@ -16,7 +16,7 @@ their bounds).
 import numpy as np
 
 from .signals import LOOP_INPUTS
-from .simulation import OUTPUT_WIRING, WIRING, _ORDER
+from .simulation import BusLayout
 from .systems.batch import batch_evaluator
 
 __all__ = ["FusedBatchLoop"]
@@ -41,38 +41,19 @@ class FusedBatchLoop:
     """
 
     def __init__(self, loop, params):
-        blocks = loop.blocks
+        layout = BusLayout(loop)
         self.n = n = len(params)
-        bus = {("loop", s): i for i, s in enumerate(LOOP_INPUTS)}
-        at = len(LOOP_INPUTS)
-        out_slices = {}
-        for b in _ORDER:
-            labels = blocks[b].output_labels
-            out_slices[b] = slice(at, at + len(labels))
-            bus.update({(b, s): at + j for j, s in enumerate(labels)})
-            at += len(labels)
-        self.zero = at
-        self.size = at + 1
-        source = {(b, s): src for b, signals, src in WIRING for s in signals}
+        self.zero, self.size, self.nstates = (layout.zero, layout.size,
+                                              layout.nstates)
         shared = [dict(loop.system.params, **(p or {})) for p in params]
-        offsets, at = {}, 0
-        for b in ("controller", "plant", "monitor"):
-            offsets[b] = slice(at, at + blocks[b].nstates)
-            at += blocks[b].nstates
-        self.nstates = at
         self.plan, self.evaluators = [], {}
-        for b in _ORDER:
-            sys = blocks[b]
-            gather = np.array(
-                [bus[(source[(b, s)], s)] if (b, s) in source else self.zero
-                 for s in sys.input_labels], dtype=int)
+        for b, sys in layout.ordered():
             evaluator = batch_evaluator(
                 sys, n, [dict(sys.params, **p) for p in shared])
             self.evaluators[b] = evaluator
-            self.plan.append((evaluator, offsets[b], gather, out_slices[b],
-                              sys.nstates))
-        self.outputs = np.array([bus[(b, s)] for _, b, s in OUTPUT_WIRING],
-                                dtype=int)
+            self.plan.append((evaluator, layout.states[b], layout.gather(b),
+                              layout.outputs_of[b], sys.nstates))
+        self.outputs = layout.loop_outputs
 
     def run(self, timepts, U, X0):
         """Simulate the N loops.

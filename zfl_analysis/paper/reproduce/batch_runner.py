@@ -10,9 +10,7 @@ ground-speed metrics included, to 1e-12: the batch's runs equal
 import time
 
 from ...batch import run_batch
-from .grid import TaskResult
-from .runner import _host
-from .transient import UNITS, ground_speed_metrics, transient_metrics
+from .runner import task_result
 
 __all__ = ["run_tasks_batched", "batch_key"]
 
@@ -77,18 +75,5 @@ def run_tasks_batched(tasks):
                     options=[_split(t)[1] for t in tasks],
                     plant=run_kw.pop("plant", None) or "unicycle", **run_kw)
     seconds = (time.perf_counter() - start) / len(tasks)
-    host = _host()
-    out = []
-    for i, task in enumerate(tasks):
-        r = res[i]
-        t = r.response.time
-        x_err = r.signal("xr_out") - r.signal("x")
-        y_err = r.signal("yr_out") - r.signal("y")
-        metrics, statistics = {}, {}
-        for key, value in r.metrics.items():
-            (metrics if key in UNITS else statistics)[key] = float(value)
-        metrics.update(transient_metrics(t, x_err, y_err))
-        metrics.update(ground_speed_metrics(t, r.signal("x"), r.signal("y")))
-        out.append(TaskResult(task, metrics, statistics,
-                              r if task.keep else None, seconds, host))
-    return out
+    return [task_result(task, res[i], seconds)
+            for i, task in enumerate(tasks)]

@@ -30,6 +30,13 @@ def run_task(task):
     start = time.perf_counter()
     res = run(task.controller, task.scenario, noise=task.noise,
               seed=task.seed, **task.options())
+    return task_result(task, res, time.perf_counter() - start)
+
+
+def task_result(task, res, seconds):
+    """The :class:`TaskResult` of `task` from its run `res` (a RunResult):
+    the run's metrics (tracking metrics, then transient and ground-speed
+    ones) apart from what else the controller reports."""
     t = res.response.time
     x_err = res.signal("xr_out") - res.signal("x")
     y_err = res.signal("yr_out") - res.signal("y")
@@ -39,8 +46,7 @@ def run_task(task):
     metrics.update(transient_metrics(t, x_err, y_err))
     metrics.update(ground_speed_metrics(t, res.signal("x"), res.signal("y")))
     return TaskResult(task, metrics, statistics,
-                      res if task.keep else None,
-                      time.perf_counter() - start, _host())
+                      res if task.keep else None, seconds, _host())
 
 
 # --------------------------------------------------------------- progress
