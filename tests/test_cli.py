@@ -245,6 +245,8 @@ SMALL = ["--quick", "--controllers", "fl1", "--scenarios", "line",
     (["reproduce", "--scenarios", "line,oval"], "oval"),
     (["reproduce", "--seeds", "0"], "0"),
     (["reproduce", "--jobs", "0"], "0"),
+    (["reproduce", "--batch-size", "0"], "0"),
+    (["reproduce", "--plant", "p3dx", "--batch-size", "2"], "--batch-size"),
     (["frobnicate"], "frobnicate"),
     ([], "COMMAND"),
 ])

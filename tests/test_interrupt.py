@@ -39,15 +39,17 @@ HANG_GUARD = 20
 #: Seconds to wait for the line that marks the moment to interrupt.
 LINE_GUARD = 240
 
+# --batch-size 1: one run per lock-step chunk, so the grid has 22 tasks
+# to interrupt (whole chunks would finish it in a few of them)
 SMALL = ["--quick", "--controllers", "zfl,fl1", "--scenarios", "line",
-         "--seeds", "2"]
+         "--seeds", "2", "--batch-size", "1"]
 RUNS = 22             # sim 10 + real robot 10 + omega_rpm 2
 #: What the SMALL grid writes (controllers zfl, fl1; scenario line).
 WRITTEN = (["metrics.csv", "metrics_real_robot.csv", "metrics_omega_rpm.csv",
             "run_statistics.csv", "summary.md", "summary_real_robot.md",
             "statistics.csv", "statistics.md", "statistics_real_robot.csv",
             "statistics_real_robot.md", "omega_max_ablation.md", "claims.md",
-            "README.md"]
+            "timings.csv", "README.md"]
            + [f"{stem}.{ext}" for stem in (
                "fig05_membership_functions", "fig07_scenarios",
                "fig08_tracking_line", "fig13_metrics_noise_free",
@@ -215,7 +217,8 @@ def test_ctrl_c_inside_an_nmpc_solve_in_process(out):
     folder, before = out
     status, after = interrupt(["reproduce", "--quick", "--controllers",
                                "nmpc", "--scenarios", "line", "--seeds", "1",
-                               "--jobs", "1", "--out", folder], r"^\[1/\d+\]")
+                               "--batch-size", "1", "--jobs", "1", "--out",
+                               folder], r"^\[1/\d+\]")
     assert_one_line(status, after, r"during the grid \(\d+/\d+ runs "
                     rf"done\); {untouched(folder, before)}")
     assert tree(folder) == before

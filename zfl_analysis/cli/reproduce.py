@@ -1,5 +1,6 @@
 """``zfl-analysis reproduce``: the paper's experiment grids, tables, claims, figures."""
 from ..paper.reproduce import QUICK, SchedulerError, reproduce
+from ..paper.reproduce.chunks import MAX_RUNS
 from .common import (UserError, check_controllers, check_scenario,
                      grid_errors, name_list, positive_int)
 from . import reproduce_p3dx
@@ -33,6 +34,9 @@ def add_parser(sub):
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the grid on a Dask distributed cluster, e.g. "
                    "tcp://host:8786 (needs zfl_analysis[dask])")
+    p.add_argument("--batch-size", type=positive_int, metavar="N",
+                   help="most runs stepped together in one lock-step batch "
+                   f"(default {MAX_RUNS}; results do not depend on it)")
     p.add_argument("--quick", action="store_true",
                    help="a small grid, for smoke tests and CI")
     p.add_argument("--plant", default="unicycle", choices=("unicycle", "p3dx"),
@@ -45,6 +49,9 @@ def add_parser(sub):
 def command(args):
     """Run the grids and print where the time went; returns the exit status."""
     if args.plant == "p3dx":
+        if args.batch_size is not None:
+            raise UserError("--batch-size applies to the kinematic grid; "
+                            "--plant p3dx runs one task per run")
         return reproduce_p3dx.command(args)
     controllers = check_controllers(args.controllers) if args.controllers else None
     scenarios = None
@@ -56,7 +63,8 @@ def command(args):
         with grid_errors(args.out):
             summary = reproduce(args.out, controllers, scenarios, seeds,
                                 jobs=args.jobs, scheduler=args.scheduler,
-                                quick=args.quick)
+                                quick=args.quick,
+                                batch_size=args.batch_size or MAX_RUNS)
     except ImportError as exc:
         raise UserError(str(exc)) from None
     except SchedulerError as exc:

@@ -11,7 +11,7 @@ from ..catalog import (default_controllers, default_scenarios, is_extra,
                        scenario_title, tracking_figure_number)
 from .ablation import write_ablation_md
 from .figure_files import FIGURE_FORMATS, draw_figures, tracking_stem
-from .chunks import run_grid_chunked
+from .chunks import MAX_RUNS, run_grid_chunked
 from .grid import CONFIGS, QUICK, build_tasks
 from .runner import (close_client, dask_executor, make_progress, rows_of,
                      run_grid)
@@ -23,7 +23,8 @@ from .tables import (TIMINGS_FILE, write_metrics_csv, write_run_statistics,
 def reproduce(out="paper_figures", controllers=None, scenarios=None,
               seeds=10, jobs=None, executor=None, scheduler=None,
               quick=False, progress=None, configs=tuple(CONFIGS),
-              formats=FIGURE_FORMATS, run_options=None, figures=True):
+              formats=FIGURE_FORMATS, run_options=None, figures=True,
+              batch_size=MAX_RUNS):
     """Run the grids and write every table, statistic, claim and figure.
 
     Parameters
@@ -64,6 +65,10 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
         Extra ``zfl.run`` options for every task (e.g. a plant name).
     figures : bool
         Draw the figures.
+    batch_size : int, default 64
+        Most runs of one lock-step chunk (:func:`~.chunks.chunk_tasks`):
+        results do not depend on it; smaller chunks spread a small grid
+        over more workers (and progress lines come per chunk).
 
     Returns
     -------
@@ -123,7 +128,7 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
             t0 = time.perf_counter()
             # lock-step chunks of runs that share a closed loop
             results = run_grid_chunked(flat, executor=executor, jobs=jobs,
-                                       progress=bar)
+                                       progress=bar, max_runs=batch_size)
             grid_seconds = time.perf_counter() - t0
         except BaseException:
             # end the bar's line, so the error starts on its own line
