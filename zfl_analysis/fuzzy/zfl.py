@@ -346,20 +346,10 @@ class ZFLInference:
         Observations are in the rule base's units and assumed finite (the
         public :class:`~zfl_analysis.maps.FuzzyMap` checks them).
         """
-        X = np.asarray(X, dtype=float)
-        out = np.empty((X.shape[0], self._n_out))
-        moments = self._moments
-        buffer = np.empty((self.rule_base.n_rules, min(_CHUNK, len(X))))
-        for start in range(0, X.shape[0], _CHUNK):
-            Xc = X[start:start + _CHUNK]
-            d = [t.distances_of_inputs(Xc[:, j])
-                 for j, t in enumerate(self._inputs)]
-            f = self._weights_t(d, out=buffer[:, :len(Xc)])
-            # (N, n) @ (n, 2p+1) with the weights' transposed view: this
-            # BLAS shape stays single-threaded, so it does not stall when
-            # the other core is busy (the (2p+1, n) @ (n, N) form did)
-            out[start:start + _CHUNK] = self._defuzzify(f.T @ moments)
-        return out
+        # (N, n) @ (n, 2p+1) with the weights' transposed view: this BLAS
+        # shape stays single-threaded, so it does not stall when the other
+        # core is busy (the (2p+1, n) @ (n, N) form did)
+        return self._chunked(X, lambda f, moments: f.T @ moments)
 
     def evaluate_rows(self, X):
         """As :meth:`__call__`, but each row bit-identical to :meth:`evaluate_one`.
@@ -380,6 +370,13 @@ class ZFLInference:
         -------
         ndarray, shape (N, p)
         """
+        return self._chunked(
+            X, lambda f, moments: np.matmul(f.T[:, None, :], moments)[:, 0])
+
+    def _chunked(self, X, weighted_sums):
+        """Outputs for X (N, m) in chunks of :data:`_CHUNK` rows, the
+        weighted sums ``weighted_sums(f, moments) -> (N, 2p+1)`` of the
+        transposed weights f (n, N)."""
         X = np.asarray(X, dtype=float)
         out = np.empty((X.shape[0], self._n_out))
         moments = self._moments
@@ -389,8 +386,8 @@ class ZFLInference:
             d = [t.distances_of_inputs(Xc[:, j])
                  for j, t in enumerate(self._inputs)]
             f = self._weights_t(d, out=buffer[:, :len(Xc)])
-            sums = np.matmul(f.T[:, None, :], moments)[:, 0]
-            out[start:start + _CHUNK] = self._defuzzify(sums)
+            out[start:start + _CHUNK] = self._defuzzify(
+                weighted_sums(f, moments))
         return out
 
     def evaluate_one(self, x):

@@ -4,8 +4,8 @@ import time
 from pathlib import Path
 
 from ...scenarios import scenario as make_scenario
-from ..reproduce.runner import (close_client, dask_executor, make_progress,
-                                run_grid)
+from ..reproduce.runner import make_progress, run_grid
+from ..reproduce.execution import grid_on_executor
 from ..reproduce.staging import StagedOutput
 from .grids import comparison_files, sec_v_files
 from .tasks import build_p3dx_tasks, p3dx_task_cost, run_p3dx_task
@@ -82,30 +82,13 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
     # interrupted or failed run leaves `out` (and its other files) as it was.
     with StagedOutput(out, note, "zfl-analysis reproduce --plant p3dx") \
             as stage:
-        client = None
-        try:
-            if executor is None and scheduler:
-                stage.phase = f"while connecting to the scheduler {scheduler}"
-                client, executor = dask_executor(scheduler)
-            where = ("dask " + scheduler if scheduler else
-                     type(executor).__name__ if executor else
-                     f"{jobs} local process(es)" if jobs > 1
-                     else "in-process")
-            stage.phase = "during the p3dx grids"
-            note(f"p3dx grids: {len(flat)} runs on {where}")
-            t0 = time.perf_counter()
-            results = run_grid(flat, executor=executor, jobs=jobs,
-                               progress=bar, runner=run_p3dx_task,
-                               cost=p3dx_task_cost)
-            grid_seconds = time.perf_counter() - t0
-        except BaseException:
-            # end the bar's line, so the error starts on its own line
-            getattr(bar, "close", lambda: None)()
-            if client is not None:
-                close_client(client, abandoned=True)
-            raise
-        if client is not None:
-            close_client(client)
+        results, where, grid_seconds = grid_on_executor(
+            stage, lambda ex: run_grid(
+                flat, executor=ex, jobs=jobs, progress=bar,
+                runner=run_p3dx_task, cost=p3dx_task_cost),
+            n_runs=len(flat), executor=executor, scheduler=scheduler,
+            jobs=jobs, bar=bar, note=note, phase="during the p3dx grids",
+            label="p3dx grids")
         by_grid, k = {}, 0
         for name, tasks in grids.items():
             by_grid[name] = results[k:k + len(tasks)]

@@ -12,9 +12,9 @@ from ..catalog import (default_controllers, default_scenarios, is_extra,
 from .ablation import write_ablation_md
 from .figure_files import FIGURE_FORMATS, draw_figures, tracking_stem
 from .chunks import MAX_RUNS, run_grid_chunked
+from .execution import grid_on_executor
 from .grid import CONFIGS, QUICK, build_tasks
-from .runner import (close_client, dask_executor, make_progress, rows_of,
-                     run_grid)
+from .runner import make_progress, rows_of
 from .staging import MARKER_PREFIX, StagedOutput
 from .tables import (TIMINGS_FILE, write_metrics_csv, write_run_statistics,
                      write_statistics, write_summary_md, write_timings)
@@ -114,30 +114,14 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
     # Everything is written into stage.dir and moved into `out` only when
     # complete: an interrupted or failed run leaves `out` as it was.
     with StagedOutput(out, note, "zfl-analysis reproduce") as stage:
-        client = None
-        try:
-            if executor is None and scheduler:
-                stage.phase = f"while connecting to the scheduler {scheduler}"
-                client, executor = dask_executor(scheduler)
-            where = ("dask " + scheduler if scheduler else
-                     type(executor).__name__ if executor else
-                     f"{jobs} local process(es)" if jobs > 1
-                     else "in-process")
-            stage.phase = "during the grid"
-            note(f"grid: {len(flat)} runs on {where}")
-            t0 = time.perf_counter()
-            # lock-step chunks of runs that share a closed loop
-            results = run_grid_chunked(flat, executor=executor, jobs=jobs,
-                                       progress=bar, max_runs=batch_size)
-            grid_seconds = time.perf_counter() - t0
-        except BaseException:
-            # end the bar's line, so the error starts on its own line
-            getattr(bar, "close", lambda: None)()
-            if client is not None:
-                close_client(client, abandoned=True)
-            raise
-        if client is not None:
-            close_client(client)
+        # lock-step chunks of runs that share a closed loop
+        results, where, grid_seconds = grid_on_executor(
+            stage, lambda ex: run_grid_chunked(
+                flat, executor=ex, jobs=jobs, progress=bar,
+                max_runs=batch_size),
+            n_runs=len(flat), executor=executor, scheduler=scheduler,
+            jobs=jobs, bar=bar, note=note, phase="during the grid",
+            label="grid")
         stage.phase = "while writing the tables"
         files, verdicts, stats_seconds, fig_seconds = _outputs(
             stage, results, tasks, configs, controllers, scenarios, seeds,
