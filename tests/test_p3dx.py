@@ -380,11 +380,13 @@ def test_reproduce_plant_p3dx_smoke(tmp_path, capsys):
 
 
 def test_p3dx_grid_does_not_depend_on_the_number_of_jobs(tmp_path):
-    """``reproduce --plant p3dx`` runs its tasks through reproduce's
-    executors: one process and two local processes write the same files,
-    and the progress counts every run."""
+    """``reproduce --plant p3dx`` runs its distinct runs through
+    reproduce's executors: one process (chunks of up to 8 runs) and two
+    local processes (one run per chunk) write the same files, and the
+    progress counts every distinct run."""
     from zfl_analysis.paper.p3dx_experiments import (build_p3dx_tasks,
                                                      reproduce_p3dx)
+    from zfl_analysis.paper.p3dx_experiments.runs import run_spec
 
     class Count:
         def __init__(self):
@@ -398,18 +400,23 @@ def test_p3dx_grid_does_not_depend_on_the_number_of_jobs(tmp_path):
             self.lines.append(text)
 
     args = (["fl1"], ["line"], 1)
-    n_runs = sum(len(v) for v in build_p3dx_tasks(*args).values())
+    distinct = {run_spec(t) for v in build_p3dx_tasks(*args).values()
+                for t in v}
     one = reproduce_p3dx(tmp_path / "one", *args, jobs=1, progress=False)
     counted = Count()
-    two = reproduce_p3dx(tmp_path / "two", *args, jobs=2, progress=counted)
-    assert one["runs"] == two["runs"] == n_runs == counted.done
+    two = reproduce_p3dx(tmp_path / "two", *args, jobs=2, progress=counted,
+                         max_runs=1)
+    assert one["distinct"] == two["distinct"] == len(distinct) \
+        == counted.done
     assert two["executor"] == "2 local process(es)"
-    assert any(label.startswith("sensitivity: ") for label in counted.labels)
+    assert any("(friction 0.6)" in label for label in counted.labels)
     names = sorted(p.name for p in one["files"])
     assert names == sorted(p.name for p in two["files"])
+    assert "p3dx_timings.csv" in names           # wall clock: may differ
     for name in names:
-        assert ((tmp_path / "one" / name).read_bytes()
-                == (tmp_path / "two" / name).read_bytes()), name
+        if name != "p3dx_timings.csv":
+            assert ((tmp_path / "one" / name).read_bytes()
+                    == (tmp_path / "two" / name).read_bytes()), name
     # 6 significant digits, as every table
     with open(tmp_path / "one" / "p3dx_metrics.csv", encoding="utf-8") as fh:
         values = [line.rsplit(",", 1)[1] for line in fh.read().split()[1:]]

@@ -36,10 +36,11 @@ def command(args):
     t = summary["seconds"]
     print(f"{summary['runs']} runs on the MuJoCo Pioneer 3DX and the "
           f"unicycle ({len(controllers)} controllers x {len(scenarios)} "
-          f"scenarios x noise none/low/high, {seeds} seed(s)) on "
+          f"scenarios x noise none/low/high, {seeds} seed(s); "
+          f"{summary['distinct']} distinct, each simulated once) on "
           f"{summary['executor']}: grid {t['grid']:.1f} s (simulation "
-          f"{t['simulation']:.1f} s summed over workers), total "
-          f"{t['total']:.1f} s")
+          f"{t['simulation']:.1f} s wall, {t['cpu']:.1f} s CPU summed over "
+          f"workers), total {t['total']:.1f} s")
     for path in summary["files"]:
         print(path)
     return 0

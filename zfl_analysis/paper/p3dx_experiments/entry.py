@@ -4,16 +4,19 @@ import time
 from pathlib import Path
 
 from ...scenarios import scenario as make_scenario
+from ..reproduce.grid import TaskResult
 from ..reproduce.runner import make_progress, run_grid
 from ..reproduce.execution import grid_on_executor
 from ..reproduce.staging import StagedOutput
-from .grids import comparison_files, sec_v_files
-from .tasks import build_p3dx_tasks, p3dx_task_cost, run_p3dx_task
+from .grids import comparison_files, sec_v_files, timings_file
+from .runs import MAX_RUNS, RunChunk, chunk_specs, run_chunk, run_spec
+from .tasks import build_p3dx_tasks
 
 
 # ------------------------------------------------------------------ entry
 def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
-                   jobs=None, executor=None, scheduler=None, progress=None):
+                   jobs=None, executor=None, scheduler=None, progress=None,
+                   max_runs=MAX_RUNS):
     """Run the physics-plant experiments and write their files into `out`.
 
     Parameters
@@ -39,15 +42,24 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
         Address of a Dask scheduler; needs ``dask.distributed``.
     progress : bool or Progress-like, optional
         As in :func:`~zfl_analysis.paper.reproduce.reproduce`: a bar on a
-        terminal, a few lines elsewhere, False silent.
+        terminal, a few lines elsewhere, False silent. It counts distinct
+        runs.
+    max_runs : int, default :data:`~.runs.MAX_RUNS`
+        Largest number of runs an executor receives at once (one
+        :class:`~.runs.RunChunk`: one controller build). The files do not
+        depend on it.
 
     Returns
     -------
     dict
-        ``runs``, ``rows`` (metric rows of the Sec. V grid), ``files``
-        (paths written), ``executor`` and ``seconds`` (``simulation``: run
-        time summed over workers; ``grid``: its wall time; ``total``).
-        The files do not depend on `jobs`, `executor` or `scheduler`.
+        ``runs`` (results: tasks of the three grids), ``distinct`` (runs
+        simulated: tasks that are the same run share one, :mod:`.runs`),
+        ``rows`` (metric rows of the Sec. V grid), ``files`` (paths
+        written), ``executor`` and ``seconds`` (``simulation``: run time
+        summed over workers; ``cpu``: their CPU time; ``grid``: its wall
+        time; ``total``). The files do not depend on `jobs`, `executor`,
+        `scheduler` or `max_runs`, except the wall-clock record
+        ``p3dx_timings.csv`` (not committed).
 
     Raises
     ------
@@ -72,7 +84,14 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
     start = time.perf_counter()
     grids = build_p3dx_tasks(list(controllers), list(scenarios), seeds)
     flat = [t for tasks in grids.values() for t in tasks]
-    bar = make_progress(progress, len(flat))
+    # each distinct run once (first occurrence order), kept if any of its
+    # tasks keeps it
+    specs = [run_spec(t) for t in flat]
+    keep = {}
+    for spec, task in zip(specs, flat):
+        keep[spec] = keep.get(spec, False) or task.keep
+    chunks = chunk_specs(list(keep), list(keep.values()), max_runs)
+    bar = make_progress(progress, len(keep))
 
     def note(text):
         log(text)
@@ -82,13 +101,22 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
     # interrupted or failed run leaves `out` (and its other files) as it was.
     with StagedOutput(out, note, "zfl-analysis reproduce --plant p3dx") \
             as stage:
-        results, where, grid_seconds = grid_on_executor(
+        done, where, grid_seconds = grid_on_executor(
             stage, lambda ex: run_grid(
-                flat, executor=ex, jobs=jobs, progress=bar,
-                runner=run_p3dx_task, cost=p3dx_task_cost),
-            n_runs=len(flat), executor=executor, scheduler=scheduler,
+                chunks, executor=ex, jobs=jobs, progress=bar,
+                runner=run_chunk, cost=RunChunk.cost),
+            n_runs=len(keep), executor=executor, scheduler=scheduler,
             jobs=jobs, bar=bar, note=note, phase="during the p3dx grids",
-            label="p3dx grids")
+            label=f"p3dx grids ({len(flat)} results)")
+        outcome = {s: o for chunk, outs in zip(chunks, done)
+                   for s, o in zip(chunk.specs, outs)}
+        results, first = [], set()
+        for spec, task in zip(specs, flat):
+            o = outcome[spec]
+            results.append(TaskResult(
+                task, o.metrics, o.timings, o.result if task.keep else None,
+                0.0 if spec in first else o.seconds, o.worker))
+            first.add(spec)
         by_grid, k = {}, 0
         for name, tasks in grids.items():
             by_grid[name] = results[k:k + len(tasks)]
@@ -99,10 +127,13 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
                                    list(scenarios), seeds,
                                    by_grid["comparison"],
                                    by_grid["sensitivity"])
+        files_t = [timings_file(stage.dir, list(outcome.items()))]
         stage.phase = "while moving the files into place"
-        files = stage.commit(files_v + files_c)
+        files = stage.commit(files_v + files_c + files_t)
     total = time.perf_counter() - start
-    return {"runs": len(flat), "rows": len(rows), "files": files,
-            "executor": where,
-            "seconds": {"simulation": sum(r.seconds for r in results),
+    return {"runs": len(flat), "distinct": len(keep), "rows": len(rows),
+            "files": files, "executor": where,
+            "seconds": {"simulation": sum(o.seconds
+                                          for o in outcome.values()),
+                        "cpu": sum(o.cpu_seconds for o in outcome.values()),
                         "grid": grid_seconds, "total": total}}

@@ -2,7 +2,8 @@
 
 The runs themselves are tasks (:mod:`.tasks`); this module turns their
 results, in task order, into the tables and figures: Sec. V, kinematic vs
-physics, sensitivity check.
+physics, sensitivity check; and the wall-clock record of the distinct
+runs (:func:`timings_file`, not committed).
 """
 import csv
 from collections import defaultdict
@@ -39,6 +40,27 @@ def _write_csv(path, rows, header):
 
 
 # ----------------------------------------------------------------- files
+def timings_file(out, outcomes):
+    """``p3dx_timings.csv``: each distinct run's wall and CPU seconds,
+    worker and the controller's wall-clock statistics (NMPC's solve times,
+    ms). It differs from run to run, so it is not committed
+    (``.gitignore``); the tables hold no timing.
+
+    `outcomes`: ``(RunSpec, RunOutcome)`` pairs.
+    """
+    keys = list(dict.fromkeys(k for _, o in outcomes for k in o.timings))
+    header = ("configuration", "scenario", "controller", "noise", "seed",
+              "plant", "run", "seconds", "cpu_seconds", "worker") + tuple(keys)
+    rows = [{"configuration": CONFIGURATIONS[int(s.real_robot)][0],
+             "scenario": s.scenario, "controller": s.controller,
+             "noise": s.noise, "seed": s.seed, "plant": s.plant,
+             "run": s.label, "seconds": f"{o.seconds:.4g}",
+             "cpu_seconds": f"{o.cpu_seconds:.4g}", "worker": o.worker,
+             **{k: format_value(o.timings.get(k, float("nan")))
+                for k in keys}} for s, o in outcomes]
+    return _write_csv(out / f"{PREFIX}timings.csv", rows, header)
+
+
 def _speed_limit():
     from ...systems.p3dx import p3dx_plant
 

@@ -6,25 +6,18 @@ fields) and :func:`run_p3dx_task` runs one, so the grid goes through the
 same executors as ``reproduce``'s
 (:func:`zfl_analysis.paper.reproduce.run_grid`: in-process, local
 processes, Dask) and its results do not depend on where or in which order
-the tasks ran.
+the tasks ran. The grid itself runs each *distinct* run once, in chunks
+that share the controller's set-up (:mod:`.runs`); :func:`run_p3dx_task`
+is the same code for one task.
 """
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 import functools
-import time
 
-from ...experiment import run
 from ...noise import NOISE_LEVELS
-from ...scenarios import scenario as make_scenario
-from ..catalog import step_cost
 from ..reproduce.grid import TaskResult
-from ..reproduce.runner import _host
-from .settings import CONFIGURATIONS, SENSITIVITY_VARIANTS, sec_v_options
+from .settings import CONFIGURATIONS, SENSITIVITY_VARIANTS
 
 __all__ = ["P3dxTask", "run_p3dx_task", "p3dx_task_cost", "build_p3dx_tasks"]
-
-#: Relative cost of a step on the MuJoCo plant (RK4 substeps) against the
-#: kinematic unicycle, for the order in which tasks are submitted.
-PHYSICS_COST = 20.0
 
 
 @dataclass(frozen=True)
@@ -80,39 +73,28 @@ def pioneer_wheels():
 def run_p3dx_task(task):
     """Run one :class:`P3dxTask` (top level, so executors can ship it).
 
+    The same code as the grid's chunks (:func:`~.runs.run_chunk` of the
+    task's :func:`~.runs.run_spec`), for one task.
+
     Returns
     -------
     TaskResult
-        Its metrics (floats; no statistics) and, when ``task.keep``, the
+        Its metrics (floats, without wall-clock timings), the controller's
+        timings as ``statistics`` and, when ``task.keep``, the
         :class:`~zfl_analysis.RunResult`.
     """
-    from ...systems.p3dx import p3dx_plant
+    from .runs import RunChunk, run_chunk, run_spec
 
-    start = time.perf_counter()
-    c, s = task.controller, task.scenario
-    if task.grid == "sensitivity":
-        _, options, dx = SENSITIVITY_VARIANTS[task.variant]
-        sc = make_scenario(s)
-        x0, y0, th0 = sc.initial_pose
-        sc = replace(sc, initial_pose=(x0 + dx, y0, th0))
-        res = run(c, sc, plant=p3dx_plant(dt=sc.h, **options))
-    else:
-        kwargs = dict(noise=task.noise, seed=task.seed,
-                      real_robot=task.real_robot, plant=task.plant,
-                      **(sec_v_options(c) if task.real_robot else {}))
-        if task.grid == "comparison":
-            kwargs["geometry"] = pioneer_wheels()
-        res = run(c, s, **kwargs)
-    metrics = {m: float(v) for m, v in res.metrics.items()}
-    return TaskResult(task, metrics, {}, res if task.keep else None,
-                      time.perf_counter() - start, _host())
+    o, = run_chunk(RunChunk((run_spec(task),), (task.keep,)))
+    return TaskResult(task, o.metrics, o.timings, o.result, o.seconds,
+                      o.worker)
 
 
 def p3dx_task_cost(task):
     """Relative cost of a task (steps x controller x plant)."""
-    sc = make_scenario(task.scenario, real_robot=task.real_robot)
-    return sc.H * step_cost(task.controller) * (
-        PHYSICS_COST if task.plant == "p3dx" else 1.0)
+    from .runs import run_spec
+
+    return run_spec(task).cost()
 
 
 def _seeds_of(noise, seeds):
