@@ -18,7 +18,7 @@ from .report import (_comparison_figure, _comparison_md, _lookup,
                      _sensitivity_md, _tracking)
 from .settings import (CONFIGURATIONS, CSV_HEADER, PREFIX,
                        SENSITIVITY_VARIANTS)
-from .tasks import pioneer_wheels
+from .runs import pioneer_wheels
 
 
 def _rows(metrics, scenario, controller, noise, seed):

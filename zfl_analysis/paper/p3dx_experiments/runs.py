@@ -37,7 +37,7 @@ from ..reproduce.tables import is_timing
 from .settings import SENSITIVITY_VARIANTS, sec_v_options
 
 __all__ = ["RunSpec", "RunChunk", "RunOutcome", "run_spec", "chunk_specs",
-           "run_chunk", "MAX_RUNS", "PHYSICS_COST"]
+           "run_chunk", "pioneer_wheels", "MAX_RUNS", "PHYSICS_COST"]
 
 #: Largest number of runs in a chunk: the controller is built once per
 #: chunk, and chunks this small keep the two workers busy to the end and
@@ -116,6 +116,16 @@ class RunSpec:
             PHYSICS_COST if self.plant == "p3dx" else 1.0)
 
 
+@functools.lru_cache(maxsize=None)
+def pioneer_wheels():
+    """The physics plant's wheels as a unicycle ``WheelGeometry``."""
+    from ...systems.p3dx import p3dx_plant
+    from ...systems.unicycle import WheelGeometry
+
+    g = p3dx_plant(dt=0.05).physics.geometry
+    return WheelGeometry(g.track, g.wheel_radius, g.wheel_speed_limit)
+
+
 def _plant_options(plant, geometry=None, **options):
     if plant == "unicycle":
         g = geometry
@@ -144,8 +154,6 @@ def run_spec(task):
     >>> run_spec(sec_v) == run_spec(twin)
     True
     """
-    from .tasks import pioneer_wheels
-
     c = task.controller
     if task.grid == "sensitivity":
         _, options, dx = SENSITIVITY_VARIANTS[task.variant]

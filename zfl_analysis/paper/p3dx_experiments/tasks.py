@@ -11,13 +11,14 @@ that share the controller's set-up (:mod:`.runs`); :func:`run_p3dx_task`
 is the same code for one task.
 """
 from dataclasses import dataclass
-import functools
 
 from ...noise import NOISE_LEVELS
 from ..reproduce.grid import TaskResult
+from .runs import RunChunk, pioneer_wheels, run_chunk, run_spec
 from .settings import CONFIGURATIONS, SENSITIVITY_VARIANTS
 
-__all__ = ["P3dxTask", "run_p3dx_task", "p3dx_task_cost", "build_p3dx_tasks"]
+__all__ = ["P3dxTask", "run_p3dx_task", "p3dx_task_cost", "build_p3dx_tasks",
+           "pioneer_wheels"]
 
 
 @dataclass(frozen=True)
@@ -60,16 +61,6 @@ class P3dxTask:
                 f"{self.noise} seed {self.seed} on {self.plant}")
 
 
-@functools.lru_cache(maxsize=None)
-def pioneer_wheels():
-    """The physics plant's wheels as a unicycle ``WheelGeometry``."""
-    from ...systems.p3dx import p3dx_plant
-    from ...systems.unicycle import WheelGeometry
-
-    g = p3dx_plant(dt=0.05).physics.geometry
-    return WheelGeometry(g.track, g.wheel_radius, g.wheel_speed_limit)
-
-
 def run_p3dx_task(task):
     """Run one :class:`P3dxTask` (top level, so executors can ship it).
 
@@ -83,8 +74,6 @@ def run_p3dx_task(task):
         timings as ``statistics`` and, when ``task.keep``, the
         :class:`~zfl_analysis.RunResult`.
     """
-    from .runs import RunChunk, run_chunk, run_spec
-
     o, = run_chunk(RunChunk((run_spec(task),), (task.keep,)))
     return TaskResult(task, o.metrics, o.timings, o.result, o.seconds,
                       o.worker)
@@ -92,8 +81,6 @@ def run_p3dx_task(task):
 
 def p3dx_task_cost(task):
     """Relative cost of a task (steps x controller x plant)."""
-    from .runs import run_spec
-
     return run_spec(task).cost()
 
 
