@@ -19,7 +19,13 @@ Measures, in one process:
   python-control's ``output``/``dynamics`` (what the fused simulator
   does per loop), in plant steps (loops x control periods) per second;
   the repeats of the three are taken in turn and the ratio is the median
-  of the per-repeat ratios.
+  of the per-repeat ratios;
+* the experiments' chunks -- ``reproduce --plant p3dx`` runs each distinct
+  run once, in chunks that build the controller and each plant once
+  (``paper/p3dx_experiments/runs.py``): one chunk of the NMPC's h = 1 s
+  runs on the line (both plants, 4 runs; ``fl1`` with ``--quick``)
+  against the same runs as ``zfl.run`` calls that build them each time
+  (paired repeats), in runs per second.
 
 The figure of merit is the real-time factor, simulated seconds per wall
 second (``throughput_per_s`` in "sim-s/s"); target >= 100x real time for a
@@ -118,6 +124,7 @@ def measure(quick=False):
                            sim_seconds=sc.T,
                            info={"steps_per_s": n / med}))
     results += _lockstep(zfl, sc, U, quick, repeat)
+    results += _chunks(zfl, quick, 3 if quick else 5)
     results = finish(results)
     main = results[1]
     return {"schema": SCHEMA, "quick": quick, "results": results,
@@ -184,11 +191,54 @@ def _lockstep(zfl, sc, U, quick, repeat):
     return records
 
 
+def _chunks(zfl, quick, repeat):
+    """One experiments chunk (one controller build) vs per-run builds."""
+    import time
+
+    from zfl_analysis.paper.p3dx_experiments import (build_p3dx_tasks,
+                                                     sec_v_options)
+    from zfl_analysis.paper.p3dx_experiments.runs import (
+        chunk_specs, pioneer_wheels, run_chunk, run_spec)
+
+    c = "fl1" if quick else "nmpc"
+    specs = [s for s in (run_spec(t) for t in build_p3dx_tasks(
+        [c], ["line"], 2)["comparison"]) if s.real_robot]
+    specs = specs[:2] + specs[-2:]
+    chunk, = chunk_specs(specs, [False] * len(specs))
+
+    def per_run():
+        for s in specs:
+            zfl.run(c, s.scenario, noise=s.noise, seed=s.seed,
+                    real_robot=True, plant=s.plant,
+                    geometry=pioneer_wheels(), **sec_v_options(c))
+    fns = {"per-run": per_run, "chunk": lambda: run_chunk(chunk)}
+    times = {k: [] for k in fns}
+    for fn in fns.values():
+        fn()
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            times[k].append(time.perf_counter() - t0)
+    base = f"chunk: {len(specs)} zfl.run calls ({c}, line, h=1)"
+    out = []
+    for k, ts in times.items():
+        r = result(base if k == "per-run" else
+                   f"chunk: one run_chunk of the same {len(specs)} runs",
+                   "physics", median=float(np.median(ts)), minimum=min(ts),
+                   times=ts, per_call_items=len(specs), unit="runs",
+                   baseline=None if k == "per-run" else base,
+                   info={"controller": c, "runs": len(specs)})
+        r["paired"] = True
+        out.append(r)
+    return out
+
+
 def format_table(report):
     rows = [("name", "median ms", "min ms", "x real time (median)",
              "vs unicycle", "target", "met?")]
     for r in report["results"]:
-        if r["name"].startswith("lock-step"):
+        if r["name"].startswith(("lock-step", "chunk")):
             continue
         if not r["available"]:
             rows.append((r["name"], "n/a", "", "", "", "",
@@ -211,6 +261,10 @@ def format_table(report):
               "-" if r["ratio"] is None else f"{r['ratio']:.2f}x")
              for r in report["results"]
              if r["name"].startswith("lock-step")]
+    lock += [("experiments' chunks", "runs/s (median)", "vs per-run")]
+    lock += [(r["name"], f"{r['throughput_per_s']:,.2f}",
+              "-" if r["ratio"] is None else f"{r['ratio']:.2f}x")
+             for r in report["results"] if r["name"].startswith("chunk")]
     w = [max(len(row[i]) for row in lock) for i in range(3)]
     lock_lines = ["  ".join(c.ljust(w[j]) if j == 0 else c.rjust(w[j])
                             for j, c in enumerate(row)) for row in lock]

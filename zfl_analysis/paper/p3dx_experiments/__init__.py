@@ -23,11 +23,15 @@
   The table ends with a sensitivity check (``p3dx_sensitivity.csv``): the
   noise-free 50 ms grid again with one plant parameter changed at a time.
 
-Everything is a pure function of names and seeds; nothing is cached.
+Everything is a pure function of names and seeds. Within one invocation
+a run two grids ask for is simulated once (:mod:`.runs`); nothing is kept
+between invocations. NMPC's wall-clock solve times go to
+``p3dx_timings.csv`` (not committed), not to the tables.
 
 The work is split by job: :mod:`.settings` (names, options, variants),
-:mod:`.tasks` (the runs, as tasks for ``reproduce``'s executors: local
-processes or Dask, ``--jobs`` and ``--scheduler``), :mod:`.grids` (the
+:mod:`.tasks` (the runs, as tasks: one per table row), :mod:`.runs` (the
+distinct runs behind the tasks, in chunks for ``reproduce``'s executors:
+local processes or Dask, ``--jobs`` and ``--scheduler``), :mod:`.grids` (the
 files made from their results), :mod:`.report` (tables and figures) and
 :mod:`.entry` (:func:`reproduce_p3dx`). The public names are importable
 from ``zfl_analysis.paper.p3dx_experiments``; the command is

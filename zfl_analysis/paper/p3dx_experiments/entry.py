@@ -107,7 +107,7 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
                 runner=run_chunk, cost=RunChunk.cost),
             n_runs=len(keep), executor=executor, scheduler=scheduler,
             jobs=jobs, bar=bar, note=note, phase="during the p3dx grids",
-            label=f"p3dx grids ({len(flat)} results)")
+            label="p3dx grids")
         outcome = {s: o for chunk, outs in zip(chunks, done)
                    for s, o in zip(chunk.specs, outs)}
         results, first = [], set()
