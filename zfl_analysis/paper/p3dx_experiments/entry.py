@@ -16,7 +16,7 @@ from .tasks import build_p3dx_tasks
 # ------------------------------------------------------------------ entry
 def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
                    jobs=None, executor=None, scheduler=None, progress=None,
-                   max_runs=MAX_RUNS):
+                   max_runs=None):
     """Run the physics-plant experiments and write their files into `out`.
 
     Parameters
@@ -44,10 +44,12 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
         As in :func:`~zfl_analysis.paper.reproduce.reproduce`: a bar on a
         terminal, a few lines elsewhere, False silent. It counts distinct
         runs.
-    max_runs : int, default :data:`~.runs.MAX_RUNS`
+    max_runs : int, optional
         Largest number of runs an executor receives at once (one
-        :class:`~.runs.RunChunk`: one controller build). The files do not
-        depend on it.
+        :class:`~.runs.RunChunk`: one controller build). Default
+        :data:`~.runs.MAX_RUNS`, less for a small grid (at least 8 chunks
+        per worker, so the progress moves and the workers share the end).
+        The files do not depend on it.
 
     Returns
     -------
@@ -90,6 +92,8 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
     keep = {}
     for spec, task in zip(specs, flat):
         keep[spec] = keep.get(spec, False) or task.keep
+    if max_runs is None:
+        max_runs = max(1, min(MAX_RUNS, len(keep) // (8 * jobs)))
     chunks = chunk_specs(list(keep), list(keep.values()), max_runs)
     bar = make_progress(progress, len(keep))
 
