@@ -2,12 +2,13 @@
 from dataclasses import dataclass, field
 import math
 
-from ...scenarios import scenario as make_scenario
-from ..catalog import display_name, paper_controllers, paper_scenarios
+import numpy as np
 
-#: Relative difference below which two means count as equal, and beyond
-#: which a deterministic (noise-free) difference counts as a difference.
-MARGIN = 0.05
+from ...scenarios import scenario as make_scenario
+from ...statistics import holm, paired_comparisons
+from ..catalog import paper_controllers, paper_scenarios
+
+from .rule import MARGIN, tracks
 
 #: The controller the paper's claims are about.
 SUBJECT = "zfl"
@@ -52,18 +53,90 @@ class Context:
     _cmp: dict = field(default=None, repr=False)
 
     def __post_init__(self):
-        sums = {}
+        values = {}
         for cfg, rows in self.rows.items():
             for r in rows:
                 key = (cfg, r["scenario"], r["controller"], str(r["noise"]),
                        r["metric"])
-                s = sums.setdefault(key, [0.0, 0])
-                s[0] += float(r["value"])
-                s[1] += 1
-        self._means = {k: v[0] / v[1] for k, v in sums.items()}
+                values.setdefault(key, {})[int(r["seed"])] = float(r["value"])
+        self._values = values
+        self._means = {k: sum(v.values()) / len(v) for k, v in values.items()}
         self._cmp = {(cfg, c["scenario"], c["noise"], c["metric"], c["b"]): c
                      for cfg, cmps in self.comparisons.items() for c in cmps}
-        self._initial = _initial_errors(self.scenarios)
+        self._initial, self._paths = _scenario_facts(self.scenarios)
+
+    def values(self, cfg, scenario, controller, noise, metric):
+        """{seed: value} of one controller in one cell (empty if none)."""
+        return self._values.get((cfg, scenario, controller, noise, metric),
+                                {})
+
+    def varied(self, cfg, scenario, noise, metric, *controllers):
+        """Whether the cell has variation to test: a noisy level and two
+        or more seeds that every one of `controllers` ran."""
+        seeds = [set(self.values(cfg, scenario, c, noise, metric))
+                 for c in controllers]
+        return noise != "none" and len(set.intersection(*seeds)) >= 2
+
+    def tracks(self, cfg, scenario, controller, noise):
+        """Whether `controller` tracks in the cell (:func:`.rule.tracks`):
+        its mean path over ground — mean ``mean_v_ground`` times the run's
+        duration — against the reference's path over the same samples.
+        None when the grid has no ``mean_v_ground``."""
+        v = self.mean(cfg, scenario, controller, noise, "mean_v_ground")
+        facts = self._paths.get((cfg, scenario))
+        if v is None or facts is None:
+            return None
+        duration, length = facts
+        return tracks(v * duration, length)
+
+    def pair_comparisons(self, cfg, scenario, noise, metric, pairs):
+        """Paired comparisons of arbitrary controller pairs in one cell,
+        Holm-adjusted within `pairs` (one family).
+
+        Parameters
+        ----------
+        pairs : sequence of (str, str)
+
+        Returns
+        -------
+        list of dict or None
+            Per pair ``mean_a, mean_b, p_holm, rank_biserial, n``; None for
+            a pair without common seeds. ``p_holm`` is nan in a cell
+            without variation.
+        """
+        out, samples, idx = [], [], []
+        for a, b in pairs:
+            va = self.values(cfg, scenario, a, noise, metric)
+            vb = self.values(cfg, scenario, b, noise, metric)
+            seeds = sorted(set(va) & set(vb))
+            if not seeds:
+                out.append(None)
+                continue
+            xa = np.array([va[k] for k in seeds])
+            xb = np.array([vb[k] for k in seeds])
+            out.append({"mean_a": float(xa.mean()), "mean_b": float(xb.mean()),
+                        "p_holm": math.nan, "rank_biserial": math.nan,
+                        "n": len(seeds)})
+            if len(seeds) >= 2 and noise != "none":
+                samples.append((xa, xb))
+                idx.append(len(out) - 1)
+        by_size = {}
+        for k, (xa, _) in zip(idx, samples):
+            by_size.setdefault(xa.size, []).append(k)
+        raw = {}
+        for members in by_size.values():
+            pos = [idx.index(k) for k in members]
+            res = paired_comparisons([samples[j][0] for j in pos],
+                                     [samples[j][1] for j in pos],
+                                     n_resamples=100)
+            for k, r in zip(members, res):
+                raw[k] = r
+        if raw:
+            keys = sorted(raw)
+            for k, adj in zip(keys, holm([raw[k].p for k in keys])):
+                out[k]["p_holm"] = adj
+                out[k]["rank_biserial"] = raw[k].rank_biserial
+        return out
 
     def initial_error(self, cfg, scenario, metric):
         """MAE_xy or max_D of the start pose alone (the same for every
@@ -91,8 +164,10 @@ class Context:
         return [s for s in wanted if s in self.scenarios]
 
 
-def _initial_errors(scenarios):
-    out = {}
+def _scenario_facts(scenarios):
+    """The start errors (MAE_xy, max_D at t = 0) and (duration, reference
+    path length over the grid's samples) of every scenario in both grids."""
+    initial, paths = {}, {}
     for cfg, real in (("sim", False), ("real_robot", True)):
         for s in scenarios:
             try:
@@ -102,9 +177,13 @@ def _initial_errors(scenarios):
             xr, yr = sc.reference(0.0)
             x0, y0, _ = sc.initial_pose
             ex, ey = float(xr) - x0, float(yr) - y0
-            out[cfg, s, "max_D"] = math.hypot(ex, ey)
-            out[cfg, s, "MAE_xy"] = max(abs(ex), abs(ey))
-    return out
+            initial[cfg, s, "max_D"] = math.hypot(ex, ey)
+            initial[cfg, s, "MAE_xy"] = max(abs(ex), abs(ey))
+            t = np.asarray(sc.timepts, dtype=float)
+            xs, ys = sc.reference(t)
+            paths[cfg, s] = (float(t[-1] - t[0]), float(
+                np.hypot(np.diff(xs), np.diff(ys)).sum()))
+    return initial, paths
 
 
 def is_initial(ctx, cfg, s, metric, *values):

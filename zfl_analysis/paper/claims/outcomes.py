@@ -1,15 +1,27 @@
-"""The comparisons a claim is read as, each an :class:`Outcome` that holds."""
+"""The comparisons a claim is read as, each an :class:`Outcome` labelled by
+the one rule of :mod:`.rule`."""
 from dataclasses import dataclass
 import math
 
-from ...statistics import ALPHA
 from ..catalog import display_name
-from .context import (MARGIN, PAPER_FOUR, is_initial)
+from .context import MARGIN, PAPER_FOUR, is_initial
+from .rule import (FAILS, HOLDS, UNINFORMATIVE, UNTESTABLE, established,
+                   relative_difference)
 
 
 @dataclass
 class Outcome:
-    """One comparison of a claim."""
+    """One comparison of a claim.
+
+    Attributes
+    ----------
+    label : str
+        ``"holds"``, ``"fails"``, ``"untestable"`` or ``"uninformative"``
+        (:mod:`.rule`).
+    direction : int
+        -1 when A is established lower than B, +1 higher, 0 neither
+        (:func:`.rule.established`; 0 for rankings).
+    """
 
     cfg: str
     scenario: str
@@ -18,13 +30,49 @@ class Outcome:
     a: str
     b: str
     relation: str          # lower | higher | not_lower | equal | rank
-    holds: bool
+    label: str
     status: str
     mean_a: float = math.nan
     mean_b: float = math.nan
     rel: float = math.nan
     p_holm: float = math.nan
     r: float = math.nan
+    direction: int = 0
+
+    @property
+    def holds(self):
+        return self.label == HOLDS
+
+    @property
+    def counted(self):
+        """Whether the comparison enters the verdict (holds or fails)."""
+        return self.label in (HOLDS, FAILS)
+
+
+def _label(ctx, cfg, s, noise, metric, controllers, means, holds):
+    """(label, note) of a comparison whose outcome by the rule is `holds`.
+
+    Untestable when every mean is the start error or the means tie
+    exactly; uninformative when one of `controllers` does not track."""
+    if is_initial(ctx, cfg, s, metric, *means):
+        return UNTESTABLE, "both = the error at t = 0"
+    if len(means) > 1 and all(m == means[0] for m in means):
+        return UNTESTABLE, "exact tie"
+    still = [c for c in controllers if ctx.tracks(cfg, s, c, noise) is False]
+    if still:
+        return UNINFORMATIVE, (", ".join(map(display_name, still))
+                               + " does not track")
+    return (HOLDS if holds else FAILS), ""
+
+
+def _difference_words(direction, rel, varied, subject="Z-FL"):
+    if direction < 0:
+        return f"{subject} lower" + (" (sig.)" if varied else "")
+    if direction > 0:
+        return f"{subject} higher" + (" (sig.)" if varied else "")
+    if not abs(rel) >= MARGIN:
+        return f"within ±{100 * MARGIN:.0f} %"
+    return "n.s."
 
 
 def _compare_outcome(ctx, cfg, s, noise, metric, rival, relation):
@@ -32,36 +80,27 @@ def _compare_outcome(ctx, cfg, s, noise, metric, rival, relation):
     c = ctx.comparison(cfg, s, noise, metric, rival)
     if c is None:
         return None
-    rel, p = c["rel_diff"], c["p_holm"]
-    deterministic = c["n"] < 2 or not math.isfinite(p)
-    diff = c["mean_diff"]
-    if deterministic:
-        lower = (rel < -MARGIN) if math.isfinite(rel) else diff < 0
-        higher = (rel > MARGIN) if math.isfinite(rel) else diff > 0
-        status = ("Z-FL lower" if lower else "Z-FL higher" if higher
-                  else f"within ±{100 * MARGIN:.0f} %")
-    else:
-        sig = p < ALPHA
-        lower, higher = sig and diff < 0, sig and diff > 0
-        status = ("Z-FL lower (sig.)" if lower else
-                  "Z-FL higher (sig.)" if higher else "n.s.")
+    varied = ctx.varied(cfg, s, noise, metric, "zfl", rival)
+    rel = relative_difference(c["mean_a"], c["mean_b"])
+    d = established(c["mean_a"], c["mean_b"], c["p_holm"], varied)
+    status = _difference_words(d, rel, varied)
     if relation == "lower":
-        holds = lower
+        holds = d < 0
     elif relation == "higher":
-        holds = higher
+        holds = d > 0
     elif relation == "not_lower":
-        holds = not lower
+        holds = d >= 0
     elif relation == "equal":
-        holds = math.isfinite(rel) and abs(rel) <= MARGIN or diff == 0
-        status = (f"within ±{100 * MARGIN:.0f} %" if holds
+        holds = d == 0
+        status = ("no difference (" + status + ")" if holds
                   else f"differs by {100 * rel:+.0f} %")
     else:
         raise ValueError(relation)
-    if is_initial(ctx, cfg, s, metric, c["mean_a"], c["mean_b"]):
-        status += "; both = the error at t = 0"
-    return Outcome(cfg, s, noise, metric, "zfl", rival, relation, bool(holds),
-                   status, c["mean_a"], c["mean_b"], rel, p,
-                   c["rank_biserial"])
+    label, note = _label(ctx, cfg, s, noise, metric, ("zfl", rival),
+                         (c["mean_a"], c["mean_b"]), holds)
+    return Outcome(cfg, s, noise, metric, "zfl", rival, relation, label,
+                   status + (f"; {note}" if note else ""), c["mean_a"],
+                   c["mean_b"], rel, c["p_holm"], c["rank_biserial"], d)
 
 
 def _versus(ctx, cfg, scenarios, noises, metrics, relation, rivals=None):
@@ -77,81 +116,112 @@ def _versus(ctx, cfg, scenarios, noises, metrics, relation, rivals=None):
 
 
 def _equal_pairs(ctx, cfg, scenarios, noises, metrics, among):
+    """Every pair of `among` with no established difference; the pairs of
+    a cell are one Holm family."""
     among = [c for c in among if c in ctx.controllers]
+    pairs = [(a, b) for i, a in enumerate(among) for b in among[i + 1:]]
     out = []
     for s in ctx.scen(scenarios):
         for noise in noises:
             for m in metrics:
-                for i, a in enumerate(among):
-                    for b in among[i + 1:]:
-                        ma = ctx.mean(cfg, s, a, noise, m)
-                        mb = ctx.mean(cfg, s, b, noise, m)
-                        if ma is None or mb is None:
-                            continue
-                        rel = ma / mb - 1 if mb else (0.0 if ma == mb
-                                                      else math.inf)
-                        holds = abs(rel) <= MARGIN
-                        c = (ctx.comparison(cfg, s, noise, m, b)
-                             if a == "zfl" else None)
-                        status = (f"within ±{100 * MARGIN:.0f} %" if holds
-                                  else f"differs by {100 * rel:+.0f} %")
-                        if is_initial(ctx, cfg, s, m, ma, mb):
-                            status += "; both = the error at t = 0"
-                        out.append(Outcome(
-                            cfg, s, noise, m, a, b, "equal", holds,
-                            status, ma, mb, rel,
-                            c["p_holm"] if c else math.nan,
-                            c["rank_biserial"] if c else math.nan))
+                for (a, b), c in zip(pairs, ctx.pair_comparisons(
+                        cfg, s, noise, m, pairs)):
+                    if c is None:
+                        continue
+                    ma, mb = c["mean_a"], c["mean_b"]
+                    varied = ctx.varied(cfg, s, noise, m, a, b)
+                    rel = relative_difference(ma, mb)
+                    d = established(ma, mb, c["p_holm"], varied)
+                    status = ("no difference ("
+                              + _difference_words(d, rel, varied) + ")"
+                              if d == 0 else f"differs by {100 * rel:+.0f} %")
+                    label, note = _label(ctx, cfg, s, noise, m, (a, b),
+                                         (ma, mb), d == 0)
+                    out.append(Outcome(
+                        cfg, s, noise, m, a, b, "equal", label,
+                        status + (f"; {note}" if note else ""), ma, mb, rel,
+                        c["p_holm"], c["rank_biserial"], d))
     return out
 
 
 def _rank_min(ctx, cfg, scenarios, noises, metrics):
-    """Z-FL has the lowest mean among the paper's four (ties count)."""
+    """Z-FL has the minimum among the paper's four: established lower than
+    each of the other three."""
     four = [c for c in PAPER_FOUR if c in ctx.controllers]
+    rivals = [c for c in four if c != "zfl"]
     out = []
     for s in ctx.scen(scenarios):
         for noise in noises:
             for m in metrics:
                 means = {c: ctx.mean(cfg, s, c, noise, m) for c in four}
-                if any(v is None for v in means.values()):
+                cmps = {b: ctx.comparison(cfg, s, noise, m, b) for b in rivals}
+                if any(v is None for v in means.values()) or any(
+                        v is None for v in cmps.values()):
                     continue
-                best = min(means.values())
                 z = means["zfl"]
-                holds = z <= best * (1 + 1e-9) + 1e-12
-                tie = holds and sum(abs(v - z) <= 1e-9 * max(abs(z), 1e-12)
-                                    for v in means.values()) > 1
+                dirs = {b: established(z, means[b], cmps[b]["p_holm"],
+                                       ctx.varied(cfg, s, noise, m, "zfl", b))
+                        for b in rivals}
+                holds = all(d < 0 for d in dirs.values())
                 winner = min(means, key=means.get)
-                status = ("Z-FL lowest (tie)" if tie else "Z-FL lowest"
-                          if holds else f"{display_name(winner)} lowest")
+                best_rival = min(rivals, key=means.get)
+                if holds:
+                    status = "Z-FL lowest"
+                elif winner != "zfl":
+                    status = f"{display_name(winner)} lowest"
+                else:
+                    status = "Z-FL lowest, not by the rule against " + ", ".join(
+                        display_name(b) for b, d in dirs.items() if d >= 0)
+                label, note = _label(ctx, cfg, s, noise, m, four,
+                                     (z, means[best_rival]), holds)
                 if is_initial(ctx, cfg, s, m, *means.values()):
-                    status += "; all = the error at t = 0"
+                    label, note = UNTESTABLE, "all = the error at t = 0"
                 out.append(Outcome(cfg, s, noise, m, "zfl", winner, "rank",
-                                   holds, status, z, best,
-                                   z / best - 1 if best else math.nan))
+                                   label, status + (f"; {note}" if note
+                                                    else ""),
+                                   z, means[best_rival],
+                                   relative_difference(z, means[best_rival])))
     return out
 
 
 def _rank_two_smoothest(ctx, cfg, scenarios, noises, metric, pair):
+    """Both controllers of `pair` established lower than each of the
+    paper's other controllers (the four comparisons one Holm family)."""
     four = [c for c in PAPER_FOUR if c in ctx.controllers]
     if not all(c in four for c in pair):
         return []
+    others = [c for c in four if c not in pair]
+    pairs = [(p, q) for p in pair for q in others]
     out = []
     for s in ctx.scen(scenarios):
         for noise in noises:
             means = {c: ctx.mean(cfg, s, c, noise, metric) for c in four}
-            if any(v is None for v in means.values()):
+            cmps = ctx.pair_comparisons(cfg, s, noise, metric, pairs)
+            if any(v is None for v in means.values()) or None in cmps:
                 continue
+            failed = [(p, q) for (p, q), c in zip(pairs, cmps)
+                      if established(c["mean_a"], c["mean_b"], c["p_holm"],
+                                     ctx.varied(cfg, s, noise, metric, p, q))
+                      >= 0]
             order = sorted(four, key=means.get)
-            holds = set(order[:2]) == set(pair)
+            status = "order " + " < ".join(display_name(c) for c in order)
+            if failed:
+                status += "; not lower by the rule: " + ", ".join(
+                    f"{display_name(p)} vs {display_name(q)}"
+                    for p, q in failed)
+            label, note = _label(ctx, cfg, s, noise, metric, four,
+                                 [means[c] for c in four], not failed)
             out.append(Outcome(cfg, s, noise, metric, pair[0], pair[1],
-                               "rank", holds,
-                               "order " + " < ".join(display_name(c) for c in order),
+                               "rank", label,
+                               status + (f"; {note}" if note else ""),
                                means[pair[0]], means[pair[1]]))
     return out
 
 
 def _robustness(ctx, cfg, scenarios, metric="IAE_D"):
-    """Z-FL's metric grows least from noise-free to high noise."""
+    """Z-FL's metric grows least from noise-free to high noise: its growth
+    (ratio of the means) lower than each rival's by the margin. A ratio of
+    means over different runs has no paired test."""
     four = [c for c in PAPER_FOUR if c in ctx.controllers]
     out = []
     for s in ctx.scen(scenarios):
@@ -163,11 +233,21 @@ def _robustness(ctx, cfg, scenarios, metric="IAE_D"):
                 growth[c] = b / a
         if "zfl" not in growth or len(growth) < 2:
             continue
-        best = min(growth, key=growth.get)
-        holds = growth["zfl"] <= growth[best] * (1 + 1e-9)
+        rivals = [c for c in growth if c != "zfl"]
+        holds = all(established(growth["zfl"], growth[b], math.nan, False) < 0
+                    for b in rivals)
+        best = min(rivals, key=growth.get)
+        status = ", ".join(f"{display_name(c)} ×{g:.2f}" for c, g in
+                           sorted(growth.items(), key=lambda kv: kv[1]))
+        label, note = _label(ctx, cfg, s, "none", metric, (), (
+            growth["zfl"], growth[best]), holds)
+        still = sorted({c for c in growth for n in ("none", "high")
+                        if ctx.tracks(cfg, s, c, n) is False})
+        if label != UNTESTABLE and still:
+            label, note = UNINFORMATIVE, (", ".join(map(display_name, still))
+                                          + " does not track")
         out.append(Outcome(cfg, s, "none→high", metric, "zfl", best, "rank",
-                           holds, ", ".join(f"{display_name(c)} ×{g:.2f}" for c, g in
-                                            sorted(growth.items(),
-                                                   key=lambda kv: kv[1])),
-                           growth["zfl"], growth[best]))
+                           label, status + (f"; {note}" if note else ""),
+                           growth["zfl"], growth[best],
+                           relative_difference(growth["zfl"], growth[best])))
     return out

@@ -6,6 +6,10 @@ from statistics import median
 from ..catalog import display_name
 from .context import (PAPER_SCENARIOS, BOTH, EVERY_NOISE, MARGIN, PAPER_FOUR)
 from .outcomes import _versus
+from .rule import FAILS, HOLDS, TRACKING_SHARE, UNINFORMATIVE, UNTESTABLE
+
+#: How a comparison's label is marked in the tables.
+MARKS = {HOLDS: "✓", FAILS: "✗", UNTESTABLE: "∅", UNINFORMATIVE: "○"}
 
 
 def _fmt(v):
@@ -26,9 +30,9 @@ def _headline(ctx, metrics=("IAE_D", "IAE_xy", "RMSE_D")):
     lines = ["## Where Z-FL wins and where it does not", "",
              "Per rival and condition, over the five scenarios and "
              f"{', '.join(metrics)}: in how many cells the rival is "
-             "better than Z-FL (noisy: Holm p < 0.05; noise-free: by more "
-             f"than {100 * MARGIN:.0f} %) / Z-FL is better / neither, and "
-             "the median ratio of means Z-FL / rival (> 1: Z-FL worse).",
+             "established better than Z-FL (the rule below) / Z-FL is / "
+             "neither / left out (a side does not track), and the median "
+             "ratio of means Z-FL / rival (> 1: Z-FL worse).",
              "", "| rival | " + " | ".join(
                  f"{'Sec. IV' if cfg == 'sim' else 'Sec. V stand-in'}, "
                  f"{n}" for cfg, n in cols) + " |",
@@ -41,11 +45,13 @@ def _headline(ctx, metrics=("IAE_D", "IAE_xy", "RMSE_D")):
             if not outs:
                 cells.append("–")
                 continue
-            z_better = sum(o.holds for o in outs)
-            r_better = sum(o.status.startswith("Z-FL higher") for o in outs)
+            counted = [o for o in outs if o.counted]
+            z_better = sum(o.direction < 0 for o in counted)
+            r_better = sum(o.direction > 0 for o in counted)
             ratios = [o.mean_a / o.mean_b for o in outs if o.mean_b]
             cells.append(f"{r_better}/{z_better}/"
-                         f"{len(outs) - r_better - z_better}, "
+                         f"{len(counted) - r_better - z_better}/"
+                         f"{len(outs) - len(counted)}, "
                          f"{median(ratios):.2f}×")
         name = display_name(b) + ("" if b in PAPER_FOUR else " (extra)")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
@@ -66,19 +72,36 @@ def write_markdown(path, results, ctx):
         f"{', '.join(display_name(c) for c in ctx.controllers)}; noise-free "
         f"(deterministic, one run) and low/high noise with {ctx.seeds} "
         "paired seeds.", "",
-        "**How a claim is judged** (`zfl_analysis/paper/claims/`): a noisy "
-        "comparison holds when the Holm-adjusted two-sided Wilcoxon "
-        "signed-rank p < 0.05 in the claimed direction; a noise-free one "
-        f"(deterministic — no test exists) when the difference exceeds "
-        f"{100 * MARGIN:.0f} %; \"no significant difference\" when the means "
-        f"are within ±{100 * MARGIN:.0f} %. Claims about the noise-free "
-        "figures are also tested at low noise, where a p-value exists. "
-        "\"All\"-claims: reproduced if every comparison holds, mixed if at "
-        "least half do, else not reproduced; \"overall/most\"-claims: "
-        "reproduced above half, mixed from a quarter. Only the paper's four "
-        "controllers enter a verdict; the extras are reported beside it. "
-        "Sec. V is a kinematic stand-in for the real robot (h = 1 s, start "
-        "heading 0, ω_max = 6 rpm, wheel-speed noise), not a Pioneer 3DX.",
+        "**The paper publishes no numbers**: its results are bar charts "
+        "(Figs. 13–15) and sentences, and it gives no membership-function "
+        "parameters. What is tested here is therefore each *claim* — a "
+        "sentence read as a set of comparisons — on our runs, never a "
+        "match of values.", "",
+        "**How a comparison is judged** (`zfl_analysis/paper/claims/rule.py`, "
+        "one rule for every comparison): a difference between two "
+        f"controllers is *established* when it is at least {100 * MARGIN:.0f} % "
+        "of the rival's mean **and**, where there is noise (paired seeds), "
+        "the Holm-adjusted two-sided Wilcoxon signed-rank p < 0.05. \"A "
+        "lower than B\" holds when A is established lower; \"no significant "
+        "difference\" holds when no difference is established; a ranking "
+        "(\"the minimum\", \"smoothest\") holds when the controller is "
+        "established lower than each other one. A comparison is "
+        "**untestable** (∅) when its sides are equal by construction — both "
+        "the error at t = 0 (MAE_xy and max_D are attained at the start "
+        "pose, the same for every controller) or an exact tie — and "
+        f"**uninformative** (○) when a side does not track: its path over "
+        f"ground is under {TRACKING_SHARE:g} of the reference's. Neither "
+        "counts. Claims about the noise-free figures are also tested at "
+        "low noise, where a p-value exists.", "",
+        "**Verdicts**, over the counted comparisons: \"all\"-claims are "
+        "reproduced if every one holds, mixed if at least half do, else not "
+        "reproduced; \"overall/most\"-claims reproduced above half, mixed "
+        "from a quarter. A claim none of whose comparisons counts is "
+        "*untestable* (all equal by construction) or *uninformative*. Only "
+        "the paper's four controllers enter a verdict; the extras are "
+        "reported beside it. Sec. V is a kinematic stand-in for the real "
+        "robot (h = 1 s, start heading 0, ω_max = 6 rpm, wheel-speed "
+        "noise), not a Pioneer 3DX.",
         ""]
     if missing:
         lines += [f"**Missing from this run:** {', '.join(map(display_name, missing))}"
@@ -86,13 +109,14 @@ def write_markdown(path, results, ctx):
     lines += _headline(ctx)
     lines += ["Verdicts: " + ", ".join(f"{v} {n}" for v, n in
                                        sorted(counts.items())) + ".", "",
-              "| claim | paper says | verdict | holds |",
-              "|---|---|---|---:|"]
+              "| claim | paper says | verdict | holds | left out (∅ / ○) |",
+              "|---|---|---|---:|---:|"]
     for r in results:
         quote = r.claim.text if len(r.claim.text) < 110 else (
             r.claim.text[:107].rsplit(" ", 1)[0] + " …")
         lines.append(f"| [{r.claim.id}](#{r.claim.id.lower().replace('.', '')})"
-                     f" | {quote} | **{r.verdict}** | {r.holds}/{r.total} |")
+                     f" | {quote} | **{r.verdict}** | {r.holds}/{r.total} | "
+                     f"{r.untestable} / {r.uninformative} |")
     lines.append("")
     for r in results:
         c = r.claim
@@ -111,7 +135,7 @@ def write_markdown(path, results, ctx):
         for o in outs:
             rel = (f"{100 * o.rel:+.1f} %" if isinstance(o.rel, float)
                    and math.isfinite(o.rel) else "–")
-            mark = "✓" if o.holds else "✗"
+            mark = MARKS[o.label]
             lines.append(
                 f"| {o.cfg} | {o.scenario} | {o.noise} | {o.metric} | "
                 f"{display_name(o.a)} | {display_name(o.b)} | {_fmt(o.mean_a)} | "

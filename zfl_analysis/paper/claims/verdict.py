@@ -4,13 +4,24 @@ import math
 from statistics import median
 
 from ..catalog import display_name
-from .context import (PAPER_SCENARIOS, BOTH, EVERY_NOISE, MARGIN, CONFIG_NAMES)
+from .context import PAPER_SCENARIOS, BOTH, EVERY_NOISE, CONFIG_NAMES
 from .definitions import CLAIMS, Claim
 from .outcomes import _versus
+from .rule import UNINFORMATIVE, UNTESTABLE, verdict as _rule_verdict
 
 
 @dataclass
 class ClaimResult:
+    """A claim's verdict.
+
+    Attributes
+    ----------
+    holds, total : int
+        Comparisons that hold, of those counted (that hold or fail).
+    untestable, uninformative : int
+        Comparisons left out of the count (:mod:`.rule`).
+    """
+
     claim: Claim
     verdict: str
     holds: int
@@ -18,33 +29,25 @@ class ClaimResult:
     parts: list            # (part name, list of Outcome)
     statistic: str
     extras_note: str = ""
-
-
-def _verdict(q, quantifier, total):
-    if total == 0:
-        return "not tested"
-    if quantifier == "all":
-        return ("reproduced" if q == 1 else "mixed" if q >= 0.5
-                else "not reproduced")
-    return ("reproduced" if q > 0.5 else "mixed" if q >= 0.25
-            else "not reproduced")
+    untestable: int = 0
+    uninformative: int = 0
 
 
 # --------------------------------------------------------------- summary
 def _part_summary(name, outs):
-    n = len(outs)
-    k = sum(o.holds for o in outs)
-    text = f"{name}: {k}/{n}"
-    against = [o for o in outs if not o.holds]
-    if outs and outs[0].relation in ("lower", "not_lower", "higher"):
-        opp = sum(o.status.startswith("Z-FL higher") for o in outs) if \
-            outs[0].relation == "lower" else sum(
-                o.status.startswith("Z-FL lower") for o in outs)
+    counted = [o for o in outs if o.counted]
+    k = sum(o.holds for o in counted)
+    text = f"{name}: {k}/{len(counted)}"
+    against = [o for o in counted if not o.holds]
+    if counted and counted[0].relation in ("lower", "not_lower", "higher"):
+        opp = sum(o.direction > 0 for o in counted) if \
+            counted[0].relation == "lower" else sum(
+                o.direction < 0 for o in counted)
         if against:
-            text += f" ({opp} of the {len(against)} failures significantly " \
-                    f"or by >{100 * MARGIN:.0f} % the other way)"
+            text += f" ({opp} of the {len(against)} failures established " \
+                    f"the other way)"
         ratios = {}
-        for o in outs:
+        for o in counted:
             if o.mean_b and math.isfinite(o.mean_a / o.mean_b):
                 ratios.setdefault(o.b, []).append(o.mean_a / o.mean_b)
         if ratios:
@@ -66,7 +69,7 @@ def _extras_note(ctx, claim):
         for o in outs:
             by.setdefault(o.b, []).append(o)
         for b, os_ in by.items():
-            better = sum(o.status.startswith("Z-FL higher") for o in os_)
+            better = sum(o.direction > 0 for o in os_)
             ratios = [o.mean_a / o.mean_b for o in os_
                       if o.mean_b and math.isfinite(o.mean_a / o.mean_b)]
             bits.append(f"{display_name(b)}, {CONFIG_NAMES[cfg]}: median Z-FL/"
@@ -84,20 +87,32 @@ def evaluate(ctx, claims=CLAIMS):
     for claim in claims:
         parts = claim.outcomes(ctx)
         outs = [o for _, os_ in parts for o in os_]
-        total, k = len(outs), sum(o.holds for o in outs)
-        q = k / total if total else 0.0
-        verdict = _verdict(q, claim.quantifier, total)
-        statistic = (f"holds in {k}/{total} comparisons. " + "; ".join(
-            _part_summary(name, os_) for name, os_ in parts if os_) + "."
-                     if total else "no data (controllers or scenarios "
-                     "missing from the run).")
-        trivial = sum("the error at t = 0" in o.status for o in outs)
-        if trivial:
-            statistic += (
-                f" Caution: in {trivial} of the {total} comparisons the "
-                "maximum is the start error itself (D and |X_e|, |Y_e| are "
-                "largest at t = 0, the same for every controller), so they "
-                "say nothing about the controllers.")
+        verdict = _rule_verdict([o.label for o in outs], claim.quantifier)
+        counted = [o for o in outs if o.counted]
+        total, k = len(counted), sum(o.holds for o in counted)
+        untestable = sum(o.label == UNTESTABLE for o in outs)
+        uninformative = sum(o.label == UNINFORMATIVE for o in outs)
+        if not outs:
+            statistic = ("no data (controllers or scenarios missing from "
+                         "the run).")
+        elif total:
+            statistic = (f"holds in {k}/{total} counted comparisons. "
+                         + "; ".join(_part_summary(name, os_)
+                                     for name, os_ in parts if os_) + ".")
+        else:
+            statistic = f"none of the {len(outs)} comparisons can count."
+        left = []
+        if untestable:
+            left.append(f"{untestable} untestable (equal by construction: "
+                        "both sides the error at t = 0, or an exact tie)")
+        if uninformative:
+            left.append(f"{uninformative} uninformative (a controller does "
+                        "not track: path over ground under half the "
+                        "reference's)")
+        if left:
+            statistic += (f" Left out of the {len(outs)} comparisons: "
+                          + "; ".join(left) + ".")
         results.append(ClaimResult(claim, verdict, k, total, parts,
-                                   statistic, _extras_note(ctx, claim)))
+                                   statistic, _extras_note(ctx, claim),
+                                   untestable, uninformative))
     return results
