@@ -90,7 +90,7 @@ def write_markdown(path, results, ctx):
         "the error at t = 0 (MAE_xy and max_D are attained at the start "
         "pose, the same for every controller) or an exact tie — and "
         f"**uninformative** (○) when a side does not track: its path over "
-        f"ground is under {TRACKING_SHARE:g} of the reference's. Neither "
+        f"ground is under {100 * TRACKING_SHARE:.0f} % of the reference's. Neither "
         "counts. Claims about the noise-free figures are also tested at "
         "low noise, where a p-value exists.", "",
         "**Verdicts**, over the counted comparisons: \"all\"-claims are "
