@@ -31,6 +31,8 @@ from .systems.fuzzy_map import fuzzy_controller, fuzzy_map_system
 from .fuzzy import load_rule_base, default_rule_base_path, RuleBaseError
 
 from . import analysis  # noqa: E402  (control surfaces, describing functions)
+from . import tuning  # noqa: E402  (equal-budget tuning)
+from .tuning import TuneResult, tune  # noqa: E402
 
 try:
     __version__ = _version("zfl_analysis")
@@ -47,5 +49,5 @@ __all__ = [
     "RunResult", "run_batch", "BatchResult", "tracking_metrics", "wheel_noise", "NOISE_LEVELS",
     "load_rule_base", "default_rule_base_path", "RuleBaseError",
     "fuzzy", "metrics", "noise", "scenarios", "signals", "systems",
-    "analysis",
+    "analysis", "tuning", "tune", "TuneResult",
 ]

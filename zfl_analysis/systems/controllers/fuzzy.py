@@ -5,22 +5,39 @@ Each is a static fuzzy map of ``(D, phi_e)`` behind the DH block
 differ only in the map (:func:`zfl_analysis.fuzzy_map`). Their specs are
 declared here and registered by :mod:`zfl_analysis.systems.controllers`.
 """
+from ...fuzzy.reshape import with_warped_cores
+from ...fuzzy.rulefile import load_rule_base
 from ...maps import (OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS, P_MAX, P_PRESETS,
-                     fuzzy_map)
+                     fuzzy_map, resolve_omega_max)
 from ..fuzzy_map import fuzzy_controller
 from .spec import ControllerSpec, Option, Tunable
 
 __all__ = ["zfl_controller", "fl1_controller", "fl2_controller", "SPECS"]
 
 
-def _build(map_name, omega_max, rule_base, composed, name, dt, map_options):
+def _warped(rule_base, omega_max, core_warp):
+    """The rule base with its cores moved by `core_warp` (input name ->
+    warp exponent, :func:`~zfl_analysis.fuzzy.reshape.warped_cores`)."""
+    if not isinstance(core_warp, dict):
+        raise TypeError(f"core_warp must be a dict of input name -> warp "
+                        f"exponent, e.g. {{'phi_e': 1.3}}, got {core_warp!r}")
+    if not hasattr(rule_base, "n_rules"):
+        rule_base = load_rule_base(
+            rule_base, scales={"omega_max": resolve_omega_max(omega_max)})
+    return with_warped_cores(rule_base, **core_warp)
+
+
+def _build(map_name, omega_max, rule_base, composed, name, dt, map_options,
+           core_warp=None):
+    if core_warp:
+        rule_base = _warped(rule_base, omega_max, core_warp)
     fmap = fuzzy_map(map_name, omega_max=omega_max, rule_base=rule_base,
                      **map_options)
     return fuzzy_controller(fmap, name=name, dt=dt, composed=composed)
 
 
 def zfl_controller(*, omega_max="rad_s", rule_base=None, composed=False,
-                   name=None, dt=None, **map_options):
+                   name=None, dt=None, core_warp=None, **map_options):
     """The paper's Z-FL controller (alpha-cut interpolation, GMIR).
 
     Parameters
@@ -35,6 +52,11 @@ def zfl_controller(*, omega_max="rad_s", rule_base=None, composed=False,
         System name (default the map's).
     dt : float, optional
         Sample time, s (default: adopt the loop's).
+    core_warp : dict of str -> float, optional
+        Move the term cores of inputs ``"D"``, ``"phi_e"`` by a power warp
+        (:func:`zfl_analysis.fuzzy.reshape.warped_cores`: ordered,
+        symmetric, same universe; 1 = unchanged); what tuning and the
+        sensitivity sweep vary.
     **map_options
         ``p`` (weight exponent, default 4) and ``observation_reliability``
         of :func:`zfl_analysis.fuzzy_map`.
@@ -45,27 +67,30 @@ def zfl_controller(*, omega_max="rad_s", rule_base=None, composed=False,
         Inputs ``xr, yr, x, y, theta`` (m, rad); outputs ``v`` (m/s),
         ``omega`` (rad/s).
     """
-    return _build("zfl", omega_max, rule_base, composed, name, dt, map_options)
+    return _build("zfl", omega_max, rule_base, composed, name, dt,
+                  map_options, core_warp)
 
 
 def fl1_controller(*, omega_max="rad_s", rule_base=None, composed=False,
-                   name=None, dt=None):
+                   name=None, dt=None, core_warp=None):
     """Type-1 zero-order Sugeno controller on the same rules (the paper's FL).
 
     Parameters as :func:`zfl_controller`, without map options.
     """
-    return _build("fl1", omega_max, rule_base, composed, name, dt, {})
+    return _build("fl1", omega_max, rule_base, composed, name, dt, {},
+                  core_warp)
 
 
 def fl2_controller(*, omega_max="rad_s", rule_base=None, composed=False,
-                   name=None, dt=None, **map_options):
+                   name=None, dt=None, core_warp=None, **map_options):
     """Interval type-2 Sugeno controller (FOU, Karnik-Mendel): FL-Type 2.
 
     Parameters as :func:`zfl_controller`; `map_options` are
     ``type_reducer``, ``fou_shrink`` and ``lower_height`` of
     :func:`zfl_analysis.fuzzy_map`.
     """
-    return _build("fl2", omega_max, rule_base, composed, name, dt, map_options)
+    return _build("fl2", omega_max, rule_base, composed, name, dt,
+                  map_options, core_warp)
 
 
 # The ranges are the maps' own (maps.OMEGA_MAX_LIMIT, maps.P_MAX, the FOU
@@ -80,7 +105,15 @@ _COMMON = (
     Option("name", "system name", kind="str"),
     Option("dt", "sample time, s (None: the loop's; 0: continuous)",
            kind="float", low=0.0, allow_none=True),
+    Option("core_warp", "power warp of the term cores by input, e.g. "
+           "{'phi_e': 1.3} (1: unchanged)"),
 )
+#: The cores the paper leaves open, as one warp exponent per input; 0.5
+#: and 2 move the innermost phi_e core from 5 deg to 17 deg and 0.8 deg.
+_CORE_WARPS = (Tunable("core_warp.D", 0.5, 2.0, "log",
+                       "distance cores, power warp"),
+               Tunable("core_warp.phi_e", 0.5, 2.0, "log",
+                       "heading cores, power warp"))
 #: The real robot's wheel-speed reading of the paper (6 rpm, docs/method.md §3).
 _SEC_V = {"real_robot": {"omega_max": "rpm"}}
 
@@ -96,11 +129,13 @@ SPECS = (
                    presets=tuple(P_PRESETS)),
             Option("observation_reliability",
                    "reliability term of the observation", kind="str")),
-        tunable=(Tunable("p", 1.0, 8.0, doc="interpolation weight exponent"),)),
+        tunable=(Tunable("p", 1.0, 8.0, doc="interpolation weight exponent"),)
+        + _CORE_WARPS),
     ControllerSpec(
         "fl1", fl1_controller, "FL",
         "type-1 zero-order Sugeno fuzzy logic on the same rules",
-        group="paper", order=1, presets=_SEC_V, options=_COMMON),
+        group="paper", order=1, presets=_SEC_V, options=_COMMON,
+        tunable=_CORE_WARPS),
     ControllerSpec(
         "fl2", fl2_controller, "FL-Type 2",
         "interval type-2 Sugeno fuzzy logic (FOU, Karnik-Mendel) on the "
@@ -114,5 +149,6 @@ SPECS = (
             Option("lower_height", "height of the lower membership (h_L)",
                    kind="float", low=0.0, high=1.0, open_low=True)),
         tunable=(Tunable("fou_shrink", 0.0, 0.9, doc="FOU width"),
-                 Tunable("lower_height", 0.1, 1.0, doc="lower height"))),
+                 Tunable("lower_height", 0.1, 1.0, doc="lower height"))
+        + _CORE_WARPS),
 )
