@@ -221,3 +221,19 @@ def test_tuned_fuzzy_rule_base_is_a_file_a_user_can_load(tmp_path):
     a = zfl.run("fl1", "line", noise="low", seed=0,
                 rule_base=str(path)).metrics["IAE_D"]
     assert a == pytest.approx(res.objective, rel=1e-12)
+
+
+def test_tune_command_writes_what_it_says(tmp_path, capsys):
+    import json
+    from zfl_analysis.cli import main
+    out = tmp_path / "t"
+    assert main(["tune", "--controller", "fl1", "--scenarios", "line",
+                 "--budget", "10", "--out", str(out)]) == 0
+    best = json.loads((out / "best.json").read_text(encoding="utf-8"))
+    assert best["runs"] == 10 and set(best["options"]) == {"core_warp"}
+    assert (out / "history.csv").read_text().count("\n") == 11
+    rb = load_rule_base(out / "rule_base.toml", scales={"omega_max": 6.0})
+    assert rb.n_rules == 153
+    assert main(["tune", "--controller", "fl1", "--scenarios", "line",
+                 "--budget", "3", "--out", str(out)]) == 2
+    assert "budget 3 runs" in capsys.readouterr().err
