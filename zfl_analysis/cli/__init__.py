@@ -29,7 +29,7 @@ import sys
 from importlib.metadata import PackageNotFoundError, version
 
 from ..paper.reproduce import Interrupted
-from . import analysis, bench, reproduce, run, tune
+from . import analysis, bench, reproduce, run, sensitivity, tune
 from .common import PROG, Parser, UserError
 
 __all__ = ["main", "build_parser", "UserError"]
@@ -54,6 +54,7 @@ def build_parser():
     reproduce.add_parser(sub)
     bench.add_parser(sub)
     tune.add_parser(sub)
+    sensitivity.add_parser(sub)
     analysis.add_parsers(sub)          # surface, describe
     return ap
 

@@ -1,0 +1,95 @@
+"""Writing a :class:`~.sweep.SensitivityResult`: table, summary, verdict map."""
+from pathlib import Path
+
+import numpy as np
+
+from ..claims import CLAIMS
+from ..claims.rule import VERDICTS
+from ..reproduce.figure_files import save_figure
+
+__all__ = ["write_sensitivity", "verdict_map_figure", "VERDICT_COLORS"]
+
+#: One colour per verdict (colour-blind-safe, ordered as rule.VERDICTS).
+VERDICT_COLORS = {"reproduced": "#1b9e77", "mixed": "#e6ab02",
+                  "not reproduced": "#d95f02", "untestable": "#bdbdbd",
+                  "uninformative": "#f0f0f0", "not tested": "#ffffff"}
+
+
+def _pivot(result):
+    order = [c.id for c in CLAIMS]
+    names = [s.name for s in result.settings]
+    table = result.verdicts.pivot(index="claim", columns="setting",
+                                  values="verdict")
+    rows = [c for c in order if c in table.index] + [
+        c for c in dict.fromkeys(result.verdicts["claim"]) if c not in order]
+    return table.reindex(index=rows, columns=names)
+
+
+def verdict_map_figure(result, *, width=7.16):
+    """Claims × settings, each cell coloured by its verdict.
+
+    Parameters
+    ----------
+    result : SensitivityResult
+    width : float, default 7.16
+        Figure width, in (IEEE double column).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
+
+    table = _pivot(result)
+    codes = {v: i for i, v in enumerate(VERDICTS)}
+    grid = np.vectorize(codes.get)(table.to_numpy(object))
+    from matplotlib.colors import ListedColormap
+    cmap = ListedColormap([VERDICT_COLORS[v] for v in VERDICTS])
+    n_claims, n_settings = grid.shape
+    fig = Figure(figsize=(width, 0.22 * n_claims + 1.9), layout="constrained")
+    ax = fig.add_subplot()
+    ax.imshow(grid, cmap=cmap, vmin=-0.5, vmax=len(VERDICTS) - 0.5,
+              aspect="auto", interpolation="nearest")
+    ax.set_xticks(range(n_settings), table.columns, rotation=35, ha="right",
+                  fontsize=8)
+    ax.set_yticks(range(n_claims), table.index, fontsize=8)
+    ax.set_xticks(np.arange(n_settings + 1) - 0.5, minor=True)
+    ax.set_yticks(np.arange(n_claims + 1) - 0.5, minor=True)
+    ax.grid(which="minor", color="white", linewidth=1.0)
+    ax.tick_params(which="minor", length=0)
+    used = [v for v in VERDICTS if v in set(table.to_numpy().ravel())]
+    fig.legend(handles=[Patch(facecolor=VERDICT_COLORS[v], edgecolor="0.6",
+                              label=v) for v in used],
+               loc="outside upper center", ncols=len(used), fontsize=8,
+               frameon=False)
+    return fig
+
+
+def write_sensitivity(result, out):
+    """Write ``verdicts.csv``, ``sensitivity.md`` and ``verdict_map``
+    (PNG, SVG) into the folder `out`; returns the paths."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files = [out / "verdicts.csv"]
+    result.verdicts.to_csv(files[0], index=False, lineterminator="\n")
+    table = _pivot(result)
+    rob = result.robustness()
+    lines = ["# The sensitivity of every verdict", "",
+             "Each claim of `claims.md` judged again under settings the "
+             "paper leaves open (one change at a time from the shipped "
+             "defaults; `zfl_analysis/paper/sensitivity/settings.py`), "
+             f"both grids, {result.seeds} seeds per noisy level, the rule "
+             "of `claims.md`. *Robustness*: in how many of the settings "
+             "where the claim can be judged it is reproduced.", "",
+             "| claim | robustness | " + " | ".join(table.columns) + " |",
+             "|---|---|" + "---|" * len(table.columns)]
+    for cid, row in table.iterrows():
+        lines.append(f"| {cid} | {rob.loc[cid, 'text']} | "
+                     + " | ".join(row.fillna("–")) + " |")
+    lines.append("")
+    files.append(out / "sensitivity.md")
+    files[-1].write_text("\n".join(lines), encoding="utf-8")
+    fig = verdict_map_figure(result)
+    files += save_figure(fig, out, "verdict_map")
+    return files

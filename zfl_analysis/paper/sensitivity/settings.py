@@ -1,0 +1,68 @@
+"""What the paper leaves open, as named settings of the grids.
+
+A :class:`Setting` changes controller options (for every controller whose
+factory takes them: the spec says so, never a name match) and, for the
+Sec. IV grid only, run keywords (the sample time; the Sec. V stand-in
+keeps its 1 s link). :data:`SETTINGS` is the default sweep.
+"""
+from dataclasses import dataclass
+
+from ...systems.controllers import controller_spec
+
+__all__ = ["Setting", "SETTINGS", "setting"]
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One variation of the unpublished choices.
+
+    Attributes
+    ----------
+    name : str
+        Short label (a column of the verdict map).
+    group : str
+        What it varies (``"default"``, ``"phi_e cores"``, ...).
+    options : tuple of (str, object)
+        Controller options; each applies to the controllers that take it.
+    run : tuple of (str, object)
+        ``zfl.run`` keywords of the Sec. IV grid (e.g. ``("h", 0.1)``).
+    """
+
+    name: str
+    group: str
+    options: tuple = ()
+    run: tuple = ()
+
+    def options_for(self, controller, config):
+        """The options of `controller` in grid `config` under this setting."""
+        spec = controller_spec(controller)
+        opts = {k: v for k, v in self.options if spec.takes(k)}
+        if config == "sim":
+            opts.update(dict(self.run))
+        return opts
+
+
+#: The default sweep [choice, docs/method.md §17]: the shipped defaults,
+#: then one change at a time.
+SETTINGS = (
+    Setting("default", "default"),
+    Setting("phi_e x^0.8", "phi_e cores", (("core_warp", {"phi_e": 0.8}),)),
+    Setting("phi_e x^1.25", "phi_e cores", (("core_warp", {"phi_e": 1.25}),)),
+    Setting("D x^0.8", "D cores", (("core_warp", {"D": 0.8}),)),
+    Setting("D x^1.25", "D cores", (("core_warp", {"D": 1.25}),)),
+    Setting("p = 2", "p", (("p", 2.0),)),
+    Setting("p = 8", "p", (("p", 8.0),)),
+    Setting("omega_max 8", "omega_max", (("omega_max", 8.0),)),
+    Setting("omega_max 4", "omega_max", (("omega_max", 4.0),)),
+    Setting("h = 0.1 s", "h", run=(("h", 0.1),)),
+)
+
+
+def setting(name):
+    """The setting of :data:`SETTINGS` called `name` (ValueError listing
+    the known ones)."""
+    for s in SETTINGS:
+        if s.name == name:
+            return s
+    raise ValueError(f"unknown setting {name!r}; known: "
+                     + ", ".join(repr(s.name) for s in SETTINGS))
