@@ -162,20 +162,27 @@ def test_exact_ties_are_untestable():
 
 
 def test_controllers_that_do_not_track_are_uninformative():
-    """Z-FL's path over ground set to 1 % of the reference's: every
-    comparison with Z-FL is uninformative, however it would come out."""
+    """Every controller's path over ground set to 1 % of the reference's:
+    every comparison is uninformative, however it would come out."""
     def stand_still(s, c, n, m, v):
+        return np.full(v.shape, 1e-4) if m == "mean_v_ground" else v
+
+    res = _results(_context(0.8, override=stand_still))
+    for cid in ("IV-C.1", "IV-D.1", "V-A.3", "V-A.5"):
+        assert res[cid].verdict == "uninformative", res[cid].statistic
+        assert res[cid].total == 0 and res[cid].uninformative > 0
+
+
+def test_one_side_tracking_is_a_real_difference():
+    """Only Z-FL stands still: its comparisons still count (a controller
+    that tracks against one that does not)."""
+    def zfl_still(s, c, n, m, v):
         return np.full(v.shape, 1e-4) if (c == "zfl" and
                                           m == "mean_v_ground") else v
 
-    res = _results(_context(0.8, override=stand_still))
-    for cid in ("IV-C.1", "IV-D.1", "V-A.3"):
-        assert res[cid].verdict == "uninformative", res[cid].statistic
-        assert res[cid].total == 0 and res[cid].uninformative > 0
-    # a pair without Z-FL is judged on its own: FL vs FL-Type 2 in IV-C.2
-    # (equal values: an exact tie, untestable, not uninformative)
-    iv_c2 = res["IV-C.2"]
-    assert (iv_c2.total, iv_c2.untestable, iv_c2.uninformative) == (0, 12, 24)
+    res = _results(_context(0.8, override=zfl_still))
+    iv_c1 = res["IV-C.1"]
+    assert iv_c1.uninformative == 0 and iv_c1.total == 24
 
 
 def test_the_tracking_criterion_is_half_the_reference_path():

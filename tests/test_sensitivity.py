@@ -24,7 +24,7 @@ def test_settings_reach_only_the_controllers_that_take_them():
     p8 = setting("p = 8")
     assert p8.options_for("zfl", "sim") == {"p": 8.0}
     assert p8.options_for("fl1", "sim") == {}
-    warp = setting("phi_e x^0.8")
+    warp = setting("phi_e warp 0.8")
     assert warp.options_for("fl2", "real_robot") == {
         "core_warp": {"phi_e": 0.8}}
     assert warp.options_for("flpid", "sim") == {}     # its own rule base

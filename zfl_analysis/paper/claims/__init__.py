@@ -11,8 +11,8 @@ holds when Z-FL is established lower; "no significant difference" when
 no difference is established; rankings ("the minimum", "smoothest") when
 the controller is established lower than each other one. Comparisons
 equal by construction (both sides the error at t = 0, exact ties) are
-*untestable*, those with a controller that does not track (path over
-ground under half the reference's) *uninformative*; neither counts.
+*untestable*, those whose controllers do not track (path over ground
+under half the reference's) *uninformative*; neither counts.
 
 A claim about noise-free figures (Sec. IV-C, Sec. V) is tested noise-free
 *and* at low noise (δ = 0.1 rad/s, the smallest perturbation we run),

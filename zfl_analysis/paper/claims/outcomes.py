@@ -53,15 +53,16 @@ def _label(ctx, cfg, s, noise, metric, controllers, means, holds):
     """(label, note) of a comparison whose outcome by the rule is `holds`.
 
     Untestable when every mean is the start error or the means tie
-    exactly; uninformative when one of `controllers` does not track."""
+    exactly; uninformative when none of `controllers` tracks (a controller
+    that tracks against one that does not is a real difference)."""
     if is_initial(ctx, cfg, s, metric, *means):
         return UNTESTABLE, "both = the error at t = 0"
     if len(means) > 1 and all(m == means[0] for m in means):
         return UNTESTABLE, "exact tie"
     still = [c for c in controllers if ctx.tracks(cfg, s, c, noise) is False]
-    if still:
-        return UNINFORMATIVE, (", ".join(map(display_name, still))
-                               + " does not track")
+    if still and len(still) == len(controllers):
+        return UNINFORMATIVE, ("neither " if len(still) == 2 else "none of ") \
+            + ", ".join(map(display_name, still)) + " tracks"
     return (HOLDS if holds else FAILS), ""
 
 
@@ -172,7 +173,8 @@ def _rank_min(ctx, cfg, scenarios, noises, metrics):
                 else:
                     status = "Z-FL lowest, not by the rule against " + ", ".join(
                         display_name(b) for b, d in dirs.items() if d >= 0)
-                label, note = _label(ctx, cfg, s, noise, m, four,
+                label, note = _label(ctx, cfg, s, noise, m,
+                                     ("zfl", best_rival),
                                      (z, means[best_rival]), holds)
                 if is_initial(ctx, cfg, s, m, *means.values()):
                     label, note = UNTESTABLE, "all = the error at t = 0"
@@ -241,11 +243,11 @@ def _robustness(ctx, cfg, scenarios, metric="IAE_D"):
                            sorted(growth.items(), key=lambda kv: kv[1]))
         label, note = _label(ctx, cfg, s, "none", metric, (), (
             growth["zfl"], growth[best]), holds)
-        still = sorted({c for c in growth for n in ("none", "high")
-                        if ctx.tracks(cfg, s, c, n) is False})
-        if label != UNTESTABLE and still:
-            label, note = UNINFORMATIVE, (", ".join(map(display_name, still))
-                                          + " does not track")
+        still = [c for c in ("zfl", best) if any(
+            ctx.tracks(cfg, s, c, n) is False for n in ("none", "high"))]
+        if label != UNTESTABLE and len(still) == 2:
+            label, note = UNINFORMATIVE, ("neither " + ", ".join(
+                map(display_name, still)) + " tracks")
         out.append(Outcome(cfg, s, "none→high", metric, "zfl", best, "rank",
                            label, status + (f"; {note}" if note else ""),
                            growth["zfl"], growth[best],

@@ -31,7 +31,7 @@ def _headline(ctx, metrics=("IAE_D", "IAE_xy", "RMSE_D")):
              "Per rival and condition, over the five scenarios and "
              f"{', '.join(metrics)}: in how many cells the rival is "
              "established better than Z-FL (the rule below) / Z-FL is / "
-             "neither / left out (a side does not track), and the median "
+             "neither / left out (neither tracks), and the median "
              "ratio of means Z-FL / rival (> 1: Z-FL worse).",
              "", "| rival | " + " | ".join(
                  f"{'Sec. IV' if cfg == 'sim' else 'Sec. V stand-in'}, "
@@ -89,8 +89,8 @@ def write_markdown(path, results, ctx):
         "**untestable** (∅) when its sides are equal by construction — both "
         "the error at t = 0 (MAE_xy and max_D are attained at the start "
         "pose, the same for every controller) or an exact tie — and "
-        f"**uninformative** (○) when a side does not track: its path over "
-        f"ground is under {100 * TRACKING_SHARE:.0f} % of the reference's. Neither "
+        f"**uninformative** (○) when neither side tracks: a path over "
+        f"ground under {100 * TRACKING_SHARE:.0f} % of the reference's. Neither "
         "counts. Claims about the noise-free figures are also tested at "
         "low noise, where a p-value exists.", "",
         "**Verdicts**, over the counted comparisons: \"all\"-claims are "

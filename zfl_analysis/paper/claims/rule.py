@@ -8,10 +8,11 @@ cell (grid, scenario, noise level). Its **label** is one of
   are attained at the start pose, which every controller shares), or an
   exact tie of the means. Such a comparison cannot fail, so it never
   counts, for or against;
-- ``"uninformative"`` — a side does not track in that cell
-  (:func:`tracks`): its path over ground is under :data:`TRACKING_SHARE`
-  of the reference's. Ranking two controllers that stand still says
-  nothing about tracking, so it does not count either;
+- ``"uninformative"`` — neither side tracks in that cell
+  (:func:`tracks`: a path over ground under :data:`TRACKING_SHARE` of
+  the reference's). Ranking two controllers that stand still says
+  nothing about tracking, so it does not count either; one that tracks
+  against one that does not is a real difference and counts;
 - ``"holds"`` / ``"fails"`` — by :func:`established`: a difference is
   *established* when it is at least :data:`MARGIN` of B's value **and**,
   in a cell with variation (noise, two or more paired seeds), the

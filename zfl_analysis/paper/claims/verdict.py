@@ -106,9 +106,8 @@ def evaluate(ctx, claims=CLAIMS):
             left.append(f"{untestable} untestable (equal by construction: "
                         "both sides the error at t = 0, or an exact tie)")
         if uninformative:
-            left.append(f"{uninformative} uninformative (a controller does "
-                        "not track: path over ground under half the "
-                        "reference's)")
+            left.append(f"{uninformative} uninformative (no side tracks: "
+                        "path over ground under half the reference's)")
         if left:
             statistic += (f" Left out of the {len(outs)} comparisons: "
                           + "; ".join(left) + ".")

@@ -46,10 +46,10 @@ class Setting:
 #: then one change at a time.
 SETTINGS = (
     Setting("default", "default"),
-    Setting("phi_e x^0.8", "phi_e cores", (("core_warp", {"phi_e": 0.8}),)),
-    Setting("phi_e x^1.25", "phi_e cores", (("core_warp", {"phi_e": 1.25}),)),
-    Setting("D x^0.8", "D cores", (("core_warp", {"D": 0.8}),)),
-    Setting("D x^1.25", "D cores", (("core_warp", {"D": 1.25}),)),
+    Setting("phi_e warp 0.8", "phi_e cores", (("core_warp", {"phi_e": 0.8}),)),
+    Setting("phi_e warp 1.25", "phi_e cores", (("core_warp", {"phi_e": 1.25}),)),
+    Setting("D warp 0.8", "D cores", (("core_warp", {"D": 0.8}),)),
+    Setting("D warp 1.25", "D cores", (("core_warp", {"D": 1.25}),)),
     Setting("p = 2", "p", (("p", 2.0),)),
     Setting("p = 8", "p", (("p", 8.0),)),
     Setting("omega_max 8", "omega_max", (("omega_max", 8.0),)),
