@@ -10,9 +10,10 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pytest
 
-from zfl_analysis.paper.reproduce.chunks import (Chunk, chunk_tasks,
+from zfl_analysis.paper.reproduce.chunks import (CHUNKS_PER_WORKER, Chunk,
+                                                 balanced_cost, chunk_tasks,
                                                  run_grid_chunked)
-from zfl_analysis.paper.reproduce.grid import build_tasks
+from zfl_analysis.paper.reproduce.grid import build_tasks, task_cost
 from zfl_analysis.paper.reproduce.runner import run_grid
 
 pytestmark = pytest.mark.xdist_group("chunks")
@@ -85,3 +86,29 @@ def test_progress_counts_runs_not_chunks(grid):
 def test_max_runs_must_be_a_positive_integer(grid, bad):
     with pytest.raises(ValueError, match="max_runs must be an integer >= 1"):
         chunk_tasks(grid[0], max_runs=bad)
+
+
+def test_costly_groups_are_split_so_both_workers_share_them():
+    # the default grid's shape: NMPC groups (cost 40 a step) next to cheap
+    # fuzzy ones; a chunk may cost at most the balanced share
+    tasks = build_tasks(["zfl", "nmpc"], ["line", "circle"], seeds=10)
+    limit = balanced_cost(tasks, 2)
+    total = sum(task_cost(t) for t in tasks)
+    assert limit == pytest.approx(total / (CHUNKS_PER_WORKER * 2))
+    groups = chunk_tasks(tasks, max_cost=limit)
+    assert sorted(i for g in groups for i in g) == list(range(len(tasks)))
+    for g in groups:
+        assert len({(tasks[i].controller, tasks[i].scenario)
+                    for i in g}) == 1
+        assert (len(g) == 1
+                or sum(task_cost(tasks[i]) for i in g) <= limit)
+    for scenario in ("line", "circle"):
+        nmpc = [len(g) for g in groups if tasks[g[0]].controller == "nmpc"
+                and tasks[g[0]].scenario == scenario]
+        assert len(nmpc) >= 2 and max(nmpc) - min(nmpc) <= 1  # equal parts
+    # a cheap group stays whole
+    assert [len(g) for g in groups if tasks[g[0]].controller == "zfl"] == [
+        21, 21]
+    assert balanced_cost(tasks, 1) is None
+    with pytest.raises(ValueError, match="max_cost must be a positive"):
+        chunk_tasks(tasks, max_cost=0)

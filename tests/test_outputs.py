@@ -48,6 +48,42 @@ def test_one_formatter_six_significant_digits():
     assert format_number(12.345) == "12.3" and format_number(None) == "–"
 
 
+def test_declared_precision_reaches_every_table(tmp_path):
+    # NMPC declares 4 significant digits (FATROP's tolerance), the others
+    # the default 6; a comparison has its less precise side's digits.
+    # Oracle: Python's own %.<n>g of the value.
+    x = 0.7138020390215
+    rows = [{"scenario": "line", "controller": c, "noise": "none",
+             "seed": 0, "metric": "IAE_D", "value": x}
+            for c in ("zfl", "nmpc")]
+    lines = _fresh_lines(write_metrics_csv, tmp_path / "m.csv", rows)
+    assert lines == ["line,zfl,none,0,IAE_D,0.713802",
+                     "line,nmpc,none,0,IAE_D,0.7138"]
+    assert format_value(x, digits=4) == "%.4g" % x
+    for bad in (0, 18, 2.0):
+        with pytest.raises(ValueError, match="digits must be an integer"):
+            format_value(x, digits=bad)
+    results = [_result("sim", "nmpc", {"solver_failure_share": 1 / 3}),
+               _result("sim", "fl1", {"solver_failure_share": 1 / 3})]
+    write_run_statistics(tmp_path / "r.csv", results)
+    assert (tmp_path / "r.csv").read_text("utf-8").splitlines()[1:] == [
+        "sim,line,nmpc,none,0,0.3333", "sim,line,fl1,none,0,0.333333"]
+    rng = np.random.default_rng(1)
+    a = [{"scenario": "line", "controller": c, "noise": "low", "seed": k,
+          "metric": "IAE_D", "value": float(v)}
+         for c in ("zfl", "fl1", "nmpc")
+         for k, v in enumerate(rng.uniform(1, 2, 10))]
+    comparisons = zst.compare(a, "zfl", ["fl1", "nmpc"])
+    write_statistics(tmp_path / "s.csv", tmp_path / "s.md", comparisons,
+                     "t", 10)
+    with open(tmp_path / "s.csv", encoding="utf-8") as fh:
+        table = list(csv.DictReader(fh))
+    for row, c in zip(table, comparisons):
+        digits = 4 if row["b"] == "nmpc" else 6
+        assert row["mean_diff"] == "%.*g" % (digits, c["mean_diff"])
+        assert row["ci_low"] == "%.*g" % (digits, c["ci_low"])
+
+
 def _lines_by_key(path, width):
     """{first `width` fields: the line's text} of a committed CSV."""
     with open(path, encoding="utf-8") as fh:

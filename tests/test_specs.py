@@ -146,6 +146,28 @@ def test_spec_declarations_are_checked():
         Tunable("gain", 0.0, 1.0, "log")
     with pytest.raises(ValueError, match="group"):
         ControllerSpec("x", toy_controller, "X", group="best")
+    for bad in (0, 18, 4.0, True, "4"):
+        with pytest.raises(ValueError, match=r"controller 'x': table_digits "
+                                             r"must be an integer in \[1, 17\]"):
+            ControllerSpec("x", toy_controller, "X", table_digits=bad)
+
+
+def test_grid_nmpc_is_fatrop_and_zfl_nmpc_keeps_ipopt():
+    # docs/method.md §14: the h = 0.05 s grids solve with FATROP (declared
+    # once, in the spec's "sim" preset), published at 4 digits; the
+    # controller's own default stays IPOPT, the reference
+    assert rp.config_options("sim", "nmpc") == {"solver": "fatrop"}
+    assert rp.config_options("omega_rpm", "nmpc") == {
+        "solver": "fatrop", "omega_max": "rpm"}
+    assert "solver" not in rp.config_options("real_robot", "nmpc")
+    sc = zfl.scenario("circle", T=1)
+    assert zfl.controller("nmpc", scenario=sc).options["solver"] == "ipopt"
+    assert controller_spec("nmpc").table_digits == 4
+    assert {controller_spec(c).table_digits for c in catalog.default_controllers()
+            if c != "nmpc"} == {6}
+    assert catalog.table_digits("zfl") == 6
+    assert catalog.table_digits("zfl", "nmpc") == 4
+    assert catalog.table_digits("not_registered") == 6
 
 
 def test_every_spec_builds_with_its_presets_and_tunable_bounds():

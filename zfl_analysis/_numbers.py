@@ -4,7 +4,11 @@ Two precisions, both from :func:`format_number`:
 
 - **tables** (the CSV files of ``zfl-analysis reproduce`` and ``reproduce
   --plant p3dx``, the text table of ``zfl-analysis run``):
-  :data:`TABLE_DIGITS` = 6 significant digits, ``format_value``. A metric
+  :data:`TABLE_DIGITS` = 6 significant digits, ``format_value``; a
+  controller whose results are known to fewer digits declares its own
+  precision (``ControllerSpec.table_digits``: NMPC solved by FATROP to
+  tol 1e-6, 4 digits) and its rows are written with ``format_value(x,
+  digits)``. A metric
   that another machine computes a few ulps apart (BLAS and libm differ in
   the last bits; a well-conditioned closed loop keeps it far below the
   6th digit) then prints the same text, so a user's run can be compared with the
@@ -20,7 +24,7 @@ Two precisions, both from :func:`format_number`:
 """
 import math
 
-__all__ = ["TABLE_DIGITS", "format_number", "format_value"]
+__all__ = ["TABLE_DIGITS", "check_digits", "format_number", "format_value"]
 
 #: Significant digits of every number written to a CSV table.
 TABLE_DIGITS = 6
@@ -58,13 +62,35 @@ def format_number(value, digits=3):
     return f"{value:.{decimals}f}"
 
 
-def format_value(value):
-    """`value` as written to a CSV table: :data:`TABLE_DIGITS` significant
-    digits (``%.6g``); ``nan``, ``inf``, ``-inf`` as Python spells them.
+def check_digits(digits, where="digits"):
+    """`digits` as an int in [1, 17] (a double has at most 17 significant
+    digits), or an error naming `where` and the value."""
+    if isinstance(digits, bool) or not isinstance(digits, int) \
+            or not 1 <= digits <= 17:
+        raise ValueError(f"{where} must be an integer in [1, 17] "
+                         f"(significant digits), got {digits!r}")
+    return digits
+
+
+def format_value(value, digits=TABLE_DIGITS):
+    """`value` as written to a CSV table: `digits` significant digits
+    (default :data:`TABLE_DIGITS`, ``%.6g``); ``nan``, ``inf``, ``-inf`` as
+    Python spells them.
+
+    Parameters
+    ----------
+    value : float or int
+    digits : int, default :data:`TABLE_DIGITS`
+        Significant digits, 1-17 (a controller's declared precision,
+        ``ControllerSpec.table_digits``).
 
     Examples
     --------
     >>> format_value(0.1 + 0.2), format_value(float("nan")), format_value(2)
     ('0.3', 'nan', '2')
+    >>> format_value(0.713802039, digits=4)
+    '0.7138'
     """
-    return f"{float(value):.{TABLE_DIGITS}g}"
+    if digits != TABLE_DIGITS:
+        check_digits(digits)
+    return f"{float(value):.{digits}g}"

@@ -9,6 +9,7 @@ controller or scenario lives. A controller or scenario registered later
 appears here (and so in every grid, table and figure) with no other
 change.
 """
+from .._numbers import TABLE_DIGITS
 from ..scenarios import available_scenarios, scenario_spec
 from ..systems.controllers import (CONFIGURATIONS, controller_spec,
                                    controller_specs)
@@ -17,7 +18,7 @@ __all__ = ["CONFIGURATIONS", "paper_controllers", "rival_controllers",
            "default_controllers", "is_extra", "display_name",
            "marked_name", "paper_scenarios", "default_scenarios",
            "scenario_title", "tracking_figure_number", "step_cost",
-           "run_options", "controller_table"]
+           "table_digits", "run_options", "controller_table"]
 
 
 # ------------------------------------------------------------ controllers
@@ -71,6 +72,19 @@ def step_cost(name):
     """Relative cost of one closed-loop step of controller `name`."""
     spec = _spec(name)
     return 1.0 if spec is None else spec.cost
+
+
+def table_digits(*names):
+    """Significant digits of a table row about controllers `names`: the
+    fewest any of them declares (``ControllerSpec.table_digits``; an
+    unregistered name: :data:`~zfl_analysis._numbers.TABLE_DIGITS`).
+
+    >>> table_digits("zfl"), table_digits("zfl", "nmpc")
+    (6, 4)
+    """
+    specs = [_spec(n) for n in names]
+    return min([TABLE_DIGITS] + [s.table_digits for s in specs
+                                 if s is not None])
 
 
 def run_options(name, configuration, omega_max=None):

@@ -17,8 +17,8 @@ from .batch_runner import batch_key, run_tasks_batched
 from .grid import task_cost
 from .runner import run_grid
 
-__all__ = ["chunk_key", "chunk_tasks", "Chunk", "run_chunk",
-           "run_grid_chunked", "MAX_RUNS"]
+__all__ = ["chunk_key", "chunk_tasks", "balanced_cost", "Chunk",
+           "run_chunk", "run_grid_chunked", "MAX_RUNS", "CHUNKS_PER_WORKER"]
 
 #: Largest chunk by default: large enough to amortise the per-step Python
 #: of the lock-step loop, small enough that two workers share a grid's
@@ -33,7 +33,23 @@ def chunk_key(task):
     return (task.config, batch_key(task))
 
 
-def chunk_tasks(tasks, max_runs=MAX_RUNS):
+#: Chunks per worker the costliest groups are split into at most
+#: (:func:`balanced_cost`): a chunk then costs no more than 1/4 of a
+#: worker's share of the grid, so the two NMPC-heavy groups that end a
+#: grid keep both workers busy instead of one.
+CHUNKS_PER_WORKER = 4
+
+
+def balanced_cost(tasks, jobs):
+    """Largest cost of one chunk for `jobs` workers: the grid's total cost
+    (:func:`~.grid.task_cost`) over ``CHUNKS_PER_WORKER * jobs``; None (no
+    limit) for one worker."""
+    if jobs <= 1:
+        return None
+    return sum(task_cost(t) for t in tasks) / (CHUNKS_PER_WORKER * jobs)
+
+
+def chunk_tasks(tasks, max_runs=MAX_RUNS, max_cost=None):
     """Group `tasks` into lock-step chunks.
 
     Parameters
@@ -41,6 +57,11 @@ def chunk_tasks(tasks, max_runs=MAX_RUNS):
     tasks : sequence of Task
     max_runs : int, default :data:`MAX_RUNS`
         Largest number of runs in a chunk (>= 1).
+    max_cost : float, optional
+        Largest cost of a chunk (:func:`~.grid.task_cost` summed; a chunk
+        keeps at least one run): a costly group is split into equal
+        parts that fit (e.g. :func:`balanced_cost`), so it is spread over
+        the workers. Default: no limit.
 
     Returns
     -------
@@ -61,11 +82,28 @@ def chunk_tasks(tasks, max_runs=MAX_RUNS):
     if isinstance(max_runs, bool) or not isinstance(max_runs, int) \
             or max_runs < 1:
         raise ValueError(f"max_runs must be an integer >= 1, got {max_runs!r}")
+    if max_cost is not None and not max_cost > 0:
+        raise ValueError(f"max_cost must be a positive number, got "
+                         f"{max_cost!r}")
     groups = {}
     for i, task in enumerate(tasks):
         groups.setdefault(chunk_key(task), []).append(i)
-    return [members[at:at + max_runs] for members in groups.values()
-            for at in range(0, len(members), max_runs)]
+    chunks = []
+    for members in groups.values():
+        size = max_runs
+        if max_cost is not None:
+            cost = sum(task_cost(tasks[i]) for i in members)
+            size = min(size, len(members), max(1, int(
+                len(members) * max_cost // cost)))
+        # equal parts of at most `size` runs (21 runs, size 8: 7, 7, 7)
+        parts = -(-len(members) // size)
+        step, extra = divmod(len(members), parts)
+        at = 0
+        for j in range(parts):
+            n = step + (j < extra)
+            chunks.append(members[at:at + n])
+            at += n
+    return chunks
 
 
 @dataclass(frozen=True)
@@ -126,7 +164,9 @@ def run_grid_chunked(tasks, executor=None, jobs=1, progress=None,
         the chunking (every run of a batch equals its per-run simulation).
     """
     tasks = list(tasks)
-    groups = chunk_tasks(tasks, max_runs)
+    groups = chunk_tasks(tasks, max_runs,
+                         balanced_cost(tasks, 1 if executor is None and
+                                       jobs <= 1 else max(jobs, 2)))
     chunks = [Chunk(tuple(tasks[i] for i in g)) for g in groups]
     done = run_grid(chunks, executor=executor, jobs=jobs, progress=progress,
                     runner=run_chunk, cost=Chunk.cost)

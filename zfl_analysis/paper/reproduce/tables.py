@@ -6,7 +6,7 @@ from pathlib import Path
 from ..._numbers import format_number, format_value
 from ...metrics import PAPER_METRICS
 from ...noise import NOISE_LEVELS
-from ..catalog import marked_name
+from ..catalog import marked_name, table_digits
 from .grid import CSV_HEADER
 from .transient import UNITS
 
@@ -17,14 +17,19 @@ TIMINGS_FILE = "timings.csv"
 
 # ----------------------------------------------------------------- writing
 def write_metrics_csv(path, rows):
-    """Long-form table; values with 6 significant digits
-    (:func:`~zfl_analysis._numbers.format_value`)."""
+    """Long-form table; values with the controller's significant digits
+    (:func:`~zfl_analysis.paper.catalog.table_digits`: 6, NMPC 4;
+    :func:`~zfl_analysis._numbers.format_value`)."""
+    digits = {}
     with open(path, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(CSV_HEADER)
         for r in rows:
-            w.writerow([r["scenario"], r["controller"], r["noise"],
-                        r["seed"], r["metric"], format_value(r["value"])])
+            c = r["controller"]
+            if c not in digits:
+                digits[c] = table_digits(c)
+            w.writerow([r["scenario"], c, r["noise"], r["seed"],
+                        r["metric"], format_value(r["value"], digits[c])])
     return Path(path)
 
 
@@ -53,9 +58,10 @@ def write_run_statistics(path, results):
         for r in results:
             if any(k in r.statistics for k in keys):
                 t = r.task
+                digits = table_digits(t.controller)
                 w.writerow([t.config, t.scenario, t.controller, t.noise,
                             t.seed] + [format_value(r.statistics.get(
-                                k, math.nan)) for k in keys])
+                                k, math.nan), digits) for k in keys])
     return Path(path)
 
 
@@ -150,13 +156,18 @@ STATISTICS_HEADER = ("scenario", "noise", "metric", "a", "b", "group", "n",
 
 
 def write_statistics(csv_path, md_path, comparisons, title, seeds):
-    """All paired comparisons (CSV) and the paper metrics' ones (Markdown)."""
+    """All paired comparisons (CSV; each with the significant digits of
+    its less precise controller) and the paper metrics' ones (Markdown)."""
     with open(csv_path, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(STATISTICS_HEADER)
         for c in comparisons:
+            # a comparison is known to the precision of its less precise
+            # side (NMPC: 4 digits)
+            digits = table_digits(c["a"], c["b"])
             w.writerow([c[k] if isinstance(c[k], (str, int))
-                        else format_value(c[k]) for k in STATISTICS_HEADER])
+                        else format_value(c[k], digits)
+                        for k in STATISTICS_HEADER])
     rivals = list(dict.fromkeys(c["b"] for c in comparisons))
     heads = [marked_name(b) for b in rivals]
     lines = [f"# Paired tests: Z-FL against every other controller — {title}",

@@ -17,6 +17,8 @@ import numbers
 
 import numpy as np
 
+from ..._numbers import TABLE_DIGITS, check_digits
+
 __all__ = ["Option", "Tunable", "ControllerSpec", "GROUPS", "CONFIGURATIONS"]
 
 #: Groups of controllers: the paper's four, and what a user would pick
@@ -217,6 +219,12 @@ class ControllerSpec:
         as ``omega_max``, are never in it).
     order : int
         Position among the controllers of its group (the paper's order).
+    table_digits : int, default :data:`~zfl_analysis._numbers.TABLE_DIGITS`
+        Significant digits of this controller's numbers in the tables of
+        ``reproduce`` (its metric rows and the paired comparisons that
+        involve it): the precision its results are known to. Fewer than
+        the default for a controller whose results depend on a solver
+        tolerance (NMPC solved by FATROP to 1e-6: 4).
     """
 
     name: str
@@ -230,6 +238,7 @@ class ControllerSpec:
     cost: float = 1.0
     tunable: tuple = ()
     order: int = 100
+    table_digits: int = TABLE_DIGITS
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name.isidentifier():
@@ -241,6 +250,8 @@ class ControllerSpec:
         if self.group not in GROUPS:
             raise ValueError(f"controller {self.name!r}: group must be one of"
                              f" {GROUPS}, got {self.group!r}")
+        check_digits(self.table_digits,
+                     f"controller {self.name!r}: table_digits")
         if self.options is not None:
             object.__setattr__(self, "options", tuple(self.options))
         object.__setattr__(self, "tunable", tuple(self.tunable))
