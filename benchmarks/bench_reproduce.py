@@ -14,9 +14,19 @@ controllers (zfl, fl1, fl2, flpid; those registered) x noise none (seed 0)
 then profiles one run of each controller (cProfile, by function) to say
 where the time goes, times the paired statistics of the grid vectorised
 against one comparison at a time (same run, same comparisons), and
-(unless ``quick``) times the whole ``reproduce``
-of that grid into a temporary folder (grid, statistics, figures).
-``quick=True`` shrinks the grid to one scenario and two seeds.
+times **the README's job** (:func:`measure_job`): ``zfl-analysis
+reproduce`` -- every controller, scenario and grid, every table and
+figure -- in a fresh process writing into a temporary folder, its wall
+and CPU time (that process and its workers) against the target of 60 s,
+with where they go: start-up (imports), the grid, the runs by controller
+(summed over the workers), statistics and claims, figures. CPU seconds
+inflate less than wall time on a shared machine, so both are reported.
+:func:`nmpc_solvers` measures the grid's NMPC solver (FATROP, the
+``"sim"`` preset) against ``zfl.nmpc``'s default IPOPT on the same
+lock-step batch (CPU per run, same run).
+``quick=True`` (the suite's smoke run) shrinks the paper grid to one
+scenario and two seeds, the NMPC comparison to 2 s of the circle, and
+leaves the job out (``"job": None``; it takes minutes).
 """
 from __future__ import annotations
 
@@ -158,14 +168,115 @@ def measure(quick=False):
                     "python": platform.python_version(),
                     "platform": platform.platform()},
     }
-    if not quick:
-        with tempfile.TemporaryDirectory() as tmp:
-            summary = rp.reproduce(tmp, controllers=controllers,
-                                   scenarios=scenarios, seeds=seeds,
-                                   configs=("sim",), progress=False)
-        result["reproduce_s"] = {k: round(v, 3)
-                                 for k, v in summary["seconds"].items()}
+    result["nmpc_solvers"] = nmpc_solvers(quick)
+    result["job"] = None if quick else measure_job()
     return result
+
+
+# The README's job in a fresh interpreter: the start-up (imports) is part
+# of it. Prints one JSON line.
+_JOB = """
+import json, sys, time
+t0, c0 = time.perf_counter(), time.process_time()
+from zfl_analysis.paper.reproduce import reproduce
+start = {"wall": time.perf_counter() - t0, "cpu": time.process_time() - c0}
+s = reproduce(sys.argv[1], quick=sys.argv[2] == "quick", progress=False)
+print(json.dumps({"start": start, "seconds": s["seconds"],
+                  "cpu_seconds": s["cpu_seconds"], "runs": s["runs"],
+                  "jobs": s["jobs"],
+                  "run_seconds_by_controller": s["run_seconds_by_controller"],
+                  "run_cpu_seconds_by_controller":
+                      s["run_cpu_seconds_by_controller"]}))
+"""
+
+
+def measure_job(quick=False):
+    """Time ``zfl-analysis reproduce`` (``--quick`` if `quick`) in a fresh
+    process writing into a temporary folder.
+
+    Returns
+    -------
+    dict
+        ``wall_s`` and ``cpu_s`` of the whole process (its workers
+        included), ``target_s``, ``met``; ``parts_wall_s`` and
+        ``parts_cpu_s``: ``start_up`` (imports), ``grid``, ``statistics``
+        (with the claims), ``figures``, ``other`` (writing the tables,
+        the pool start-up, the index: the rest); ``run_cpu_s_by_controller``
+        and ``run_wall_s_by_controller`` (summed over the runs), ``runs``,
+        ``jobs``, ``loadavg`` before and after.
+    """
+    import resource
+    import subprocess
+
+    load = os.getloadavg() if hasattr(os, "getloadavg") else None
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-c", _JOB, str(Path(tmp) / "out"),
+             "quick" if quick else "full"],
+            capture_output=True, text=True, check=True)
+        wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime
+           + after.ru_stime - before.ru_stime)
+    rep = json.loads(proc.stdout.strip().splitlines()[-1])
+    sec, csec = rep["seconds"], rep["cpu_seconds"]
+    parts_wall = {"start_up": rep["start"]["wall"], "grid": sec["grid"],
+                  "statistics": sec["statistics"], "figures": sec["figures"]}
+    parts_wall["other"] = wall - sum(parts_wall.values())
+    parts_cpu = {"start_up": rep["start"]["cpu"], "grid": csec["grid"],
+                 "statistics": csec["statistics"],
+                 "figures": csec["figures"]}
+    parts_cpu["other"] = cpu - sum(parts_cpu.values())
+    return {"command": "zfl-analysis reproduce" + (" --quick" if quick
+                                                    else ""),
+            "runs": rep["runs"], "jobs": rep["jobs"],
+            "wall_s": round(wall, 2), "cpu_s": round(cpu, 2),
+            "target_s": TARGET_SECONDS, "met": wall <= TARGET_SECONDS,
+            "parts_wall_s": {k: round(v, 2) for k, v in parts_wall.items()},
+            "parts_cpu_s": {k: round(v, 2) for k, v in parts_cpu.items()},
+            "run_wall_s_by_controller": {
+                k: round(v, 2) for k, v in
+                rep["run_seconds_by_controller"].items()},
+            "run_cpu_s_by_controller": {
+                k: round(v, 2) for k, v in
+                rep["run_cpu_seconds_by_controller"].items()},
+            "loadavg": {"before": load, "after": os.getloadavg()
+                        if hasattr(os, "getloadavg") else None}}
+
+
+def nmpc_solvers(quick=False):
+    """CPU seconds per NMPC run, FATROP (the grid's, the ``"sim"``
+    preset) against IPOPT (``zfl.nmpc``'s default), on the same lock-step
+    batch of the high-noise circle (seeds 0-2; ``quick``: 2 s of it, seeds
+    0-1), one after the other in this process.
+
+    Returns
+    -------
+    dict
+        ``cpu_s_per_run`` per solver, ``ipopt_over_fatrop`` and the largest
+        relative difference of IAE_D between the two.
+    """
+    import zfl_analysis as zfl
+
+    seeds = [0, 1] if quick else [0, 1, 2]
+    kw = {"T": 2.0} if quick else {}
+    sc = zfl.scenario("circle", **kw)
+    cpu, iae = {}, {}
+    for solver in ("fatrop", "ipopt"):
+        c0 = time.process_time()
+        res = zfl.run_batch("nmpc", sc, seeds=seeds, noise="high",
+                            options={"solver": solver})
+        cpu[solver] = (time.process_time() - c0) / len(seeds)
+        iae[solver] = res.metrics["IAE_D"].to_numpy()
+    rel = float(max(abs(a / b - 1) for a, b in zip(iae["fatrop"],
+                                                   iae["ipopt"])))
+    return {"scenario": f"circle{' (2 s)' if quick else ''}, high noise, "
+                        f"seeds {seeds}",
+            "cpu_s_per_run": {k: round(v, 3) for k, v in cpu.items()},
+            "ipopt_over_fatrop": round(cpu["ipopt"] / cpu["fatrop"], 2),
+            "IAE_D_max_rel_diff": rel}
 
 
 def _statistics_speedup(rows, controllers):
@@ -242,9 +353,26 @@ def main(argv=None):
           f"{st['vectorised_s']:.2f} s vectorised, "
           f"{st['per_pair_scipy_s']:.2f} s one by one with scipy "
           f"({st['speedup']}x; equal: {st['equal']})")
-    if "reproduce_s" in res:
-        print("  reproduce (this grid): " + ", ".join(
-            f"{k} {v:.1f} s" for k, v in res["reproduce_s"].items()))
+    ns = res["nmpc_solvers"]
+    print(f"  NMPC, {ns['scenario']}: CPU per run " + ", ".join(
+        f"{k} {v:.2f} s" for k, v in ns["cpu_s_per_run"].items())
+        + f" (IPOPT / FATROP {ns['ipopt_over_fatrop']}x; IAE_D within "
+        f"{ns['IAE_D_max_rel_diff']:.1e})")
+    job = res["job"] or {}
+    if not job:
+        return 0
+    print(f"  {job['command']} ({sum(job['runs'].values())} runs, "
+          f"{job['jobs']} processes): {job['wall_s']:.1f} s wall "
+          f"(target <= {job['target_s']:.0f} s: "
+          f"{'met' if job['met'] else 'MISSED'}), {job['cpu_s']:.1f} s CPU; "
+          f"load {job['loadavg']['before']}")
+    print("    wall: " + ", ".join(f"{k} {v:.1f} s" for k, v in
+                                   job["parts_wall_s"].items()))
+    print("    CPU:  " + ", ".join(f"{k} {v:.1f} s" for k, v in
+                                   job["parts_cpu_s"].items()))
+    print("    runs' CPU by controller: " + ", ".join(
+        f"{k} {v:.1f} s" for k, v in sorted(
+            job["run_cpu_s_by_controller"].items(), key=lambda kv: -kv[1])))
     for c, prof in res["profile"].items():
         print(f"  where {c}'s time goes: " + ", ".join(
             f"{k} {100 * v:.0f} %" for k, v in prof["by_category"].items()

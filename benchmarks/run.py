@@ -505,7 +505,18 @@ def _reproduce_record(rep):
                                           "parallel_equals_sequential",
                                           "ms_per_run_by_controller")
                      if k in rep})
-    return [r]
+    records = [r]
+    job = rep.get("job")
+    if job:
+        wall = job["wall_s"]
+        records.append(result(
+            f"{job['command']}: {sum(job['runs'].values())} runs, tables, "
+            f"figures", "reproduce", median=wall, minimum=wall,
+            times=[wall], per_call_items=1, unit="jobs",
+            target={"max_us": job["target_s"] * 1e6},
+            info={k: job[k] for k in ("cpu_s", "parts_wall_s", "parts_cpu_s",
+                                      "run_cpu_s_by_controller", "loadavg")}))
+    return records
 
 
 def run_extra(part, quick, log):

@@ -76,10 +76,16 @@ def command(args):
           f"grid {t['grid']:.1f} s ({summary['runs_per_s']:.1f} runs/s), "
           f"statistics {t['statistics']:.1f} s, figures {t['figures']:.1f} s, "
           f"total {t['total']:.1f} s")
+    cpu = summary["cpu_seconds"]
+    print(f"CPU time (this process and its workers): grid "
+          f"{cpu['grid']:.1f} s, statistics {cpu['statistics']:.1f} s, "
+          f"figures {cpu['figures']:.1f} s, total {cpu['total']:.1f} s")
     by = sorted(summary["run_seconds_by_controller"].items(),
                 key=lambda kv: -kv[1])
-    print("run time by controller (summed over workers): " + ", ".join(
-        f"{c} {sec:.1f} s" for c, sec in by))
+    cpu_by = summary["run_cpu_seconds_by_controller"]
+    print("run time by controller (summed over workers, wall / CPU): "
+          + ", ".join(f"{c} {sec:.1f} / {cpu_by.get(c, 0.0):.1f} s"
+                      for c, sec in by))
     verdicts = {}
     for v in summary["claims"].values():
         verdicts[v] = verdicts.get(v, 0) + 1

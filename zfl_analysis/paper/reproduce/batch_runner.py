@@ -46,8 +46,8 @@ def run_tasks_batched(tasks):
     -------
     list of TaskResult
         In the order of `tasks`, each as :func:`~.runner.run_task` returns
-        it; ``seconds`` is the batch's wall time divided by the number of
-        tasks.
+        it; ``seconds`` and ``cpu_seconds`` are the batch's wall and CPU
+        time divided by the number of tasks.
 
     Raises
     ------
@@ -68,12 +68,13 @@ def run_tasks_batched(tasks):
     if run_kw.pop("method", "fused") != "fused":
         raise ValueError("run_tasks_batched runs the fused lock-step "
                          "simulator; a task asks for method='interconnect'")
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     res = run_batch(tasks[0].controller, tasks[0].scenario,
                     seeds=[t.seed for t in tasks],
                     noise=[t.noise for t in tasks],
                     options=[_split(t)[1] for t in tasks],
                     plant=run_kw.pop("plant", None) or "unicycle", **run_kw)
     seconds = (time.perf_counter() - start) / len(tasks)
-    return [task_result(task, res[i], seconds)
+    cpu = (time.process_time() - cpu) / len(tasks)
+    return [task_result(task, res[i], seconds, cpu)
             for i, task in enumerate(tasks)]

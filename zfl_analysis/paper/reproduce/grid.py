@@ -121,6 +121,10 @@ class TaskResult:
     worker : str
         ``host:pid`` of the worker (for the record; results never depend
         on it).
+    cpu_seconds : float
+        CPU time of the run on its worker (process time; a lock-step
+        batch's divided by its runs), s: inflates less than the wall
+        time on a shared machine.
     """
 
     task: Task
@@ -129,6 +133,7 @@ class TaskResult:
     result: object = None
     seconds: float = 0.0
     worker: str = ""
+    cpu_seconds: float = 0.0
 
 
 def build_tasks(controllers, scenarios, seeds, config="sim", keep=None,

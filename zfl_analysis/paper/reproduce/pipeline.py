@@ -20,6 +20,13 @@ from .tables import (TIMINGS_FILE, write_metrics_csv, write_run_statistics,
                      write_statistics, write_summary_md, write_timings)
 
 # ------------------------------------------------------------- reproduce
+def cpu_seconds():
+    """CPU time of this process and of its waited-for children (the
+    worker processes of a finished local pool), user + system, s."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
 def reproduce(out="paper_figures", controllers=None, scenarios=None,
               seeds=10, jobs=None, executor=None, scheduler=None,
               quick=False, progress=None, configs=tuple(CONFIGS),
@@ -74,8 +81,12 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
     -------
     dict
         ``files`` (every path written, in order), ``runs`` (per grid),
-        ``seconds`` (grid, statistics, figures, total), ``runs_per_s``,
-        ``jobs`` and ``claims`` (id -> verdict).
+        ``seconds`` (wall time of the grid, statistics, figures, total),
+        ``cpu_seconds`` (the same parts' CPU time, this process and its
+        local worker processes; a Dask cluster's workers are not
+        counted), ``run_seconds_by_controller`` and
+        ``run_cpu_seconds_by_controller`` (summed over the runs, on their
+        workers), ``runs_per_s``, ``jobs`` and ``claims`` (id -> verdict).
 
     Raises
     ------
@@ -89,7 +100,7 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
     OSError
         If `out` cannot be created or written (checked before the grid).
     """
-    t_start = time.perf_counter()
+    t_start, cpu_start = time.perf_counter(), cpu_seconds()
     out = Path(out)
     controllers = list(controllers or default_controllers())
     if scenarios is None:
@@ -115,6 +126,7 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
     # complete: an interrupted or failed run leaves `out` as it was.
     with StagedOutput(out, note, "zfl-analysis reproduce") as stage:
         # lock-step chunks of runs that share a closed loop
+        cpu_grid = cpu_seconds()
         results, where, grid_seconds = grid_on_executor(
             stage, lambda ex: run_grid_chunked(
                 flat, executor=ex, jobs=jobs, progress=bar,
@@ -122,8 +134,9 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
             n_runs=len(flat), executor=executor, scheduler=scheduler,
             jobs=jobs, bar=bar, note=note, phase="during the grid",
             label="grid")
+        cpu_grid = cpu_seconds() - cpu_grid
         stage.phase = "while writing the tables"
-        files, verdicts, stats_seconds, fig_seconds = _outputs(
+        files, verdicts, timing = _outputs(
             stage, results, tasks, configs, controllers, scenarios, seeds,
             formats, figures, note, jobs)
         stage.phase = "while writing the index"
@@ -132,15 +145,23 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
         files = stage.commit(files)
     n_runs = {cfg: len(tasks[cfg]) for cfg in configs}
     total = time.perf_counter() - t_start
-    per_controller = {}
+    per_controller, cpu_per_controller = {}, {}
     for r in results:
-        per_controller[r.task.controller] = (
-            per_controller.get(r.task.controller, 0.0) + r.seconds)
+        c = r.task.controller
+        per_controller[c] = per_controller.get(c, 0.0) + r.seconds
+        cpu_per_controller[c] = (cpu_per_controller.get(c, 0.0)
+                                 + r.cpu_seconds)
     return {"files": files, "runs": n_runs, "jobs": jobs, "executor": where,
-            "seconds": {"grid": grid_seconds, "statistics": stats_seconds,
-                        "figures": fig_seconds, "total": total},
+            "seconds": {"grid": grid_seconds,
+                        "statistics": timing["statistics"],
+                        "figures": timing["figures"], "total": total},
+            "cpu_seconds": {"grid": cpu_grid,
+                            "statistics": timing["statistics_cpu"],
+                            "figures": timing["figures_cpu"],
+                            "total": cpu_seconds() - cpu_start},
             "runs_per_s": len(flat) / grid_seconds if grid_seconds else 0.0,
             "run_seconds_by_controller": per_controller,
+            "run_cpu_seconds_by_controller": cpu_per_controller,
             "claims": verdicts}
 
 
@@ -148,7 +169,8 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
              formats, figures, note, jobs=1):
     """Write the tables, statistics, claims and figures into ``stage.dir``.
 
-    Returns ``(files, verdicts, statistics seconds, figure seconds)``;
+    Returns ``(files, verdicts, timing)``, `timing` the wall and CPU
+    seconds of the statistics (and claims) and of the figures;
     ``stage.phase`` follows the work (for the message of a Ctrl-C).
     """
     out = stage.dir
@@ -170,7 +192,7 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
             out / "summary_real_robot.md", rows["real_robot"], controllers,
             scenarios, CONFIGS["real_robot"]["title"], seeds))
 
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), cpu_seconds()
     stage.phase = "while computing the statistics"
     note("statistics: paired tests")
     rivals = [c for c in controllers if c != "zfl"]
@@ -203,15 +225,17 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
         files.append(claims_mod.write_markdown(out / "claims.md",
                                                claim_results, ctx))
         verdicts = {c.claim.id: c.verdict for c in claim_results}
-    stats_seconds = time.perf_counter() - t0
+    timing = {"statistics": time.perf_counter() - t0,
+              "statistics_cpu": cpu_seconds() - cpu0}
 
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), cpu_seconds()
     if figures:
         stage.phase = "while drawing the figures"
         files += draw_figures(out, by_cfg["sim"], rows["sim"], controllers,
                               scenarios, seeds, formats, note, jobs=jobs)
-    fig_seconds = time.perf_counter() - t0
-    return files, verdicts, stats_seconds, fig_seconds
+    timing.update(figures=time.perf_counter() - t0,
+                  figures_cpu=cpu_seconds() - cpu0)
+    return files, verdicts, timing
 
 
 def _write_index(out, files, controllers, scenarios, seeds, configs, quick,

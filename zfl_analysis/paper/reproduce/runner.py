@@ -27,16 +27,18 @@ def run_task(task):
     TaskResult
     """
     task.register()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     res = run(task.controller, task.scenario, noise=task.noise,
               seed=task.seed, **task.options())
-    return task_result(task, res, time.perf_counter() - start)
+    return task_result(task, res, time.perf_counter() - start,
+                       time.process_time() - cpu)
 
 
-def task_result(task, res, seconds):
+def task_result(task, res, seconds, cpu_seconds=0.0):
     """The :class:`TaskResult` of `task` from its run `res` (a RunResult):
     the run's metrics (tracking metrics, then transient and ground-speed
-    ones) apart from what else the controller reports."""
+    ones) apart from what else the controller reports; `seconds` and
+    `cpu_seconds`: its wall and CPU time."""
     t = res.response.time
     x_err = res.signal("xr_out") - res.signal("x")
     y_err = res.signal("yr_out") - res.signal("y")
@@ -46,7 +48,8 @@ def task_result(task, res, seconds):
     metrics.update(transient_metrics(t, x_err, y_err))
     metrics.update(ground_speed_metrics(t, res.signal("x"), res.signal("y")))
     return TaskResult(task, metrics, statistics,
-                      res if task.keep else None, seconds, _host())
+                      res if task.keep else None, seconds, _host(),
+                      cpu_seconds)
 
 
 # --------------------------------------------------------------- progress

@@ -66,7 +66,8 @@ def write_run_statistics(path, results):
 
 
 def write_timings(path, results):
-    """Wall-clock record of every run: its seconds, worker (``host:pid``)
+    """Wall-clock record of every run: its wall and CPU seconds, worker
+    (``host:pid``)
     and the controller's own timings (NMPC solve times, ms). It differs
     from run to run, so it is not committed (``.gitignore``)."""
     keys = list(dict.fromkeys(k for r in results for k in r.statistics
@@ -74,11 +75,11 @@ def write_timings(path, results):
     with open(path, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(["config", "scenario", "controller", "noise", "seed",
-                    "seconds", "worker"] + keys)
+                    "seconds", "cpu_seconds", "worker"] + keys)
         for r in results:
             t = r.task
             w.writerow([t.config, t.scenario, t.controller, t.noise, t.seed,
-                        f"{r.seconds:.4g}", r.worker]
+                        f"{r.seconds:.4g}", f"{r.cpu_seconds:.4g}", r.worker]
                        + [format_value(r.statistics.get(k, math.nan))
                           for k in keys])
     return Path(path)
