@@ -7,8 +7,10 @@ from pathlib import Path
 from ...scenarios import scenario as make_scenario
 from ...statistics import compare
 from .. import claims as claims_mod
+from ..._numbers import TABLE_DIGITS
 from ..catalog import (default_controllers, default_scenarios, is_extra,
-                       scenario_title, tracking_figure_number)
+                       marked_name, scenario_title, table_digits,
+                       tracking_figure_number)
 from .ablation import write_ablation_md
 from .figure_files import FIGURE_FORMATS, draw_figures, tracking_stem
 from .chunks import MAX_RUNS, run_grid_chunked
@@ -287,7 +289,11 @@ def _write_index(out, files, controllers, scenarios, seeds, configs, quick,
              f"{', '.join(scenarios)}; noise none (seed 0) and low/high "
              f"(seeds 0…{seeds - 1}); grids {', '.join(configs)}. "
              "Deterministic: the same command writes the same numbers. "
-             "Every CSV value has 6 significant digits, so a run on "
+             f"Every CSV value has {TABLE_DIGITS} significant digits"
+             + "".join(f" ({marked_name(c)}: {table_digits(c)}, its "
+                       "declared precision)" for c in controllers
+                       if table_digits(c) != TABLE_DIGITS)
+             + ", so a run on "
              "another machine writes the same bytes wherever the closed "
              f"loop is well conditioned; `{TIMINGS_FILE}` (wall-clock "
              "times) is the one file that differs from run to run.", "",
