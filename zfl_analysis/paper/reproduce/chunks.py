@@ -35,8 +35,8 @@ def chunk_key(task):
 
 #: Chunks per worker the costliest groups are split into at most
 #: (:func:`balanced_cost`): a chunk then costs no more than 1/4 of a
-#: worker's share of the grid, so the two NMPC-heavy groups that end a
-#: grid keep both workers busy instead of one.
+#: worker's share of the grid, so each NMPC group of the default grid
+#: (~10 % of its cost) is shared by both workers instead of one.
 CHUNKS_PER_WORKER = 4
 
 
@@ -90,11 +90,12 @@ def chunk_tasks(tasks, max_runs=MAX_RUNS, max_cost=None):
         groups.setdefault(chunk_key(task), []).append(i)
     chunks = []
     for members in groups.values():
-        size = max_runs
+        size = min(max_runs, len(members))
         if max_cost is not None:
             cost = sum(task_cost(tasks[i]) for i in members)
-            size = min(size, len(members), max(1, int(
-                len(members) * max_cost // cost)))
+            if cost > max_cost:         # (so cost > 0)
+                size = min(size, max(1, int(len(members) * max_cost
+                                            // cost)))
         # equal parts of at most `size` runs (21 runs, size 8: 7, 7, 7)
         parts = -(-len(members) // size)
         step, extra = divmod(len(members), parts)
