@@ -153,13 +153,17 @@ def test_spec_declarations_are_checked():
 
 
 def test_grid_nmpc_is_fatrop_and_zfl_nmpc_keeps_ipopt():
-    # docs/method.md §14: the h = 0.05 s grids solve with FATROP (declared
-    # once, in the spec's "sim" preset), published at 4 digits; the
+    # docs/method.md §14: every experiment grid solves with FATROP
+    # (declared in the spec's presets), published at 4 digits; the
     # controller's own default stays IPOPT, the reference
     assert rp.config_options("sim", "nmpc") == {"solver": "fatrop"}
     assert rp.config_options("omega_rpm", "nmpc") == {
         "solver": "fatrop", "omega_max": "rpm"}
-    assert "solver" not in rp.config_options("real_robot", "nmpc")
+    assert rp.config_options("real_robot", "nmpc")["solver"] == "fatrop"
+    from zfl_analysis.paper.p3dx_experiments.settings import (
+        sec_iv_options, sec_v_options)
+    assert sec_iv_options("nmpc") == {"solver": "fatrop"}
+    assert sec_v_options("nmpc")["solver"] == "fatrop"
     sc = zfl.scenario("circle", T=1)
     assert zfl.controller("nmpc", scenario=sc).options["solver"] == "ipopt"
     assert controller_spec("nmpc").table_digits == 4
@@ -192,9 +196,11 @@ def test_sec_v_presets_are_the_documented_ones():
     assert rp.config_options("real_robot", "kanayama") == {
         "omega_max": "rpm", "K_x": 0.5, "K_y": 4.0, "K_theta": 4.0,
         "real_robot": True}
-    for c in ("zfl", "fl1", "fl2", "purepursuit", "nmpc"):
+    for c in ("zfl", "fl1", "fl2", "purepursuit"):
         assert rp.config_options("real_robot", c) == {
             "omega_max": "rpm", "real_robot": True}
+    assert rp.config_options("real_robot", "nmpc") == {
+        "omega_max": "rpm", "solver": "fatrop", "real_robot": True}
     assert rp.config_options("real_robot", "flpid") == {"real_robot": True}
     assert rp.config_options("sim", "kanayama") == {}
     assert [t.controller for t in rp.build_tasks(

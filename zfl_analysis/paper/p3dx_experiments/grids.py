@@ -14,6 +14,7 @@ import numpy as np
 from ...noise import NOISE_LEVELS
 from ..reproduce.figure_files import save_figure
 from ..._numbers import format_value
+from ..catalog import table_digits
 from .report import (_comparison_figure, _comparison_md, _lookup,
                      _sensitivity_md, _tracking)
 from .settings import (CONFIGURATIONS, CSV_HEADER, PREFIX,
@@ -79,7 +80,8 @@ def sec_v_files(out, results, seeds):
         if r.result is not None:
             clean[t.scenario].append(r.result)
     files = [_write_csv(out / f"{PREFIX}metrics.csv",
-                        [{**r, "value": format_value(r["value"])}
+                        [{**r, "value": format_value(
+                            r["value"], table_digits(r["controller"]))}
                          for r in rows], CSV_HEADER)]
     for s, runs in clean.items():
         files.append(_save(_tracking(runs, (
@@ -114,8 +116,10 @@ def comparison_files(out, controllers, scenarios, seeds, results,
     header = ("configuration", "scenario", "controller", "noise", "metric",
               "kinematic", "physics", "seeds")
     files = [_write_csv(out / f"{PREFIX}kinematic_vs_physics.csv",
-                        [{**r, "kinematic": format_value(r["kinematic"]),
-                          "physics": format_value(r["physics"])}
+                        [{**r, "kinematic": format_value(
+                            r["kinematic"], table_digits(r["controller"])),
+                          "physics": format_value(
+                              r["physics"], table_digits(r["controller"]))}
                          for r in table], header)]
     md = out / f"{PREFIX}kinematic_vs_physics.md"
     md.write_text(_comparison_md(table, controllers, scenarios, seeds,
@@ -135,7 +139,8 @@ def comparison_files(out, controllers, scenarios, seeds, results,
         **_sensitivity(controllers, sensitivity_results)}
     files.append(_write_csv(
         out / f"{PREFIX}sensitivity.csv",
-        [{"variant": v, "controller": c, "sum_IAE_D": format_value(x)}
+        [{"variant": v, "controller": c,
+          "sum_IAE_D": format_value(x, table_digits(c))}
          for v, row in sensitivity.items() for c, x in row.items()],
         ("variant", "controller", "sum_IAE_D")))
     md.write_text(md.read_text(encoding="utf-8")

@@ -34,7 +34,7 @@ from ...scenarios import scenario as make_scenario
 from ..catalog import step_cost
 from ..reproduce.runner import _host
 from ..reproduce.tables import is_timing
-from .settings import SENSITIVITY_VARIANTS, sec_v_options
+from .settings import SENSITIVITY_VARIANTS, sec_iv_options, sec_v_options
 
 __all__ = ["RunSpec", "RunChunk", "RunOutcome", "run_spec", "chunk_specs",
            "run_chunk", "pioneer_wheels", "MAX_RUNS", "PHYSICS_COST"]
@@ -157,10 +157,12 @@ def run_spec(task):
     c = task.controller
     if task.grid == "sensitivity":
         _, options, dx = SENSITIVITY_VARIANTS[task.variant]
-        return RunSpec(c, task.scenario, plant="p3dx",
+        return RunSpec(c, task.scenario,
+                       options=tuple(sorted(sec_iv_options(c).items())),
+                       plant="p3dx",
                        plant_options=_plant_options("p3dx", **options),
                        dx=float(dx))
-    options = sec_v_options(c) if task.real_robot else {}
+    options = sec_v_options(c) if task.real_robot else sec_iv_options(c)
     geometry = pioneer_wheels() if task.grid == "comparison" else None
     seed = task.seed if NOISE_LEVELS[task.noise] else 0
     return RunSpec(c, task.scenario, task.noise, seed, task.real_robot,

@@ -15,6 +15,12 @@ CONFIGURATIONS = (("h = 0.05 s (Sec. IV)", False),
                   ("h = 1 s (Sec. V settings)", True))
 
 
+def sec_iv_options(controller):
+    """``zfl.run`` options of `controller` in the h = 0.05 s grids: its
+    spec's ``"sim"`` preset (the grids of ``reproduce``'s Sec. IV)."""
+    return run_options(controller, "sim")
+
+
 def sec_v_options(controller):
     """``zfl.run`` options of `controller` in the Sec. V grid: its spec's
     ``"real_robot"`` preset (docs/method.md §3 and §11)."""

@@ -280,14 +280,14 @@ SPECS = (
                    open_low=True, allow_none=True),
             Option("warn_failure_share", "warn when more than this share of"
                    " the solves failed", kind="float", low=0.0, high=1.0)),
-        # The h = 0.05 s grids of ``reproduce`` solve with FATROP (2.9x
-        # less CPU than IPOPT, results equal to ~4 significant digits,
-        # hence table_digits=4); zfl.controller("nmpc") keeps IPOPT, the
+        # Every experiment grid (reproduce's h = 0.05 s and h = 1 s grids,
+        # the p3dx experiments) solves with FATROP (2.5-2.9x less CPU than
+        # IPOPT, results equal to ~4 significant digits, hence
+        # table_digits=4); zfl.controller("nmpc") keeps IPOPT, the
         # reference (docs/method.md §14, "Would a faster solver change
-        # the published results?"). The h = 1 s grid keeps IPOPT: its
-        # runs are short, and the p3dx experiments share that preset.
+        # the published results?").
         presets={"sim": {"solver": "fatrop"},
-                 "real_robot": {"omega_max": "rpm"}},
+                 "real_robot": {"omega_max": "rpm", "solver": "fatrop"}},
         table_digits=4,
         tunable=(Tunable("weights.position", 0.1, 1000.0, "log"),
                  Tunable("weights.heading", 0.0, 10.0),
