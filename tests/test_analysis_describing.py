@@ -207,6 +207,7 @@ def test_biased_operating_point_chatters_for_zfl_only():
         assert (cyc.kind == "periodic" and cyc.samples == 2) == chatters
 
 
+@pytest.mark.heavy
 def test_lag_makes_the_cycle_slower_and_the_df_still_agrees():
     res = an.analyse_heading_loop("zfl", h=0.05, D=0.6, delay=1, lag=0.05)
     assert res.prediction.omega_180 < math.pi / (3 * 0.05)

@@ -15,6 +15,9 @@ import pytest
 
 from zfl_analysis import analysis as an
 
+#: Each test is one heading-loop analysis of its own (several CPU-seconds).
+pytestmark = pytest.mark.heavy
+
 
 def test_asymmetric_period_two_orbit_beside_a_repelling_symmetric_one():
     # p = 2, h = 1 s: the symmetric orbit of the crest pattern repels;

@@ -296,6 +296,7 @@ def test_flat_slice_orbit_families_pick_the_member_that_holds():
         assert stays == holds
 
 
+@pytest.mark.heavy
 def test_biased_operating_point_chatter_is_predicted():
     # a reference that needs a steady turn rate puts Z-FL mid-cell (phi0 =
     # 2.5 deg), where its slope (56 1/s) exceeds 2/h: the closed-loop

@@ -115,6 +115,7 @@ def read_metrics_csv(path):
         return header, [dict(zip(header, row)) for row in reader]
 
 
+@pytest.mark.heavy
 def test_reproduce_small_grid(capsys, tmp_path):
     # The full --quick output is checked in tests/test_reproduce.py.
     out_dir = tmp_path / "figs"

@@ -313,6 +313,7 @@ def test_fl1_equals_pyit2fls_t1tsk(fl1, pyit2fls_model, points):
     _assert_close(Ys, R, points, "fl1.evaluate vs PyIT2FLS T1TSK")
 
 
+@pytest.mark.heavy
 def test_fl1_equals_simpful_sugeno(fl1, simpful_model, points):
     # simpful costs ~8 ms a point: cores, edges and every third other point
     n_fixed = 153 + 42

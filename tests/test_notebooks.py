@@ -27,6 +27,7 @@ def test_the_five_notebooks_exist():
                      "05_nmpc_vs_fuzzy"]
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_runs(path, tmp_path, monkeypatch):
     book = nbformat.read(path, as_version=4)

@@ -347,25 +347,45 @@ def test_named_plants():
 
 
 # --- the experiments command ---------------------------------------------------
+#: The tests reading the one ``reproduce --plant p3dx`` command run of
+#: `p3dx_command`: one worker runs them under ``--dist loadgroup``.
+P3DX_COMMAND = pytest.mark.xdist_group("p3dx_command")
 
-def test_reproduce_plant_p3dx_smoke(tmp_path, capsys):
-    import csv
+
+@pytest.fixture(scope="module")
+def p3dx_command(tmp_path_factory):
+    """``reproduce --plant p3dx --quick --controllers fl1 --scenarios line
+    --jobs 2``, run once by the CLI: (status, stdout, output folder)."""
+    import contextlib
+    import io
 
     from zfl_analysis.cli import main
+
+    out = tmp_path_factory.mktemp("p3dx_command") / "figs"
+    with contextlib.redirect_stdout(io.StringIO()) as stdout:
+        status = main(["reproduce", "--plant", "p3dx", "--quick",
+                       "--controllers", "fl1", "--scenarios", "line",
+                       "--jobs", "2", "--out", str(out)])
+    return status, stdout.getvalue(), out
+
+
+@P3DX_COMMAND
+def test_reproduce_plant_p3dx_smoke(p3dx_command):
+    import csv
+
     from zfl_analysis.paper.p3dx_experiments import kendall_tau
 
     assert kendall_tau("abc", "abc") == 1.0 and kendall_tau("abc", "cba") == -1
-    rc = main(["reproduce", "--plant", "p3dx", "--quick", "--controllers",
-               "fl1", "--scenarios", "line", "--out", str(tmp_path)])
+    rc, stdout, out = p3dx_command
     assert rc == 0
-    names = sorted(p.name for p in tmp_path.iterdir())
+    names = sorted(p.name for p in out.iterdir())
     assert all(n.startswith("p3dx_") for n in names)
     assert {"p3dx_metrics.csv", "p3dx_fig_tracking_line.png",
             "p3dx_fig_summary_high.png", "p3dx_kinematic_vs_physics.csv",
             "p3dx_kinematic_vs_physics.md", "p3dx_sensitivity.csv",
             "p3dx_fig_kinematic_vs_physics.png",
             "p3dx_fig_tracking_line_50ms.png"} <= set(names)
-    with open(tmp_path / "p3dx_metrics.csv", encoding="utf-8") as fh:
+    with open(out / "p3dx_metrics.csv", encoding="utf-8") as fh:
         rows = list(csv.DictReader(fh))
     assert {r["noise"] for r in rows} == {"none", "low", "high"}
     # the Sec. V grid is the physics plant at h = 1 s with its options
@@ -374,16 +394,20 @@ def test_reproduce_plant_p3dx_smoke(tmp_path, capsys):
     got = {r["metric"]: float(r["value"]) for r in rows
            if r["noise"] == "none"}
     assert got["IAE_D"] == float(f"{res.metrics['IAE_D']:.6g}")  # 6 digits
-    md = (tmp_path / "p3dx_kinematic_vs_physics.md").read_text("utf-8")
+    md = (out / "p3dx_kinematic_vs_physics.md").read_text("utf-8")
     assert "## h = 0.05 s (Sec. IV)" in md and "## Sensitivity" in md
-    assert "runs on the MuJoCo Pioneer 3DX" in capsys.readouterr().out
+    assert "runs on the MuJoCo Pioneer 3DX" in stdout
 
 
-def test_p3dx_grid_does_not_depend_on_the_number_of_jobs(tmp_path):
+@P3DX_COMMAND
+def test_p3dx_grid_does_not_depend_on_the_number_of_jobs(p3dx_command,
+                                                         tmp_path):
     """``reproduce --plant p3dx`` runs its tasks through reproduce's
-    executors: one process and two local processes write the same files,
-    and the progress counts every run."""
-    from zfl_analysis.paper.p3dx_experiments import (build_p3dx_tasks,
+    executors: one process writes the same files as the command's two
+    local processes (`p3dx_command`, the same grid: ``--quick`` is one
+    seed), and the progress counts every run."""
+    from zfl_analysis.paper.p3dx_experiments import (QUICK_SEEDS,
+                                                     build_p3dx_tasks,
                                                      reproduce_p3dx)
 
     class Count:
@@ -397,19 +421,22 @@ def test_p3dx_grid_does_not_depend_on_the_number_of_jobs(tmp_path):
         def message(self, text):
             self.lines.append(text)
 
-    args = (["fl1"], ["line"], 1)
+    rc, stdout, two = p3dx_command
+    assert rc == 0
+    args = (["fl1"], ["line"], QUICK_SEEDS)
     n_runs = sum(len(v) for v in build_p3dx_tasks(*args).values())
-    one = reproduce_p3dx(tmp_path / "one", *args, jobs=1, progress=False)
     counted = Count()
-    two = reproduce_p3dx(tmp_path / "two", *args, jobs=2, progress=counted)
-    assert one["runs"] == two["runs"] == n_runs == counted.done
-    assert two["executor"] == "2 local process(es)"
+    one = reproduce_p3dx(tmp_path / "one", *args, jobs=1, progress=counted)
+    assert one["runs"] == n_runs == counted.done
+    assert one["executor"] != "2 local process(es)"
+    assert (f"{n_runs} runs on the MuJoCo Pioneer 3DX" in stdout
+            and "on 2 local process(es)" in stdout), stdout
     assert any(label.startswith("sensitivity: ") for label in counted.labels)
     names = sorted(p.name for p in one["files"])
-    assert names == sorted(p.name for p in two["files"])
+    assert names == sorted(p.name for p in two.iterdir())
     for name in names:
         assert ((tmp_path / "one" / name).read_bytes()
-                == (tmp_path / "two" / name).read_bytes()), name
+                == (two / name).read_bytes()), name
     # 6 significant digits, as every table
     with open(tmp_path / "one" / "p3dx_metrics.csv", encoding="utf-8") as fh:
         values = [line.rsplit(",", 1)[1] for line in fh.read().split()[1:]]

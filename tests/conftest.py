@@ -1,0 +1,18 @@
+"""Suite-wide scheduling: the tests marked ``heavy`` run first.
+
+Under ``pytest -n auto --dist loadgroup`` (the README's command) the
+workers take the work units in collection order (pytest-xdist puts the
+``xdist_group``s with most tests first, then the single tests in that
+order). A test costing tens of CPU-seconds that comes last leaves one
+worker busy while the other has nothing left: the suite's wall time is
+then that test's, not the share of the work. Moving the ``heavy`` tests
+to the front of the collection (stable: their own order, and that of
+every other test, is kept) makes them start first, and the many cheap
+tests fill in behind them. Nothing a test asserts depends on its place
+in the order; no time is measured.
+"""
+
+
+def pytest_collection_modifyitems(config, items):
+    items[:] = sorted(items, key=lambda item: item.get_closest_marker(
+        "heavy") is None)
