@@ -11,8 +11,28 @@ every other test, is kept) makes them start first, and the many cheap
 tests fill in behind them. Nothing a test asserts depends on its place
 in the order; no time is measured.
 """
+import pytest
 
 
 def pytest_collection_modifyitems(config, items):
     items[:] = sorted(items, key=lambda item: item.get_closest_marker(
         "heavy") is None)
+
+
+#: The mark of the tests using :func:`dask_client`: under ``--dist
+#: loadgroup`` they run in one worker, which starts one cluster for them.
+DASK_CLUSTER = "dask_local_cluster"
+
+
+@pytest.fixture(scope="session")
+def dask_client():
+    """A client of one real ``dask.distributed.LocalCluster`` (2 worker
+    processes, one thread each), shared by the tests that run a grid on
+    it; its workers start from fresh interpreters, so they know what a
+    task needs (a controller spec registered by a test module) only from
+    the task itself."""
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1,
+                                  processes=True, dashboard_address=None) \
+            as cluster, distributed.Client(cluster) as client:
+        yield client

@@ -224,14 +224,11 @@ def test_a_failing_run_names_its_task():
         rp.run_grid([bad])
 
 
-def test_dask_local_cluster_equals_local():
-    distributed = pytest.importorskip("distributed")
+@pytest.mark.xdist_group("dask_local_cluster")      # conftest.DASK_CLUSTER
+def test_dask_local_cluster_equals_local(dask_client):
     tasks = _grid()
     local = rp.run_grid(tasks)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1,
-                                  processes=True, dashboard_address=":0") \
-            as cluster, distributed.Client(cluster) as client:
-        remote = rp.run_grid(tasks, executor=client.get_executor())
+    remote = rp.run_grid(tasks, executor=dask_client.get_executor())
     assert [r.metrics for r in remote] == [r.metrics for r in local]
     clean = [r for r in remote if r.task.keep]
     assert clean and all(r.result is not None for r in clean)

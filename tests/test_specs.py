@@ -107,13 +107,10 @@ def test_toy_grid_on_a_spawned_process_pool(toys):
     _assert_grid_matches_direct(results, tasks)
 
 
-def test_toy_grid_on_a_dask_local_cluster(toys):
-    distributed = pytest.importorskip("distributed")
+@pytest.mark.xdist_group("dask_local_cluster")      # conftest.DASK_CLUSTER
+def test_toy_grid_on_a_dask_local_cluster(toys, dask_client):
     tasks = _toy_tasks()
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1,
-                                  processes=True, dashboard_address=None) \
-            as cluster, distributed.Client(cluster) as client:
-        results = rp.run_grid(tasks, executor=client.get_executor())
+    results = rp.run_grid(tasks, executor=dask_client.get_executor())
     _assert_grid_matches_direct(results, tasks)
 
 
