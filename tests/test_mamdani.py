@@ -259,6 +259,7 @@ def test_hand_values_sanity():
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning:skfuzzy.*")
+@pytest.mark.heavy
 def test_against_scikit_fuzzy():
     fuzz = pytest.importorskip("skfuzzy")
     ctrl = pytest.importorskip("skfuzzy.control")

@@ -97,6 +97,7 @@ def test_toy_registered_from_a_test_module_runs_everywhere_by_name(toys):
                                                 rel=0.02)
 
 
+@pytest.mark.heavy
 def test_toy_grid_on_a_spawned_process_pool(toys):
     # "spawn": the workers start from a fresh interpreter, so they know the
     # toys only from the specs the tasks carry

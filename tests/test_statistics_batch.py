@@ -76,6 +76,7 @@ def test_batch_equals_per_pair_exactly():
                 k, field, got, value)
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("n", [5, 13])
 def test_wilcoxon_of_ties_and_zeros_equals_scipy(n):
     rng = np.random.default_rng(n)

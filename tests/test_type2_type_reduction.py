@@ -110,6 +110,7 @@ def test_single_row_and_degenerate_cases():
         assert abs(yl - 0.3) < 1e-15 and abs(yr - 0.3) < 1e-15
 
 
+@pytest.mark.heavy
 def test_reducers_property():
     hyp = pytest.importorskip("hypothesis")
     st = pytest.importorskip("hypothesis.strategies")
