@@ -347,25 +347,45 @@ def test_named_plants():
 
 
 # --- the experiments command ---------------------------------------------------
+#: The tests reading the one ``reproduce --plant p3dx`` command run of
+#: `p3dx_command`: one worker runs them under ``--dist loadgroup``.
+P3DX_COMMAND = pytest.mark.xdist_group("p3dx_command")
 
-def test_reproduce_plant_p3dx_smoke(tmp_path, capsys):
-    import csv
+
+@pytest.fixture(scope="module")
+def p3dx_command(tmp_path_factory):
+    """``reproduce --plant p3dx --quick --controllers fl1 --scenarios line
+    --jobs 2``, run once by the CLI: (status, stdout, output folder)."""
+    import contextlib
+    import io
 
     from zfl_analysis.cli import main
+
+    out = tmp_path_factory.mktemp("p3dx_command") / "figs"
+    with contextlib.redirect_stdout(io.StringIO()) as stdout:
+        status = main(["reproduce", "--plant", "p3dx", "--quick",
+                       "--controllers", "fl1", "--scenarios", "line",
+                       "--jobs", "2", "--out", str(out)])
+    return status, stdout.getvalue(), out
+
+
+@P3DX_COMMAND
+def test_reproduce_plant_p3dx_smoke(p3dx_command):
+    import csv
+
     from zfl_analysis.paper.p3dx_experiments import kendall_tau
 
     assert kendall_tau("abc", "abc") == 1.0 and kendall_tau("abc", "cba") == -1
-    rc = main(["reproduce", "--plant", "p3dx", "--quick", "--controllers",
-               "fl1", "--scenarios", "line", "--out", str(tmp_path)])
+    rc, stdout, out = p3dx_command
     assert rc == 0
-    names = sorted(p.name for p in tmp_path.iterdir())
+    names = sorted(p.name for p in out.iterdir())
     assert all(n.startswith("p3dx_") for n in names)
     assert {"p3dx_metrics.csv", "p3dx_fig_tracking_line.png",
             "p3dx_fig_summary_high.png", "p3dx_kinematic_vs_physics.csv",
             "p3dx_kinematic_vs_physics.md", "p3dx_sensitivity.csv",
             "p3dx_fig_kinematic_vs_physics.png",
             "p3dx_fig_tracking_line_50ms.png"} <= set(names)
-    with open(tmp_path / "p3dx_metrics.csv", encoding="utf-8") as fh:
+    with open(out / "p3dx_metrics.csv", encoding="utf-8") as fh:
         rows = list(csv.DictReader(fh))
     assert {r["noise"] for r in rows} == {"none", "low", "high"}
     # the Sec. V grid is the physics plant at h = 1 s with its options
@@ -374,9 +394,9 @@ def test_reproduce_plant_p3dx_smoke(tmp_path, capsys):
     got = {r["metric"]: float(r["value"]) for r in rows
            if r["noise"] == "none"}
     assert got["IAE_D"] == float(f"{res.metrics['IAE_D']:.6g}")  # 6 digits
-    md = (tmp_path / "p3dx_kinematic_vs_physics.md").read_text("utf-8")
+    md = (out / "p3dx_kinematic_vs_physics.md").read_text("utf-8")
     assert "## h = 0.05 s (Sec. IV)" in md and "## Sensitivity" in md
-    assert "runs on the MuJoCo Pioneer 3DX" in capsys.readouterr().out
+    assert "runs on the MuJoCo Pioneer 3DX" in stdout
 
 
 def test_p3dx_grid_does_not_depend_on_the_number_of_jobs(tmp_path):

@@ -97,6 +97,7 @@ def test_toy_registered_from_a_test_module_runs_everywhere_by_name(toys):
                                                 rel=0.02)
 
 
+@pytest.mark.heavy
 def test_toy_grid_on_a_spawned_process_pool(toys):
     # "spawn": the workers start from a fresh interpreter, so they know the
     # toys only from the specs the tasks carry
@@ -107,13 +108,10 @@ def test_toy_grid_on_a_spawned_process_pool(toys):
     _assert_grid_matches_direct(results, tasks)
 
 
-def test_toy_grid_on_a_dask_local_cluster(toys):
-    distributed = pytest.importorskip("distributed")
+@pytest.mark.xdist_group("dask_local_cluster")      # conftest.DASK_CLUSTER
+def test_toy_grid_on_a_dask_local_cluster(toys, dask_client):
     tasks = _toy_tasks()
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1,
-                                  processes=True, dashboard_address=None) \
-            as cluster, distributed.Client(cluster) as client:
-        results = rp.run_grid(tasks, executor=client.get_executor())
+    results = rp.run_grid(tasks, executor=dask_client.get_executor())
     _assert_grid_matches_direct(results, tasks)
 
 
