@@ -61,6 +61,38 @@ def max_weight_exponent(rule_base):
             / math.log(1.0 / EXACT_MATCH_TOL))
 
 
+def row_sums(F, M, out=None):
+    """Weighted sums ``S[k, j] = sum_i F[k, i] M[j, i]``, row-independent.
+
+    One dot product per ``(k, j)`` along the contiguous last axis
+    (``numpy.einsum`` without ``optimize``: NumPy's own SIMD
+    sum-of-products kernel, no BLAS), so row k of the result depends on
+    ``F[k]`` and `M` only, not on how many rows `F` has or where it
+    starts in memory (tested for N = 1, 7, 1000 and unaligned rows in
+    ``tests/test_zfl_row_sums.py``). The per-run and the lock-step Z-FL
+    paths both reduce with it (docs/method.md, "Lock-step batch
+    simulation").
+
+    Parameters
+    ----------
+    F : ndarray, shape (N, n)
+        Rule weights, one row per observation (rows contiguous).
+    M : ndarray, shape (q, n)
+        Consequent moments, one row per column of the result (contiguous).
+    out : ndarray, shape (N, q), optional
+
+    Returns
+    -------
+    ndarray, shape (N, q)
+
+    Examples
+    --------
+    >>> row_sums(np.array([[1.0, 2.0]]), np.array([[3.0, 4.0], [1.0, 1.0]]))
+    array([[11.,  3.]])
+    """
+    return np.einsum("ki,ji->kj", F, M, out=out)
+
+
 def alpha_cut_distance(a, b, alphas=ALPHA_LEVELS):
     """Mean alpha-cut distance between triangles (docs/method.md, §3.3).
 
@@ -170,6 +202,14 @@ class _InputDistances:
         return (np.take(self.values_x_t, i, axis=1)
                 + (x - self.grid_x[i]) * np.take(self.slopes_x_t, i, axis=1))
 
+    def distances_rows(self, x):
+        """Tabulated distances for raw inputs `x` (N,), one row per input:
+        (N, n), each row the operations of :meth:`distances_of_input`."""
+        x = np.clip(x, self.lo, self.hi)
+        i = np.clip(np.searchsorted(self.grid_x, x, side="right") - 1,
+                    0, len(self.grid_x) - 2)
+        return self.values_x[i] + (x - self.grid_x[i])[:, None] * self.slopes_x[i]
+
     def distances_of_input(self, x):
         """Tabulated distances for one raw input (float) -> (n,)."""
         x = min(max(x, self.lo), self.hi)
@@ -238,6 +278,7 @@ class ZFLInference:
             rule_base.consequent_values(),
             gmir(rule_base.consequent_reliability_triangles()),
             np.ones((rule_base.n_rules, 1))])
+        self._moments_t = np.ascontiguousarray(self._moments.T)   # (2p+1, n)
         order = rule_base.grid_order()
         self._grid = order if order is not None and len(order) == 2 else None
         self._antecedents = [np.array(rule_base.antecedents[:, j])
@@ -354,12 +395,13 @@ class ZFLInference:
     def evaluate_rows(self, X):
         """As :meth:`__call__`, but each row bit-identical to :meth:`evaluate_one`.
 
-        The weighted sums ``f @ [P(B), P(R), 1]`` are one matrix-vector
-        product per observation (NumPy's stacked ``matmul``), as
-        :meth:`evaluate_one` does, instead of one matrix-matrix product
-        whose sums BLAS orders differently depending on N (a few ulps,
-        which a closed loop can amplify). For the lock-step batch
-        simulator (:func:`zfl_analysis.run_batch`).
+        Both compute the weighted sums ``f @ [P(B), P(R), 1]`` with
+        :func:`row_sums`: one dot product per row and column along the
+        contiguous rule axis, whose result for a row does not depend on
+        how many rows there are (unlike BLAS's matrix-matrix product,
+        which orders its sums by the batch size: a few ulps, which a
+        closed loop amplifies). For the lock-step batch simulator
+        (:func:`zfl_analysis.run_batch`).
 
         Parameters
         ----------
@@ -370,8 +412,19 @@ class ZFLInference:
         -------
         ndarray, shape (N, p)
         """
-        return self._chunked(
-            X, lambda f, moments: np.matmul(f.T[:, None, :], moments)[:, 0])
+        X = np.asarray(X, dtype=float)
+        n_obs = X.shape[0]
+        out = np.empty((n_obs, self._n_out))
+        buffer = np.empty((min(_CHUNK, n_obs), self.rule_base.n_rules))
+        sums = np.empty((min(_CHUNK, n_obs), self._moments.shape[1]))
+        for start in range(0, n_obs, _CHUNK):
+            Xc = X[start:start + _CHUNK]
+            m = len(Xc)
+            d = [t.distances_rows(Xc[:, j]) for j, t in enumerate(self._inputs)]
+            f = self._weights_rows(d, out=buffer[:m])
+            out[start:start + m] = self._defuzzify(
+                row_sums(f, self._moments_t, out=sums[:m]))
+        return out
 
     def _chunked(self, X, weighted_sums):
         """Outputs for X (N, m) in chunks of :data:`_CHUNK` rows, the
@@ -390,11 +443,58 @@ class ZFLInference:
                 weighted_sums(f, moments))
         return out
 
+    def _weights_rows(self, d, out=None):
+        """Un-normalised rule weights, one row per observation.
+
+        The same elementwise operations as :meth:`_weights_t` (so the
+        same weights, bit for bit), in the layout :func:`row_sums` reduces.
+
+        Parameters
+        ----------
+        d : list of ndarray, shape (N, n_j)
+            Per-input distances to every term.
+        out : ndarray, shape (N, n), optional
+            Buffer for the result (grid rule bases only).
+
+        Returns
+        -------
+        ndarray, shape (N, n)
+        """
+        eps_sq = self._eps_sq
+        if self._grid is not None and self._no_rel_distance:
+            a, b = self._grid
+            A, B = d[a] * d[a], d[b] * d[b]
+            n_obs, na, nb = A.shape[0], A.shape[1], B.shape[1]
+            if out is None:
+                out = np.empty((n_obs, na * nb))
+            f = out
+            np.add(A[:, :, None], B[:, None, :],
+                   out=f.reshape(n_obs, na, nb))
+            hit = np.flatnonzero(A.min(axis=1) + B.min(axis=1) <= eps_sq)
+            self._inverse_power(f)
+            if hit.size:
+                q_hit = (A[hit, :, None] + B[hit, None, :]).reshape(
+                    hit.size, -1)
+                f[hit] = q_hit <= eps_sq
+            return f
+        q = sum(dj[:, a] ** 2 for dj, a in zip(d, self._antecedents))
+        if self._no_rel_distance:
+            hit = q.min(axis=1) <= eps_sq
+            f = self._inverse_power(q.copy())
+            if hit.any():
+                f[hit] = q[hit] <= eps_sq
+            return f
+        return self._weights_from_delta(np.sqrt(q) + self.reliability_distance)
+
     def evaluate_one(self, x):
-        """Crisp outputs for one observation (sequence of m floats) -> (p,)."""
-        d = [t.distances_of_input(xj)[:, None]
+        """Crisp outputs for one observation (sequence of m floats) -> (p,).
+
+        The same operations as one row of :meth:`evaluate_rows`.
+        """
+        d = [t.distances_of_input(xj)[None, :]
              for t, xj in zip(self._inputs, x)]
-        return self._defuzzify(self._weights_t(d)[:, 0] @ self._moments)
+        return self._defuzzify(
+            row_sums(self._weights_rows(d), self._moments_t)[0])
 
     def consequent(self, X):
         """The interpolated consequent Z-numbers before defuzzification.
