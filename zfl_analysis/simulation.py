@@ -24,8 +24,8 @@ from ._checks import (HEADING_LIMIT, POSITION_LIMIT, as_finite_array,
 from .signals import (COMMAND, CONTROLLER_INPUTS, LOOP_INPUTS, LOOP_OUTPUTS,
                       POSE, REFERENCE, REFERENCE_OUTPUT, TRACKING_ERROR,
                       WHEEL_DISTURBANCE)
-from .systems.batch import check_controller_inputs_batch
-from .systems.tracking_error import _error_rows, tracking_error_in_block
+from .systems.batch import dh_rows
+from .systems.tracking_error import tracking_error_in_block
 
 __all__ = ["ClosedLoop", "closed_loop", "simulate", "tracking_monitor",
            "LOOP_INPUTS", "LOOP_OUTPUTS", "WIRING", "SIMULATION_METHODS"]
@@ -225,8 +225,7 @@ class _MonitorBatch:
         self.name = name
 
     def output(self, t, X, U):
-        check_controller_inputs_batch(U, self.name, t)
-        D, phi = _error_rows(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
+        D, phi = dh_rows(U, self.name, t)
         return np.column_stack([D, phi, U[:, 0], U[:, 1]])
 
 

@@ -202,14 +202,6 @@ class _InputDistances:
         return (np.take(self.values_x_t, i, axis=1)
                 + (x - self.grid_x[i]) * np.take(self.slopes_x_t, i, axis=1))
 
-    def distances_rows(self, x):
-        """Tabulated distances for raw inputs `x` (N,), one row per input:
-        (N, n), each row the operations of :meth:`distances_of_input`."""
-        x = np.clip(x, self.lo, self.hi)
-        i = np.clip(np.searchsorted(self.grid_x, x, side="right") - 1,
-                    0, len(self.grid_x) - 2)
-        return self.values_x[i] + (x - self.grid_x[i])[:, None] * self.slopes_x[i]
-
     def distances_of_input(self, x):
         """Tabulated distances for one raw input (float) -> (n,)."""
         x = min(max(x, self.lo), self.hi)
@@ -415,15 +407,21 @@ class ZFLInference:
         X = np.asarray(X, dtype=float)
         n_obs = X.shape[0]
         out = np.empty((n_obs, self._n_out))
-        buffer = np.empty((min(_CHUNK, n_obs), self.rule_base.n_rules))
-        sums = np.empty((min(_CHUNK, n_obs), self._moments.shape[1]))
+        chunk = min(_CHUNK, n_obs)
+        weights_t = np.empty((self.rule_base.n_rules, chunk))
+        weights = np.empty((chunk, self.rule_base.n_rules))
+        sums = np.empty((chunk, self._moments.shape[1]))
         for start in range(0, n_obs, _CHUNK):
             Xc = X[start:start + _CHUNK]
             m = len(Xc)
-            d = [t.distances_rows(Xc[:, j]) for j, t in enumerate(self._inputs)]
-            f = self._weights_rows(d, out=buffer[:m])
+            d = [t.distances_of_inputs(Xc[:, j])
+                 for j, t in enumerate(self._inputs)]
+            # the weights are computed observation-last (long contiguous
+            # rows for the elementwise work), then laid out one row per
+            # observation for the reduction
+            np.copyto(weights[:m], self._weights_t(d, out=weights_t[:, :m]).T)
             out[start:start + m] = self._defuzzify(
-                row_sums(f, self._moments_t, out=sums[:m]))
+                row_sums(weights[:m], self._moments_t, out=sums[:m]))
         return out
 
     def _chunked(self, X, weighted_sums):
@@ -443,58 +441,15 @@ class ZFLInference:
                 weighted_sums(f, moments))
         return out
 
-    def _weights_rows(self, d, out=None):
-        """Un-normalised rule weights, one row per observation.
-
-        The same elementwise operations as :meth:`_weights_t` (so the
-        same weights, bit for bit), in the layout :func:`row_sums` reduces.
-
-        Parameters
-        ----------
-        d : list of ndarray, shape (N, n_j)
-            Per-input distances to every term.
-        out : ndarray, shape (N, n), optional
-            Buffer for the result (grid rule bases only).
-
-        Returns
-        -------
-        ndarray, shape (N, n)
-        """
-        eps_sq = self._eps_sq
-        if self._grid is not None and self._no_rel_distance:
-            a, b = self._grid
-            A, B = d[a] * d[a], d[b] * d[b]
-            n_obs, na, nb = A.shape[0], A.shape[1], B.shape[1]
-            if out is None:
-                out = np.empty((n_obs, na * nb))
-            f = out
-            np.add(A[:, :, None], B[:, None, :],
-                   out=f.reshape(n_obs, na, nb))
-            hit = np.flatnonzero(A.min(axis=1) + B.min(axis=1) <= eps_sq)
-            self._inverse_power(f)
-            if hit.size:
-                q_hit = (A[hit, :, None] + B[hit, None, :]).reshape(
-                    hit.size, -1)
-                f[hit] = q_hit <= eps_sq
-            return f
-        q = sum(dj[:, a] ** 2 for dj, a in zip(d, self._antecedents))
-        if self._no_rel_distance:
-            hit = q.min(axis=1) <= eps_sq
-            f = self._inverse_power(q.copy())
-            if hit.any():
-                f[hit] = q[hit] <= eps_sq
-            return f
-        return self._weights_from_delta(np.sqrt(q) + self.reliability_distance)
-
     def evaluate_one(self, x):
         """Crisp outputs for one observation (sequence of m floats) -> (p,).
 
         The same operations as one row of :meth:`evaluate_rows`.
         """
-        d = [t.distances_of_input(xj)[None, :]
+        d = [t.distances_of_input(xj)[:, None]
              for t, xj in zip(self._inputs, x)]
         return self._defuzzify(
-            row_sums(self._weights_rows(d), self._moments_t)[0])
+            row_sums(self._weights_t(d).T, self._moments_t)[0])
 
     def consequent(self, X):
         """The interpolated consequent Z-numbers before defuzzification.

@@ -16,10 +16,10 @@ nan"``).
 import numpy as np
 
 from .._checks import HEADING_LIMIT, POSITION_LIMIT
-from .tracking_error import _raise_nonfinite
+from .tracking_error import _error_rows, _raise_nonfinite
 
 __all__ = ["batch_evaluator", "RowwiseBatch", "check_controller_inputs_batch",
-           "in_run", "resolve_rows", "group_rows", "settings_array"]
+           "DHRows", "dh_rows", "in_run", "resolve_rows", "group_rows", "settings_array"]
 
 
 def in_run(i, exc):
@@ -142,3 +142,47 @@ def settings_array(settings, field):
     if all(s is first for s in settings):
         return getattr(first, field)
     return np.array([getattr(s, field) for s in settings], dtype=float)
+
+
+class DHRows:
+    """The DH block on checked ``(n, 5)`` inputs, memoised on their bits.
+
+    ``self(U, block, t)`` is ``check_controller_inputs_batch(U, block, t)``
+    then :func:`~zfl_analysis.systems.tracking_error._error_rows` of the
+    columns of `U`: ``(D, phi_e)``, two read-only ``(n,)`` arrays. In a
+    lock-step loop the monitor and the controller read the same
+    ``xr, yr, x, y, theta`` at each step (the wiring of
+    :data:`~zfl_analysis.simulation.WIRING`), so the second call of a step
+    returns the first call's result instead of computing the DH block
+    (its C-library ``atan2``, ~80 ns a row, is the lock-step loop's
+    costliest elementwise operation) again.
+
+    A one-entry cache of a pure function (as ``functools.lru_cache(1)``):
+    a hit needs the same shape and the same bits (``-0.0`` is not
+    ``0.0``), so it returns exactly what a fresh call would, and inputs
+    that passed the check once pass it again (only the message's block
+    name would differ). Entries are replaced whole, so threads sharing it
+    see a consistent key and result.
+    """
+
+    def __init__(self):
+        self._last = None
+
+    def __call__(self, U, block, t):
+        key = np.ascontiguousarray(U, dtype=float)
+        last = self._last
+        if last is not None and last[0].shape == key.shape and np.array_equal(
+                last[0].view(np.uint64), key.view(np.uint64)):
+            return last[1]
+        check_controller_inputs_batch(key, block, t)
+        D, phi = _error_rows(key[:, 0], key[:, 1], key[:, 2], key[:, 3],
+                             key[:, 4])
+        D, phi = np.array(D, dtype=float), np.array(phi, dtype=float)
+        for a in (D, phi):
+            a.flags.writeable = False
+        self._last = (key.copy(), (D, phi))
+        return D, phi
+
+
+#: The DH block of lock-step evaluators (monitor, fuzzy controllers, FL-PID).
+dh_rows = DHRows()

@@ -14,8 +14,8 @@ import numpy as np
 
 from .._checks import check_timebase
 from ..signals import COMMAND, CONTROLLER_INPUTS, TRACKING_ERROR
-from .batch import check_controller_inputs_batch, group_rows, resolve_rows
-from .tracking_error import _error_rows, tracking_error_in_block
+from .batch import dh_rows, group_rows, resolve_rows
+from .tracking_error import tracking_error_in_block
 
 __all__ = ["FuzzyController", "FuzzyBatch", "fuzzy_map_system",
            "fuzzy_controller"]
@@ -102,8 +102,7 @@ class FuzzyBatch:
     def output(self, t, X, U):
         """Commands ``(n, 2)`` (``v`` m/s, ``omega`` rad/s) for inputs
         ``U`` ``(n, 5)``; raises naming the run for a bad input."""
-        check_controller_inputs_batch(U, self.name, t)
-        D, phi = _error_rows(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
+        D, phi = dh_rows(U, self.name, t)
         obs = np.column_stack([D, phi])
         if len(self.groups) == 1:
             return self.groups[0][0].rows(obs)

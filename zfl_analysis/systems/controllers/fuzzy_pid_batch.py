@@ -17,9 +17,8 @@ centroid in the scalar path's order is left to do.
 import numpy as np
 
 from ..._angles import wrap_angle_array
-from ..batch import (check_controller_inputs_batch, resolve_rows,
+from ..batch import (dh_rows, resolve_rows,
                      settings_array)
-from ..tracking_error import _error_rows
 
 __all__ = ["FuzzyPIDBatch"]
 
@@ -51,8 +50,7 @@ class FuzzyPIDBatch:
             raise ValueError(f"run {i}: {self.name}: state {_STATE_NAMES[j]}"
                              f" must be finite at t = {t} s, got "
                              f"{float(X[i, j])!r}")
-        check_controller_inputs_batch(U, self.name, t)
-        D, phi = _error_rows(U[:, 0], U[:, 1], U[:, 2], U[:, 3], U[:, 4])
+        D, phi = dh_rows(U, self.name, t)
         return D * np.cos(phi), phi
 
     def output(self, t, X, U):
