@@ -14,6 +14,11 @@ load average is reported):
   trivial controller and a simple unicycle (the baseline of
   ``benchmarks/run.py``), one 501-step run timed and scaled to N, target
   ratio >= 500x;
+* what bounds the ratio to python-control: the Z-FL controller's own
+  arithmetic for the N loops (``FuzzyMap.rows`` on ``(N, 2)``
+  observations plus the DH block, per step, times the steps), timed
+  alone: the lock-step run cannot be faster than that, and neither can
+  the ratio exceed (baseline time) / (that floor);
 * lock-step throughput, closed-loop steps per second, of every
   controller (NMPC through the row-by-row fallback, on a short line);
 * peak traced memory (``tracemalloc``: NumPy registers its buffers) of
@@ -45,14 +50,46 @@ def _log(msg):
     print(f"bench_batch: {msg}", file=sys.stderr, flush=True)
 
 
-def _wall(fn, repeat):
+def _wall(fn, repeat, cpu=None):
+    """Median, minimum and all wall times of `repeat` calls; the process
+    CPU times of the calls are appended to the list `cpu` if given."""
     times = []
     for _ in range(repeat):
         gc.collect()
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
+        if cpu is not None:
+            cpu.append(time.process_time() - c0)
     return sorted(times)[len(times) // 2], min(times), times
+
+
+def _controller_floor(zfl, np, sc, n, repeat):
+    """Seconds per run of `sc` of the Z-FL controller's arithmetic alone
+    for `n` loops: the DH block and ``FuzzyMap.rows`` on ``(n, 5)``
+    inputs, once per step (the inputs of a real 1,000-seed run's step
+    100, so the weights and exact-match paths are the real ones)."""
+    from zfl_analysis.maps import fuzzy_map
+    from zfl_analysis.systems.tracking_error import _error_rows
+
+    res = zfl.run_batch("zfl", sc, seeds=range(n), noise="high")
+    k = 100
+    U = np.column_stack([res.signal(s)[:, k] for s in
+                         ("xr_out", "yr_out", "x", "y", "theta")])
+    fmap = fuzzy_map("zfl")
+    cols = [np.ascontiguousarray(U[:, j]) for j in range(5)]
+
+    def step():
+        D, phi = _error_rows(*cols)
+        return fmap.rows(np.column_stack([D, phi]))
+
+    per_step = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(50):
+            step()
+        per_step.append((time.perf_counter() - t0) / 50)
+    return sorted(per_step)[len(per_step) // 2] * len(sc.timepts)
 
 
 def _peak(fn):
@@ -82,14 +119,17 @@ def measure(quick=False):
 
     _log(f"{n}-seed Monte Carlo ...")
     batch()                                          # warm-up (map build)
-    med, mn, ts = _wall(batch, repeat)
+    cpu = []
+    med, mn, ts = _wall(batch, repeat, cpu)
     per_run = f"per-run fused zfl.run x {n} (timed {subset}, scaled)"
     results.append(result(
         f"run_batch zfl circle high, {n} seeds", "lockstep", median=med,
         minimum=mn, times=ts, per_call_items=n * steps, unit="steps",
         baseline=per_run,
         target={"min_ratio": 20.0} if quick else {"max_us": 1e6,
-                                                   "min_ratio": 20.0}))
+                                                   "min_ratio": 20.0},
+        info={"cpu_s": [round(c, 3) for c in cpu],
+              "loadavg": [round(x, 2) for x in os.getloadavg()]}))
     t_runs = [_wall(lambda s=s: zfl.run("zfl", sc, noise="high", seed=s),
                     1)[0] for s in range(subset)]
     scale = n / subset
@@ -104,13 +144,36 @@ def measure(quick=False):
     b_med, b_min, b_ts = _wall(base, repeat)
     trivial = (f"python-control interconnect, trivial ctrl, x {n} "
                "(timed 1 run, scaled)")
+    # the same horizon (501 steps of 50 ms, the circle's), one run timed
+    # `repeat` times and scaled by n: its runs are independent and
+    # identical in cost, so n runs take n times one
     results.append(result(trivial, "lockstep", median=b_med * n,
                           minimum=b_min * n, times=[t * n for t in b_ts],
-                          per_call_items=n * steps, unit="steps"))
+                          per_call_items=n * steps, unit="steps",
+                          info={"steps_per_run": steps, "timed_runs": 1,
+                                "repeats": repeat, "scale": n}))
     results.append(result(
         f"run_batch zfl circle high, {n} seeds (vs interconnect)", "lockstep",
         median=med, minimum=mn, times=ts, per_call_items=n * steps,
         unit="steps", baseline=trivial, target={"min_ratio": 500.0}))
+    # the fixed cost of a lock-step step: one loop, so every NumPy call of
+    # the step is paid once and the arithmetic is nil
+    one = lambda: zfl.run_batch("zfl", sc, seeds=[0], noise="high")  # noqa: E731
+    one()
+    o_med, o_min, o_ts = _wall(one, repeat)
+    results.append(result(
+        f"run_batch zfl circle high, 1 seed (the per-step floor of NumPy "
+        f"calls x {steps} steps)", "lockstep", median=o_med, minimum=o_min,
+        times=o_ts, per_call_items=steps, unit="steps",
+        info={"us_per_step": round(o_med / steps * 1e6, 1)}))
+    floor = _controller_floor(zfl, np, sc, n, repeat)
+    results.append(result(
+        f"Z-FL controller arithmetic alone, {n} loops x {steps} steps "
+        "(DH + map.rows; the floor of the lock-step run)", "lockstep",
+        median=floor, minimum=floor, times=[floor],
+        per_call_items=n * steps, unit="steps",
+        info={"max_ratio_vs_interconnect": round(b_med * n / floor, 1),
+              "share_of_run_batch": round(floor / med, 3)}))
 
     _log("throughput per controller ...")
     # lock-step throughput of every controller, closed-loop steps/s

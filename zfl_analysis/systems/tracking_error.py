@@ -154,7 +154,10 @@ def _error_rows(xr, yr, x, y, theta):
     if not (squares >= _TINY).all():
         return _error_arrays(xr, yr, x, y, theta)
     dist = np.sqrt(squares)
-    phi = np.asarray(_atan2_libm(q_z, along), dtype=float)
+    # the C library's atan2 row by row (as _atan2_libm), through map over
+    # lists: a third cheaper than frompyfunc's object array
+    phi = np.fromiter(map(atan2, q_z.tolist(), along.tolist()), float,
+                      len(q_z))
     phi[phi == -_PI] = _PI
     phi[dist < D_MIN] = 0.0
     return dist, phi
