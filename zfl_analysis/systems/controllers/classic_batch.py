@@ -5,7 +5,7 @@ and :meth:`PurePursuitController.batch
 <.classic.PurePursuitController.batch>` return. Each law is the scalar
 law of :mod:`.classic` written elementwise with the same IEEE operations
 in the same order (``min(max(.))`` as ``minimum(maximum(.))``, the C
-library's ``atan2`` and ``hypot`` through ``numpy.frompyfunc``, because
+library's ``atan2`` and ``hypot`` row by row (``map``), because
 NumPy's own differ from them in the last bit on some inputs), so row i is
 bit-identical to the per-run call. Per-run settings (gains, bounds,
 look-ahead) are ``(N,)`` arrays, or scalars when every run shares them;
@@ -27,13 +27,19 @@ from ..tracking_error import D_MIN
 
 __all__ = ["KanayamaBatch", "PurePursuitBatch"]
 
-_atan2 = np.frompyfunc(math.atan2, 2, 1)
-_hypot = np.frompyfunc(math.hypot, 2, 1)
+_atan2 = math.atan2
+_hypot = math.hypot
 _HALF_PI = 0.5 * math.pi
 
 
 def _libm(fn, a, b):
-    return np.asarray(fn(a, b), dtype=float)
+    """``fn(a[i], b[i])`` for 1-D float arrays of one length, the C
+    library's function row by row (``map`` over lists: a third cheaper
+    than ``numpy.frompyfunc``'s object array)."""
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=float),
+                               np.asarray(b, dtype=float))
+    return np.fromiter(map(fn, a.ravel().tolist(), b.ravel().tolist()),
+                       float, a.size).reshape(a.shape)
 
 
 def _raise_nan(name, v, omega, t):
