@@ -61,38 +61,6 @@ def max_weight_exponent(rule_base):
             / math.log(1.0 / EXACT_MATCH_TOL))
 
 
-def row_sums(F, M, out=None):
-    """Weighted sums ``S[k, j] = sum_i F[k, i] M[j, i]``, row-independent.
-
-    One dot product per ``(k, j)`` along the contiguous last axis
-    (``numpy.einsum`` without ``optimize``: NumPy's own SIMD
-    sum-of-products kernel, no BLAS), so row k of the result depends on
-    ``F[k]`` and `M` only, not on how many rows `F` has or where it
-    starts in memory (tested for N = 1, 7, 1000 and unaligned rows in
-    ``tests/test_zfl_row_sums.py``). The per-run and the lock-step Z-FL
-    paths both reduce with it (docs/method.md, "Lock-step batch
-    simulation").
-
-    Parameters
-    ----------
-    F : ndarray, shape (N, n)
-        Rule weights, one row per observation (rows contiguous).
-    M : ndarray, shape (q, n)
-        Consequent moments, one row per column of the result (contiguous).
-    out : ndarray, shape (N, q), optional
-
-    Returns
-    -------
-    ndarray, shape (N, q)
-
-    Examples
-    --------
-    >>> row_sums(np.array([[1.0, 2.0]]), np.array([[3.0, 4.0], [1.0, 1.0]]))
-    array([[11.,  3.]])
-    """
-    return np.einsum("ki,ji->kj", F, M, out=out)
-
-
 def alpha_cut_distance(a, b, alphas=ALPHA_LEVELS):
     """Mean alpha-cut distance between triangles (docs/method.md, §3.3).
 
@@ -270,7 +238,6 @@ class ZFLInference:
             rule_base.consequent_values(),
             gmir(rule_base.consequent_reliability_triangles()),
             np.ones((rule_base.n_rules, 1))])
-        self._moments_t = np.ascontiguousarray(self._moments.T)   # (2p+1, n)
         order = rule_base.grid_order()
         self._grid = order if order is not None and len(order) == 2 else None
         self._antecedents = [np.array(rule_base.antecedents[:, j])
@@ -387,13 +354,12 @@ class ZFLInference:
     def evaluate_rows(self, X):
         """As :meth:`__call__`, but each row bit-identical to :meth:`evaluate_one`.
 
-        Both compute the weighted sums ``f @ [P(B), P(R), 1]`` with
-        :func:`row_sums`: one dot product per row and column along the
-        contiguous rule axis, whose result for a row does not depend on
-        how many rows there are (unlike BLAS's matrix-matrix product,
-        which orders its sums by the batch size: a few ulps, which a
-        closed loop amplifies). For the lock-step batch simulator
-        (:func:`zfl_analysis.run_batch`).
+        The weighted sums ``f @ [P(B), P(R), 1]`` are one matrix-vector
+        product per observation (NumPy's stacked ``matmul``), as
+        :meth:`evaluate_one` does, instead of one matrix-matrix product
+        whose sums BLAS orders differently depending on N (a few ulps,
+        which a closed loop can amplify). For the lock-step batch
+        simulator (:func:`zfl_analysis.run_batch`).
 
         Parameters
         ----------
@@ -404,25 +370,8 @@ class ZFLInference:
         -------
         ndarray, shape (N, p)
         """
-        X = np.asarray(X, dtype=float)
-        n_obs = X.shape[0]
-        out = np.empty((n_obs, self._n_out))
-        chunk = min(_CHUNK, n_obs)
-        weights_t = np.empty((self.rule_base.n_rules, chunk))
-        weights = np.empty((chunk, self.rule_base.n_rules))
-        sums = np.empty((chunk, self._moments.shape[1]))
-        for start in range(0, n_obs, _CHUNK):
-            Xc = X[start:start + _CHUNK]
-            m = len(Xc)
-            d = [t.distances_of_inputs(Xc[:, j])
-                 for j, t in enumerate(self._inputs)]
-            # the weights are computed observation-last (long contiguous
-            # rows for the elementwise work), then laid out one row per
-            # observation for the reduction
-            np.copyto(weights[:m], self._weights_t(d, out=weights_t[:, :m]).T)
-            out[start:start + m] = self._defuzzify(
-                row_sums(weights[:m], self._moments_t, out=sums[:m]))
-        return out
+        return self._chunked(
+            X, lambda f, moments: np.matmul(f.T[:, None, :], moments)[:, 0])
 
     def _chunked(self, X, weighted_sums):
         """Outputs for X (N, m) in chunks of :data:`_CHUNK` rows, the
@@ -442,14 +391,10 @@ class ZFLInference:
         return out
 
     def evaluate_one(self, x):
-        """Crisp outputs for one observation (sequence of m floats) -> (p,).
-
-        The same operations as one row of :meth:`evaluate_rows`.
-        """
+        """Crisp outputs for one observation (sequence of m floats) -> (p,)."""
         d = [t.distances_of_input(xj)[:, None]
              for t, xj in zip(self._inputs, x)]
-        return self._defuzzify(
-            row_sums(self._weights_t(d).T, self._moments_t)[0])
+        return self._defuzzify(self._weights_t(d)[:, 0] @ self._moments)
 
     def consequent(self, X):
         """The interpolated consequent Z-numbers before defuzzification.
