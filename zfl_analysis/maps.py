@@ -33,6 +33,10 @@ OMEGA_MAX_PRESETS = {"rad_s": 6.0, "rpm": 6.0 * 2.0 * math.pi / 60.0}
 OMEGA_MAX_LIMIT = YAW_RATE_LIMIT
 #: Named Z-FL weight exponents (docs/method.md, "weight exponent").
 P_PRESETS = {"default": 4.0, "paper-literal": 1.0, "kh-stabilised": 2.0}
+#: Z-FL interpolations (``fuzzy_map(interpolation=)``) and the weight
+#: exponent each uses when ``p`` is not given: eq. 13 over every rule with
+#: the default 4, or Kóczy–Hirota's flanking rules with eq. 14's 1.
+INTERPOLATIONS = {"shepard": 4.0, "kh": 1.0}
 #: Largest Z-FL weight exponent accepted. Derived, not guessed (method.md
 #: §5): the weights ``delta**-p`` of a non-matching observation are below
 #: ``EXACT_MATCH_TOL**-p = 1e12**p``, and their sums with the consequents
@@ -295,9 +299,9 @@ class FuzzyMap:
         return tuple(out)
 
 
-def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
+def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
               observation_reliability="U", type_reducer="km", fou_shrink=0.25,
-              lower_height=0.5):
+              lower_height=0.5, interpolation="shepard"):
     """Build a fuzzy map by name.
 
     Parameters
@@ -314,8 +318,9 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
         It is the value of the rule file's ``scale = "omega_max"``; a
         loaded :class:`~zfl_analysis.fuzzy.RuleBase` keeps the scale it
         was loaded with (change it with :meth:`FuzzyMap.variant`).
-    p : float or {"default", "paper-literal", "kh-stabilised"}, default 4
-        Z-FL weight exponent (1 is eq. 14 as printed). Ignored by ``fl1``.
+    p : float or {"default", "paper-literal", "kh-stabilised"}, optional
+        Z-FL weight exponent (1 is eq. 14 as printed); default 4, or 1
+        with ``interpolation="kh"``. Ignored by ``fl1`` and ``fl2``.
     rule_base : str, Path or RuleBase, optional
         A rule-base file (TOML, see ``zfl_analysis/data/paper_table1.toml``)
         or a loaded :class:`~zfl_analysis.fuzzy.RuleBase`; default the
@@ -330,6 +335,11 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
         of its side's width.
     lower_height : float in (0, 1], default 0.5
         ``fl2`` only: h_L, the height of the lower MFs.
+    interpolation : {"shepard", "kh"}, default "shepard"
+        ``zfl`` only: the rules eq. 13 averages over — ``"shepard"`` every
+        rule (the paper's eq. 13, weights delta**-p), ``"kh"`` Kóczy–Hirota's
+        original reasoning: only the four rules of the table cell around
+        the observation (``docs/method.md`` §5).
 
     Returns
     -------
@@ -377,11 +387,18 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
     settings = {}
     if "omega_max" in scales:
         settings["omega_max"] = recorded
+    check_choice(interpolation, "interpolation", INTERPOLATIONS)
+    if name != "zfl" and interpolation != "shepard":
+        raise ValueError(f"interpolation={interpolation!r} is a Z-FL option;"
+                         f" the {name!r} map has none")
     if name == "zfl":
-        p = resolve_p(p)
+        p = resolve_p(INTERPOLATIONS[interpolation] if p is None else p)
         engine = ZFLInference(rule_base, p=p,
-                              observation_reliability=observation_reliability)
-        params.update(p=p, observation_reliability=observation_reliability)
+                              observation_reliability=observation_reliability,
+                              rules="flanking" if interpolation == "kh"
+                              else "all")
+        params.update(p=p, observation_reliability=observation_reliability,
+                      interpolation=interpolation)
         settings.update(p=p, observation_reliability=observation_reliability)
     elif name == "fl2":
         check_choice(type_reducer, "type reducer", TYPE_REDUCERS)
@@ -400,7 +417,7 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=4, rule_base=None,
     fmap = FuzzyMap(name, engine, rule_base, params)
     options = dict(p=p, observation_reliability=observation_reliability,
                    type_reducer=type_reducer, fou_shrink=fou_shrink,
-                   lower_height=lower_height)
+                   lower_height=lower_height, interpolation=interpolation)
 
     def rebuild(**changed):
         """The map for other settings, as fuzzy_map builds it."""

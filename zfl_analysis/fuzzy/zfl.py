@@ -25,6 +25,8 @@ from .sets import ALPHA_LEVELS, alpha_cuts, gmir
 #: Distance (index units) below which an observation matches a rule exactly.
 EXACT_MATCH_TOL = 1e-12
 _CHUNK = 1024
+#: The rule sets eq. 13 can average over (:class:`ZFLInference` ``rules``).
+RULE_SETS = ("all", "flanking")
 
 
 def max_weight_exponent(rule_base):
@@ -198,6 +200,14 @@ class ZFLInference:
         Name of the reliability term R* given to every observation.
     alphas : array_like, optional
         Alpha-levels of the distance (default 0, 0.1, ..., 1).
+    rules : {"all", "flanking"}, default "all"
+        The rules the weighted average of eq. 13 runs over: ``"all"``
+        (the paper's eq. 13: every rule, Shepard-like) or ``"flanking"``
+        (Kóczy–Hirota's original reasoning: only the 2^m rules of the
+        table cell around the observation, the rules whose antecedents
+        flank it in every input; with p = 1 KH's linear interpolation).
+        The map of ``"flanking"`` jumps where an observation crosses a
+        core (the cell changes; ``docs/method.md`` §5).
 
     Notes
     -----
@@ -207,7 +217,11 @@ class ZFLInference:
     """
 
     def __init__(self, rule_base, p=4, observation_reliability="U",
-                 alphas=ALPHA_LEVELS):
+                 alphas=ALPHA_LEVELS, rules="all"):
+        if rules not in RULE_SETS:
+            raise ValueError(f"rules must be one of {RULE_SETS}, got "
+                             f"{rules!r}")
+        self.rules = rules
         p = float(p)
         if not (np.isfinite(p) and p > 0):
             raise ValueError(f"weight exponent p must be positive, got {p!r}")
@@ -269,7 +283,26 @@ class ZFLInference:
     def weights(self, X, exact=False):
         """Normalised rule weights f_i / sum f, shape (N, n)."""
         f = self._weights_from_delta(self.rule_distances(X, exact))
+        if self.rules == "flanking":
+            f = f * self.flanking(X).T
         return f / f.sum(axis=1, keepdims=True)
+
+    def flanking(self, X):
+        """Which rules flank each observation, observation-last (n, N) bool.
+
+        Rule i flanks observation x when, in every input j, its term is
+        one of the two whose cores bound x_j's cell (``k_j`` and
+        ``k_j + 1`` with ``k_j = floor(u_j)``, the last cell for the
+        universe's upper end): the 2^m rules Kóczy–Hirota interpolate.
+        """
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        mask = np.ones((self.rule_base.n_rules, X.shape[0]), dtype=bool)
+        for j, t in enumerate(self._inputs):
+            k = np.clip(np.floor(t.index(X[:, j])).astype(int), 0,
+                        t.last_cell)
+            a = self._antecedents[j][:, None]
+            mask &= (a == k[None, :]) | (a == k[None, :] + 1)
+        return mask
 
     def _weights_from_delta(self, delta):
         tol = EXACT_MATCH_TOL
@@ -386,6 +419,8 @@ class ZFLInference:
             d = [t.distances_of_inputs(Xc[:, j])
                  for j, t in enumerate(self._inputs)]
             f = self._weights_t(d, out=buffer[:, :len(Xc)])
+            if self.rules == "flanking":
+                f *= self.flanking(Xc)
             out[start:start + _CHUNK] = self._defuzzify(
                 weighted_sums(f, moments))
         return out
@@ -394,7 +429,10 @@ class ZFLInference:
         """Crisp outputs for one observation (sequence of m floats) -> (p,)."""
         d = [t.distances_of_input(xj)[:, None]
              for t, xj in zip(self._inputs, x)]
-        return self._defuzzify(self._weights_t(d)[:, 0] @ self._moments)
+        f = self._weights_t(d)[:, 0]
+        if self.rules == "flanking":
+            f = f * self.flanking(np.asarray(x, dtype=float)[None, :])[:, 0]
+        return self._defuzzify(f @ self._moments)
 
     def consequent(self, X):
         """The interpolated consequent Z-numbers before defuzzification.

@@ -52,6 +52,7 @@ SETTINGS = (
     Setting("D warp 1.25", "D cores", (("core_warp", {"D": 1.25}),)),
     Setting("p = 2", "p", (("p", 2.0),)),
     Setting("p = 8", "p", (("p", 8.0),)),
+    Setting("Z-FL KH", "interpolation", (("interpolation", "kh"),)),
     Setting("omega_max 8", "omega_max", (("omega_max", 8.0),)),
     Setting("omega_max 4", "omega_max", (("omega_max", 4.0),)),
     Setting("h = 0.1 s", "h", run=(("h", 0.1),)),

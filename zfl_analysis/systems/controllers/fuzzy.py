@@ -7,8 +7,8 @@ declared here and registered by :mod:`zfl_analysis.systems.controllers`.
 """
 from ...fuzzy.reshape import with_warped_cores
 from ...fuzzy.rulefile import load_rule_base
-from ...maps import (OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS, P_MAX, P_PRESETS,
-                     fuzzy_map, resolve_omega_max)
+from ...maps import (INTERPOLATIONS, OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS,
+                     P_MAX, P_PRESETS, fuzzy_map, resolve_omega_max)
 from ..fuzzy_map import fuzzy_controller
 from .spec import ControllerSpec, Option, Tunable
 
@@ -58,8 +58,9 @@ def zfl_controller(*, omega_max="rad_s", rule_base=None, composed=False,
         symmetric, same universe; 1 = unchanged); what tuning and the
         sensitivity sweep vary.
     **map_options
-        ``p`` (weight exponent, default 4) and ``observation_reliability``
-        of :func:`zfl_analysis.fuzzy_map`.
+        ``p`` (weight exponent, default 4; 1 with ``interpolation="kh"``),
+        ``observation_reliability`` and ``interpolation`` (``"shepard"`` or
+        ``"kh"``) of :func:`zfl_analysis.fuzzy_map`.
 
     Returns
     -------
@@ -128,7 +129,10 @@ SPECS = (
                    kind="float", low=0.0, high=P_MAX, open_low=True,
                    presets=tuple(P_PRESETS)),
             Option("observation_reliability",
-                   "reliability term of the observation", kind="str")),
+                   "reliability term of the observation", kind="str"),
+            Option("interpolation", "shepard (eq. 13 over every rule) or kh "
+                   "(Koczy-Hirota: the four rules flanking the observation)",
+                   kind="str", presets=tuple(INTERPOLATIONS))),
         tunable=(Tunable("p", 1.0, 8.0, doc="interpolation weight exponent"),)
         + _CORE_WARPS),
     ControllerSpec(
