@@ -490,6 +490,7 @@ EXTRA_PARTS = {
     "physics": "bench_p3dx",      # MuJoCo plant real-time factor
     "reproduce": "bench_reproduce",   # the paper grid wall time
     "batch": "bench_batch",       # run_batch: 1,000-seed Monte Carlo, throughput, memory
+    "tuning": "bench_tune",       # zfl.tune: 2,000 runs over four scenarios
 }
 PARTS = ("fuzzy",) + tuple(EXTRA_PARTS)
 
