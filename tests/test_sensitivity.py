@@ -7,6 +7,8 @@ against the controllers' specs; robustness counted by hand.
 import pandas as pd
 import pytest
 
+import zfl_analysis as zfl
+
 from zfl_analysis.paper import claims
 from zfl_analysis.paper.reproduce import build_tasks, rows_of, run_grid
 from zfl_analysis.paper.sensitivity import (SETTINGS, SensitivityResult,
@@ -31,6 +33,9 @@ def test_settings_reach_only_the_controllers_that_take_them():
     h = setting("h = 0.1 s")
     assert h.options_for("flpid", "sim") == {"h": 0.1}
     assert h.options_for("flpid", "real_robot") == {}  # the 1 s link stays
+    plant = setting("p3dx plant")                     # both grids
+    assert plant.options_for("fl1", "sim") == {"plant": "p3dx"}
+    assert plant.options_for("flpid", "real_robot") == {"plant": "p3dx"}
     with pytest.raises(ValueError, match="unknown setting 'p = 3'"):
         setting("p = 3")
     assert len({s.name for s in SETTINGS}) == len(SETTINGS)
@@ -45,6 +50,17 @@ def test_tasks_carry_the_setting():
     assert all("p" not in t.options() for t in tasks[a:b]
                if t.controller == "fl1")
     assert all("p" not in t.options() for t in tasks[:spans[0][3]])
+
+
+def test_the_plant_setting_runs_on_the_physics_plant():
+    tasks, spans = sensitivity_tasks([setting("p3dx plant")], ["fl1"],
+                                     ["line"], 1)
+    (_, cfg, a, b) = spans[0]
+    task = next(t for t in tasks[a:b] if t.noise == "none")
+    (got,) = run_grid([task])
+    want = zfl.run("fl1", "line", plant="p3dx", **{
+        k: v for k, v in task.options().items() if k != "plant"})
+    assert got.metrics["IAE_D"] == want.metrics["IAE_D"]
 
 
 def test_verdicts_are_those_of_the_claims_on_the_same_grid():

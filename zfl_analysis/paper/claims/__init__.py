@@ -35,7 +35,8 @@ robot's velocities, we keep the wheel-speed noise of Sec. IV-D.
 The work is split by job: :mod:`.rule` (the one rule), :mod:`.context`
 (what the claims are judged on), :mod:`.outcomes` (the comparisons), :mod:`.definitions` (the claims
 as data, :data:`CLAIMS`), :mod:`.verdict` (:func:`evaluate`) and
-:mod:`.report` (:func:`write_markdown`). The public names are importable
+:mod:`.report` (:func:`write_markdown`), :mod:`.robustness` (in how many
+settings of the sensitivity sweep each verdict holds). The public names are importable
 from ``zfl_analysis.paper.claims``.
 """
 from .context import (MARGIN, PAPER_FOUR, PAPER_RIVALS, PAPER_SCENARIOS,
@@ -43,8 +44,10 @@ from .context import (MARGIN, PAPER_FOUR, PAPER_RIVALS, PAPER_SCENARIOS,
 from .definitions import CLAIMS, Claim
 from .outcomes import Outcome
 from .report import write_markdown
+from .robustness import read_robustness, robustness_table
 from .verdict import ClaimResult, evaluate
 
 __all__ = ["MARGIN", "SUBJECT", "PAPER_FOUR", "PAPER_RIVALS",
            "PAPER_SCENARIOS", "TRANSIENT", "Claim", "ClaimResult", "Context", "CLAIMS",
-           "Outcome", "evaluate", "write_markdown"]
+           "Outcome", "evaluate", "write_markdown", "read_robustness",
+           "robustness_table"]

@@ -59,8 +59,35 @@ def _headline(ctx, metrics=("IAE_D", "IAE_xy", "RMSE_D")):
     return lines
 
 
-def write_markdown(path, results, ctx):
-    """``claims.md``: a verdict table, then every claim with its statistic."""
+def robustness_note(robustness):
+    """The sentence above the verdict table that says where the
+    robustness column comes from."""
+    if robustness is None:
+        return ("*Robustness* (in how many settings of the sensitivity "
+                "sweep a verdict is reproduced): not available — run "
+                "`zfl-analysis sensitivity` into `sensitivity/` beside "
+                "this file, then `reproduce` again.")
+    return ("*Robustness*: in how many of the settings of the sensitivity "
+            "sweep (`sensitivity/sensitivity.md`: core shapes, p, "
+            "interpolation, ω_max, h, the plant; one change at a time) "
+            "where the claim can be judged it is reproduced — read from "
+            "`sensitivity/verdicts.csv`, written by `zfl-analysis "
+            "sensitivity`.")
+
+
+def write_markdown(path, results, ctx, robustness=None):
+    """``claims.md``: a verdict table, then every claim with its statistic.
+
+    Parameters
+    ----------
+    path : str or Path
+    results : list of ClaimResult
+    ctx : Context
+    robustness : dict of str -> str, optional
+        Claim id -> its robustness over the sensitivity sweep
+        (:func:`~.robustness.read_robustness`); without it the column says
+        that the sweep was not run.
+    """
     missing = [c for c in PAPER_FOUR if c not in ctx.controllers]
     counts = {}
     for r in results:
@@ -109,14 +136,17 @@ def write_markdown(path, results, ctx):
     lines += _headline(ctx)
     lines += ["Verdicts: " + ", ".join(f"{v} {n}" for v, n in
                                        sorted(counts.items())) + ".", "",
-              "| claim | paper says | verdict | holds | left out (∅ / ○) |",
-              "|---|---|---|---:|---:|"]
+              robustness_note(robustness), "",
+              "| claim | paper says | verdict | holds | left out (∅ / ○) "
+              "| robustness |",
+              "|---|---|---|---:|---:|---|"]
     for r in results:
         quote = r.claim.text if len(r.claim.text) < 110 else (
             r.claim.text[:107].rsplit(" ", 1)[0] + " …")
         lines.append(f"| [{r.claim.id}](#{r.claim.id.lower().replace('.', '')})"
                      f" | {quote} | **{r.verdict}** | {r.holds}/{r.total} | "
-                     f"{r.untestable} / {r.uninformative} |")
+                     f"{r.untestable} / {r.uninformative} | "
+                     f"{(robustness or {}).get(r.claim.id, '–')} |")
     lines.append("")
     for r in results:
         c = r.claim

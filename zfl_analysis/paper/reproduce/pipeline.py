@@ -224,8 +224,11 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
                                  controllers=controllers, scenarios=scenarios,
                                  seeds=seeds)
         claim_results = claims_mod.evaluate(ctx)
+        robustness = claims_mod.read_robustness(
+            out / "sensitivity" / "verdicts.csv")
         files.append(claims_mod.write_markdown(out / "claims.md",
-                                               claim_results, ctx))
+                                               claim_results, ctx,
+                                               robustness))
         verdicts = {c.claim.id: c.verdict for c in claim_results}
     timing = {"statistics": time.perf_counter() - t0,
               "statistics_cpu": cpu_seconds() - cpu0}

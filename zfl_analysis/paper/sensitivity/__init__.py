@@ -6,9 +6,9 @@
 summary and the verdict map (``zfl-analysis sensitivity``).
 """
 from .settings import SETTINGS, Setting, setting
-from .sweep import JUDGED, SensitivityResult, run_sensitivity
+from .sweep import SensitivityResult, run_sensitivity
 from .report import VERDICT_COLORS, verdict_map_figure, write_sensitivity
 
-__all__ = ["SETTINGS", "Setting", "setting", "JUDGED", "SensitivityResult",
+__all__ = ["SETTINGS", "Setting", "setting", "SensitivityResult",
            "run_sensitivity", "VERDICT_COLORS", "verdict_map_figure",
            "write_sensitivity"]

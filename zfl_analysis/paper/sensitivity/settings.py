@@ -3,7 +3,8 @@
 A :class:`Setting` changes controller options (for every controller whose
 factory takes them: the spec says so, never a name match) and, for the
 Sec. IV grid only, run keywords (the sample time; the Sec. V stand-in
-keeps its 1 s link). :data:`SETTINGS` is the default sweep.
+keeps its 1 s link), or run keywords of both grids (the plant).
+:data:`SETTINGS` is the default sweep.
 """
 from dataclasses import dataclass
 
@@ -26,12 +27,15 @@ class Setting:
         Controller options; each applies to the controllers that take it.
     run : tuple of (str, object)
         ``zfl.run`` keywords of the Sec. IV grid (e.g. ``("h", 0.1)``).
+    run_both : tuple of (str, object)
+        ``zfl.run`` keywords of both grids (e.g. ``("plant", "p3dx")``).
     """
 
     name: str
     group: str
     options: tuple = ()
     run: tuple = ()
+    run_both: tuple = ()
 
     def options_for(self, controller, config):
         """The options of `controller` in grid `config` under this setting."""
@@ -39,6 +43,7 @@ class Setting:
         opts = {k: v for k, v in self.options if spec.takes(k)}
         if config == "sim":
             opts.update(dict(self.run))
+        opts.update(dict(self.run_both))
         return opts
 
 
@@ -56,6 +61,7 @@ SETTINGS = (
     Setting("omega_max 8", "omega_max", (("omega_max", 8.0),)),
     Setting("omega_max 4", "omega_max", (("omega_max", 4.0),)),
     Setting("h = 0.1 s", "h", run=(("h", 0.1),)),
+    Setting("p3dx plant", "plant", run_both=(("plant", "p3dx"),)),
 )
 
 

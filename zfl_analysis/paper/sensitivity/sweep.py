@@ -12,17 +12,14 @@ from dataclasses import dataclass
 from ...statistics import compare
 from .. import claims as claims_mod
 from ..catalog import is_extra, paper_controllers, paper_scenarios
-from ..claims.rule import UNINFORMATIVE, UNTESTABLE
+from ..claims.robustness import robustness_table
 from ..reproduce import build_tasks, rows_of
 from ..reproduce.chunks import run_grid_chunked
 from ..reproduce.runner import make_progress
 from .settings import SETTINGS
 
-__all__ = ["SensitivityResult", "run_sensitivity", "sensitivity_tasks",
-           "JUDGED"]
+__all__ = ["SensitivityResult", "run_sensitivity", "sensitivity_tasks"]
 
-#: Verdicts that judge a claim (the others say it cannot be judged).
-JUDGED = ("reproduced", "mixed", "not reproduced")
 GRIDS = ("sim", "real_robot")
 
 
@@ -45,27 +42,14 @@ class SensitivityResult:
 
     def robustness(self):
         """Per claim: settings where it is judged, where it is reproduced,
-        mixed, not reproduced, and the text ``"holds in k of n settings"``.
+        mixed, not reproduced, and the text ``"reproduced in k of n
+        settings"`` (:func:`~zfl_analysis.paper.claims.robustness_table`).
 
         Returns
         -------
         pandas.DataFrame, indexed by claim (in the claims' order).
         """
-        import pandas as pd
-        rows = []
-        for cid, g in self.verdicts.groupby("claim", sort=False):
-            judged = g[g["verdict"].isin(JUDGED)]
-            k = int((judged["verdict"] == "reproduced").sum())
-            rows.append({
-                "claim": cid, "judged": len(judged), "reproduced": k,
-                "mixed": int((judged["verdict"] == "mixed").sum()),
-                "not reproduced": int((judged["verdict"]
-                                       == "not reproduced").sum()),
-                UNTESTABLE: int((g["verdict"] == UNTESTABLE).sum()),
-                UNINFORMATIVE: int((g["verdict"] == UNINFORMATIVE).sum()),
-                "text": (f"reproduced in {k} of {len(judged)} settings"
-                         if len(judged) else "judged in no setting")})
-        return pd.DataFrame(rows).set_index("claim")
+        return robustness_table(self.verdicts)
 
 
 def sensitivity_tasks(settings, controllers, scenarios, seeds):
