@@ -287,6 +287,12 @@ QUICK_RUN = pytest.mark.xdist_group("reproduce_quick_run")
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce") / "quick"
+    # a sensitivity sweep's verdicts beside it: claims.md reads them
+    (out / "sensitivity").mkdir(parents=True)
+    (out / "sensitivity" / "verdicts.csv").write_text(
+        "claim,setting,verdict\nIV-C.1,s1,reproduced\n"
+        "IV-C.1,s2,not reproduced\nIV-C.1,s3,untestable\n",
+        encoding="utf-8")
     import io
     import contextlib
     err = io.StringIO()
@@ -316,6 +322,10 @@ def test_quick_reproduce_writes_every_file(quick_run):
         .startswith("[")
     text = (out / "claims.md").read_text(encoding="utf-8")
     assert text.count("**Verdict: ") == len(claims.CLAIMS)
+    # the robustness column, from sensitivity/verdicts.csv (left in place)
+    row = next(l for l in text.splitlines() if l.startswith("| [IV-C.1]"))
+    assert row.endswith("| reproduced in 1 of 2 settings |")
+    assert (out / "sensitivity" / "verdicts.csv").is_file()
 
 
 @QUICK_RUN

@@ -10,7 +10,7 @@ ground-speed metrics included, to 1e-12: the batch's runs equal
 import time
 
 from ...batch import run_batch
-from .runner import task_result
+from .runner import run_task, task_result
 
 __all__ = ["run_tasks_batched", "batch_key"]
 
@@ -47,7 +47,8 @@ def run_tasks_batched(tasks):
     list of TaskResult
         In the order of `tasks`, each as :func:`~.runner.run_task` returns
         it; ``seconds`` and ``cpu_seconds`` are the batch's wall and CPU
-        time divided by the number of tasks.
+        time divided by the number of tasks. A single task runs on
+        :func:`~.runner.run_task` itself.
 
     Raises
     ------
@@ -68,6 +69,13 @@ def run_tasks_batched(tasks):
     if run_kw.pop("method", "fused") != "fused":
         raise ValueError("run_tasks_batched runs the fused lock-step "
                          "simulator; a task asks for method='interconnect'")
+    if len(tasks) == 1:
+        # One loop: the per-run fused simulator gives the same run (a
+        # batch's rows equal zfl.run) at 1/3-1/5 of the lock-step
+        # path's fixed cost per step (measured: circle, fl1 0.05 vs
+        # 0.32 s, zfl 0.11 vs 0.41 s); the grid's noise-free cells are
+        # such groups.
+        return [run_task(tasks[0])]
     start, cpu = time.perf_counter(), time.process_time()
     res = run_batch(tasks[0].controller, tasks[0].scenario,
                     seeds=[t.seed for t in tasks],

@@ -224,8 +224,9 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
                                  controllers=controllers, scenarios=scenarios,
                                  seeds=seeds)
         claim_results = claims_mod.evaluate(ctx)
+        # the sweep's verdicts sit in the final folder, not the staging one
         robustness = claims_mod.read_robustness(
-            out / "sensitivity" / "verdicts.csv")
+            stage.out / "sensitivity" / "verdicts.csv")
         files.append(claims_mod.write_markdown(out / "claims.md",
                                                claim_results, ctx,
                                                robustness))

@@ -88,6 +88,9 @@ def write_sensitivity(result, out):
         lines.append(f"| {cid} | {rob.loc[cid, 'text']} | "
                      + " | ".join(row.fillna("–")) + " |")
     lines.append("")
+    notes = [f"*{s.name}*: {s.note}" for s in result.settings if s.note]
+    if notes:
+        lines += notes + [""]
     files.append(out / "sensitivity.md")
     files[-1].write_text("\n".join(lines), encoding="utf-8")
     fig = verdict_map_figure(result)

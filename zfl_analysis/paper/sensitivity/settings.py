@@ -29,6 +29,11 @@ class Setting:
         ``zfl.run`` keywords of the Sec. IV grid (e.g. ``("h", 0.1)``).
     run_both : tuple of (str, object)
         ``zfl.run`` keywords of both grids (e.g. ``("plant", "p3dx")``).
+    note : str
+        A caveat printed under the sweep's table (empty: none).
+    per_controller : tuple of (str, tuple of (str, object))
+        Options of named controllers (e.g. each one's tuned parameters),
+        applied after `options`.
     """
 
     name: str
@@ -36,11 +41,14 @@ class Setting:
     options: tuple = ()
     run: tuple = ()
     run_both: tuple = ()
+    note: str = ""
+    per_controller: tuple = ()
 
     def options_for(self, controller, config):
         """The options of `controller` in grid `config` under this setting."""
         spec = controller_spec(controller)
         opts = {k: v for k, v in self.options if spec.takes(k)}
+        opts.update(dict(dict(self.per_controller).get(controller, ())))
         if config == "sim":
             opts.update(dict(self.run))
         opts.update(dict(self.run_both))
@@ -61,7 +69,14 @@ SETTINGS = (
     Setting("omega_max 8", "omega_max", (("omega_max", 8.0),)),
     Setting("omega_max 4", "omega_max", (("omega_max", 4.0),)),
     Setting("h = 0.1 s", "h", run=(("h", 0.1),)),
-    Setting("p3dx plant", "plant", run_both=(("plant", "p3dx"),)),
+    Setting("p3dx plant", "plant", run_both=(("plant", "p3dx"),),
+            note="the MuJoCo Pioneer 3DX at the paper's start poses. Its "
+                 "noise-free cells are single runs of loops that are "
+                 "ill-conditioned on this plant (a last-bit change of the "
+                 "start grows; docs/method.md), so its noise-free "
+                 "comparisons are weaker evidence than the noisy ones; the "
+                 "p3dx experiments (`zfl-analysis reproduce --plant p3dx`) "
+                 "give those cells as distributions over start poses."),
 )
 
 
