@@ -326,6 +326,17 @@ def test_quick_reproduce_writes_every_file(quick_run):
     row = next(l for l in text.splitlines() if l.startswith("| [IV-C.1]"))
     assert row.endswith("| reproduced in 1 of 2 settings |")
     assert (out / "sensitivity" / "verdicts.csv").is_file()
+    # the index: generated findings from the same verdicts, the folder
+    index = (out / "README.md").read_text(encoding="utf-8")
+    assert "## What the reproduction finds" in index
+    counts = {}
+    for line in text.splitlines():
+        if line.startswith("| [") and "**" in line:
+            v = line.split("**")[1]
+            counts[v] = counts.get(v, 0) + 1
+    assert "Verdicts with the shipped settings: " + "; ".join(
+        f"{v} {n}" for v, n in sorted(counts.items())) + "." in index
+    assert "`sensitivity/` (`zfl-analysis sensitivity`)" in index
 
 
 @QUICK_RUN

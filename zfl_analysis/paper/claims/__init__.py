@@ -43,11 +43,12 @@ from .context import (MARGIN, PAPER_FOUR, PAPER_RIVALS, PAPER_SCENARIOS,
                       SUBJECT, TRANSIENT, Context)
 from .definitions import CLAIMS, Claim
 from .outcomes import Outcome
-from .report import write_markdown
+from .report import findings_lines, write_markdown
 from .robustness import read_robustness, robustness_table
 from .verdict import ClaimResult, evaluate
 
 __all__ = ["MARGIN", "SUBJECT", "PAPER_FOUR", "PAPER_RIVALS",
            "PAPER_SCENARIOS", "TRANSIENT", "Claim", "ClaimResult", "Context", "CLAIMS",
-           "Outcome", "evaluate", "write_markdown", "read_robustness",
+           "Outcome", "evaluate", "write_markdown", "findings_lines",
+           "read_robustness",
            "robustness_table"]

@@ -59,6 +59,59 @@ def _headline(ctx, metrics=("IAE_D", "IAE_xy", "RMSE_D")):
     return lines
 
 
+def findings_lines(results, ctx, robustness=None):
+    """A short, generated "What the reproduction finds" for the index of
+    the output folder: the verdicts by label, each reproduced or mixed
+    claim with its robustness, and where the details are.
+
+    Parameters
+    ----------
+    results : list of ClaimResult
+    ctx : Context
+    robustness : dict of str -> str, optional
+        As :func:`write_markdown`.
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
+    by_verdict = {}
+    for r in results:
+        by_verdict.setdefault(r.verdict, []).append(r)
+    rob = robustness or {}
+    lines = ["## What the reproduction finds", "",
+             "The paper publishes no numbers (its results are bar charts "
+             "and sentences) and no membership-function parameters, so "
+             f"what is tested is each of its {len(results)} claims, read as "
+             "comparisons that can fail (`claims.md`: a difference of at "
+             f"least {100 * MARGIN:.0f} % and, with noise, a Holm-adjusted "
+             "p < 0.05; comparisons equal by construction are untestable, "
+             "those between controllers that do not track uninformative; "
+             "neither counts).", "",
+             "Verdicts with the shipped settings: "
+             + "; ".join(f"{v} {len(rs)}" for v, rs in
+                         sorted(by_verdict.items())) + "."]
+    for verdict in ("reproduced", "mixed"):
+        for r in by_verdict.get(verdict, ()):
+            extra = f"; {rob[r.claim.id]}" if r.claim.id in rob else ""
+            quote = r.claim.text if len(r.claim.text) < 90 else (
+                r.claim.text[:87].rsplit(" ", 1)[0] + " …")
+            lines.append(f"- {verdict}: **{r.claim.id}** “{quote}” — "
+                         f"{r.holds}/{r.total} comparisons hold{extra}")
+    if robustness is not None:
+        never = [r.claim.id for r in results
+                 if rob.get(r.claim.id, "").startswith("reproduced in 0 ")]
+        lines += ["", f"Over the settings of `sensitivity/` (what the paper "
+                  f"leaves open, one change at a time), {len(never)} of "
+                  f"{len(results)} claims are reproduced in none."]
+    lines += ["", "Where Z-FL wins and where it does not, per rival: the "
+              "table at the top of `claims.md`; the physics plant: "
+              "`p3dx_*`; tuned under one budget: `tuned/` (when "
+              "present).", ""]
+    return lines
+
+
 def robustness_note(robustness):
     """The sentence above the verdict table that says where the
     robustness column comes from."""

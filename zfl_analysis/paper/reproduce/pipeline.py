@@ -138,12 +138,13 @@ def reproduce(out="paper_figures", controllers=None, scenarios=None,
             label="grid")
         cpu_grid = cpu_seconds() - cpu_grid
         stage.phase = "while writing the tables"
-        files, verdicts, timing = _outputs(
+        files, verdicts, timing, findings = _outputs(
             stage, results, tasks, configs, controllers, scenarios, seeds,
             formats, figures, note, jobs)
         stage.phase = "while writing the index"
         files.append(_write_index(stage.dir, files, controllers, scenarios,
-                                  seeds, configs, quick, final=out))
+                                  seeds, configs, quick, final=out,
+                                  findings=findings))
         files = stage.commit(files)
     n_runs = {cfg: len(tasks[cfg]) for cfg in configs}
     total = time.perf_counter() - t_start
@@ -171,8 +172,9 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
              formats, figures, note, jobs=1):
     """Write the tables, statistics, claims and figures into ``stage.dir``.
 
-    Returns ``(files, verdicts, timing)``, `timing` the wall and CPU
-    seconds of the statistics (and claims) and of the figures;
+    Returns ``(files, verdicts, timing, findings)``, `timing` the wall and
+    CPU seconds of the statistics (and claims) and of the figures,
+    `findings` the index's "What the reproduction finds" lines;
     ``stage.phase`` follows the work (for the message of a Ctrl-C).
     """
     out = stage.dir
@@ -217,7 +219,7 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
         files.append(write_ablation_md(out / "omega_max_ablation.md",
                                        rows["sim"], rows["omega_rpm"],
                                        scenarios))
-    verdicts = {}
+    verdicts, findings = {}, []
     if "zfl" in controllers:
         stage.phase = "while evaluating the claims"
         ctx = claims_mod.Context(rows=rows, comparisons=comparisons,
@@ -230,6 +232,7 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
         files.append(claims_mod.write_markdown(out / "claims.md",
                                                claim_results, ctx,
                                                robustness))
+        findings = claims_mod.findings_lines(claim_results, ctx, robustness)
         verdicts = {c.claim.id: c.verdict for c in claim_results}
     timing = {"statistics": time.perf_counter() - t0,
               "statistics_cpu": cpu_seconds() - cpu0}
@@ -241,14 +244,20 @@ def _outputs(stage, results, tasks, configs, controllers, scenarios, seeds,
                               scenarios, seeds, formats, note, jobs=jobs)
     timing.update(figures=time.perf_counter() - t0,
                   figures_cpu=cpu_seconds() - cpu0)
-    return files, verdicts, timing
+    return files, verdicts, timing, findings
+
+
+#: Sub-folders other commands write beside reproduce's files.
+OTHER_FOLDERS = {"sensitivity": "zfl-analysis sensitivity",
+                 "tuned": "zfl-analysis reproduce --tuned"}
 
 
 def _write_index(out, files, controllers, scenarios, seeds, configs, quick,
-                 final=None):
-    """Write ``README.md`` into `out`, indexing `files`; the files of other
-    commands are listed from `final` (the folder it will be moved into;
-    default `out`)."""
+                 final=None, findings=()):
+    """Write ``README.md`` into `out`: `findings` (markdown lines), then
+    an index of `files`; the files and folders of other commands are
+    listed from `final` (the folder it will be moved into; default `out`),
+    those that differ from run to run (timings) left out."""
     try:
         __version__ = version("zfl_analysis")
     except PackageNotFoundError:          # pragma: no cover - not installed
@@ -301,6 +310,7 @@ def _write_index(out, files, controllers, scenarios, seeds, configs, quick,
              "another machine writes the same bytes wherever the closed "
              f"loop is well conditioned; `{TIMINGS_FILE}` (wall-clock "
              "times) is the one file that differs from run to run.", "",
+             *findings,
              "| file | what |", "|---|---|"]
     seen = set()
     for f in files:
@@ -316,14 +326,20 @@ def _write_index(out, files, controllers, scenarios, seeds, configs, quick,
     final = Path(out if final is None else final)
     for f in sorted(final.iterdir()) if final.is_dir() else ():
         if (f.is_file() and f.name not in written
-                and not f.name.startswith(MARKER_PREFIX)):
+                and not f.name.startswith(MARKER_PREFIX)
+                and not f.name.endswith("timings.csv")):   # not committed
             others.setdefault(f.name.split("_")[0].split(".")[0], []).append(
                 f.name)
-    if others:
+    folders = [f.name for f in sorted(final.iterdir())
+               if f.is_dir() and f.name in OTHER_FOLDERS] if final.is_dir() \
+        else []
+    if others or folders:
         lines += ["", "Also in this folder, not written by this command: "
-                  + "; ".join(f"`{k}_*` ({len(v)} files"
-                              + (", `zfl-analysis reproduce --plant p3dx`"
-                                 if k == "p3dx" else "") + ")"
-                              for k, v in others.items()) + "."]
+                  + "; ".join([f"`{k}_*` ({len(v)} files"
+                               + (", `zfl-analysis reproduce --plant p3dx`"
+                                  if k == "p3dx" else "") + ")"
+                               for k, v in others.items()]
+                              + [f"`{d}/` (`{OTHER_FOLDERS[d]}`)"
+                                 for d in folders]) + "."]
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
