@@ -21,6 +21,7 @@ from ._checks import (YAW_RATE_LIMIT, as_finite_array, as_real, check_choice,
                       check_positive)
 from ._params import ParamCheck, RuntimeParams
 from .fuzzy import SugenoInference, ZFLInference, load_rule_base
+from .fuzzy.reshape import core_warp_key, with_warped_cores
 from .fuzzy.type2 import IntervalType2Inference, check_fou
 from .fuzzy.type_reduction import TYPE_REDUCERS
 from .signals import TRACKING_ERROR as TRACKING_INPUTS
@@ -301,7 +302,7 @@ class FuzzyMap:
 
 def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
               observation_reliability="U", type_reducer="km", fou_shrink=0.25,
-              lower_height=0.5, interpolation="shepard"):
+              lower_height=0.5, interpolation="shepard", core_warp=None):
     """Build a fuzzy map by name.
 
     Parameters
@@ -340,6 +341,13 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
         rule (the paper's eq. 13, weights delta**-p), ``"kh"`` Kóczy–Hirota's
         original reasoning: only the four rules of the table cell around
         the observation (``docs/method.md`` §5).
+    core_warp : dict of str -> float, optional
+        Move the term cores of inputs ``"D"``, ``"phi_e"`` by a power warp
+        (:func:`zfl_analysis.fuzzy.reshape.with_warped_cores`; 1 keeps
+        them). A run-time setting (kept as
+        :func:`~zfl_analysis.fuzzy.reshape.core_warp_key`), so that a
+        lock-step batch of loops with different warps is one group
+        (docs/method.md §16).
 
     Returns
     -------
@@ -364,6 +372,10 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
             f"{tuple(rule_base.input_names)}; a tracking map takes "
             f"{TRACKING_INPUTS} in this order: declare [inputs.D] before "
             "[inputs.phi_e] (and no other input)")
+    warp = core_warp_key(core_warp)
+    base = rule_base                # unwarped: what a variant warps anew
+    if warp is not None:
+        rule_base = with_warped_cores(base, **dict(warp))
     scales = rule_base.scales
     if "omega_max" not in scales and not (isinstance(omega_max, str)
                                           and omega_max == "rad_s"):
@@ -387,6 +399,7 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
     settings = {}
     if "omega_max" in scales:
         settings["omega_max"] = recorded
+    settings["core_warp"] = warp
     check_choice(interpolation, "interpolation", INTERPOLATIONS)
     if name != "zfl" and interpolation != "shepard":
         raise ValueError(f"interpolation={interpolation!r} is a Z-FL option;"
@@ -417,16 +430,18 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
     fmap = FuzzyMap(name, engine, rule_base, params)
     options = dict(p=p, observation_reliability=observation_reliability,
                    type_reducer=type_reducer, fou_shrink=fou_shrink,
-                   lower_height=lower_height, interpolation=interpolation)
+                   lower_height=lower_height, interpolation=interpolation,
+                   core_warp=warp)
 
     def rebuild(**changed):
         """The map for other settings, as fuzzy_map builds it."""
         opts = dict(options, **changed)
         w = opts.pop("omega_max", "rad_s" if recorded is None else recorded)
-        if from_file:               # reload: the very numbers of a new map
+        if from_file and w != recorded:   # reload: the numbers of a new map
             return fuzzy_map(name, omega_max=w, rule_base=spec, **opts)
-        rb = rule_base.rescaled(omega_max=w) if "omega_max" in scales \
-            else rule_base
+        # the same scale (a file loads to the same numbers every time: no
+        # need to parse it again) or a loaded RuleBase
+        rb = base.rescaled(omega_max=w) if "omega_max" in scales else base
         return fuzzy_map(name, rule_base=rb, **opts)
 
     fmap.settings = settings
@@ -481,4 +496,8 @@ _SETTING_CHECKS = {
         _check_fou_shrink, "a number rho with 0 <= rho < 1"),
     "lower_height": lambda rb: ParamCheck(
         _check_lower_height, "a number h_L with 0 < h_L <= 1"),
+    "core_warp": lambda rb: ParamCheck(
+        core_warp_key, "None or a dict of input name ("
+        + ", ".join(repr(v.name) for v in rb.inputs)
+        + ") -> warp exponent > 0"),
 }

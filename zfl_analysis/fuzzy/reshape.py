@@ -23,7 +23,7 @@ import numpy as np
 from .rules import RuleBase, RuleBaseError
 from .variables import LinguisticVariable
 
-__all__ = ["warped_cores", "with_cores", "with_warped_cores"]
+__all__ = ["warped_cores", "with_cores", "with_warped_cores", "core_warp_key"]
 
 
 def _symmetric(cores):
@@ -75,6 +75,68 @@ def warped_cores(cores, gamma):
         raise ValueError(f"core warp gamma = {gamma} merges cores "
                          f"{c.tolist()} (too far from 1)")
     return out
+
+
+def core_warp_key(core_warp):
+    """A core warp in its one hashable form: sorted ``(input, gamma)`` pairs.
+
+    The run-time parameter ``core_warp`` of a fuzzy map
+    (:func:`zfl_analysis.maps.fuzzy_map`) is kept in this form, so that
+    equal warps are one cache key (a dict is not hashable) and a batch
+    groups them.
+
+    Parameters
+    ----------
+    core_warp : None, dict of str -> float, or sequence of (str, float)
+        Warp exponent by input name (e.g. ``{"phi_e": 1.3}``); each finite
+        and > 0. None or empty: no warp.
+
+    Returns
+    -------
+    tuple of (str, float) or None
+        None for no warp (an exponent of 1 is kept: the warp's arithmetic
+        may move a core by an ulp, and a warped map is what it names).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For another type, a non-string name, or an exponent that is not a
+        finite positive number (naming it).
+
+    Examples
+    --------
+    >>> core_warp_key({"phi_e": 1.3, "D": 1})
+    (('D', 1.0), ('phi_e', 1.3))
+    >>> core_warp_key({}) is None
+    True
+    """
+    if core_warp is None:
+        return None
+    if isinstance(core_warp, dict):
+        items = list(core_warp.items())
+    elif isinstance(core_warp, (tuple, list)) and all(
+            isinstance(p, (tuple, list)) and len(p) == 2 for p in core_warp):
+        items = [tuple(p) for p in core_warp]
+    else:
+        raise TypeError(f"core_warp must be a dict of input name -> warp "
+                        f"exponent, e.g. {{'phi_e': 1.3}}, got {core_warp!r}")
+    out = {}
+    for name, gamma in items:
+        if not isinstance(name, str):
+            raise TypeError(f"core_warp: input names must be strings, got "
+                            f"{name!r}")
+        if isinstance(gamma, bool) or not isinstance(
+                gamma, (int, float, np.integer, np.floating)):
+            raise TypeError(f"core_warp[{name!r}] must be a number, got "
+                            f"{gamma!r}")
+        g = float(gamma)
+        if not (np.isfinite(g) and g > 0):
+            raise ValueError(f"core_warp[{name!r}] must be finite and > 0, "
+                             f"got {gamma!r}")
+        out[name] = g
+    if not out:
+        return None
+    return tuple(sorted(out.items()))
 
 
 def _ruspini(cores):

@@ -13,6 +13,8 @@ import control as ct
 import numpy as np
 
 from .._checks import check_timebase
+from ..fuzzy.reshape import core_warp_key
+from ..maps_rows import stacked_map
 from ..signals import COMMAND, CONTROLLER_INPUTS, TRACKING_ERROR
 from .batch import dh_rows, group_rows, resolve_rows
 from .tracking_error import tracking_error_in_block
@@ -66,9 +68,13 @@ class FuzzyController(ct.NonlinearIOSystem):
         """Lock-step evaluator for `n` loops (:class:`FuzzyBatch`).
 
         The map of each loop is chosen by its params once, here; loops
-        with equal settings share one map and one ``(N, 2)`` call.
+        with equal settings share one map and one ``(N, 2)`` call, loops
+        with different settings (core warps, ``p``) one stacked map
+        (:func:`~zfl_analysis.maps_rows.stacked_map`) where the engines
+        stack.
         """
-        return FuzzyBatch(self.name, resolve_rows(self._variants, params))
+        return FuzzyBatch(self.name, resolve_rows(
+            self._variants, [_hashable(p) for p in params]))
 
     def __str__(self):
         return super().__str__() + f"\nFuzzy map: {self.fuzzy_map!r}"
@@ -98,6 +104,9 @@ class FuzzyBatch:
         self.name = name
         self.groups = group_rows(maps)
         self.n = len(maps)
+        self.stacked = None
+        if len(self.groups) > 1:
+            self.stacked = stacked_map(maps)
 
     def output(self, t, X, U):
         """Commands ``(n, 2)`` (``v`` m/s, ``omega`` rad/s) for inputs
@@ -106,10 +115,22 @@ class FuzzyBatch:
         obs = np.column_stack([D, phi])
         if len(self.groups) == 1:
             return self.groups[0][0].rows(obs)
+        if self.stacked is not None:
+            return self.stacked.rows(obs)
         out = np.empty((self.n, 2))
         for fmap, rows in self.groups:
             out[rows] = fmap.rows(obs[rows])
         return out
+
+
+def _hashable(params):
+    """`params` with a ``core_warp`` dict in its hashable form
+    (:func:`~zfl_analysis.fuzzy.reshape.core_warp_key`), so that the map
+    cache serves equal warps with one map."""
+    warp = params.get("core_warp") if params else None
+    if isinstance(warp, dict):
+        params = dict(params, core_warp=core_warp_key(warp))
+    return params
 
 
 def fuzzy_map_system(fmap, name=None, dt=None):

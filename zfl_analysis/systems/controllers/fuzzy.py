@@ -5,34 +5,23 @@ Each is a static fuzzy map of ``(D, phi_e)`` behind the DH block
 differ only in the map (:func:`zfl_analysis.fuzzy_map`). Their specs are
 declared here and registered by :mod:`zfl_analysis.systems.controllers`.
 """
-from ...fuzzy.reshape import with_warped_cores
-from ...fuzzy.rulefile import load_rule_base
 from ...maps import (INTERPOLATIONS, OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS,
-                     P_MAX, P_PRESETS, fuzzy_map, resolve_omega_max)
+                     P_MAX, P_PRESETS, fuzzy_map)
 from ..fuzzy_map import fuzzy_controller
 from .spec import ControllerSpec, Option, Tunable
 
 __all__ = ["zfl_controller", "fl1_controller", "fl2_controller", "SPECS"]
 
 
-def _warped(rule_base, omega_max, core_warp):
-    """The rule base with its cores moved by `core_warp` (input name ->
-    warp exponent, :func:`~zfl_analysis.fuzzy.reshape.warped_cores`)."""
-    if not isinstance(core_warp, dict):
-        raise TypeError(f"core_warp must be a dict of input name -> warp "
-                        f"exponent, e.g. {{'phi_e': 1.3}}, got {core_warp!r}")
-    if not hasattr(rule_base, "n_rules"):
-        rule_base = load_rule_base(
-            rule_base, scales={"omega_max": resolve_omega_max(omega_max)})
-    return with_warped_cores(rule_base, **core_warp)
-
-
 def _build(map_name, omega_max, rule_base, composed, name, dt, map_options,
            core_warp=None):
-    if core_warp:
-        rule_base = _warped(rule_base, omega_max, core_warp)
+    if core_warp is not None and not isinstance(core_warp, dict):
+        raise TypeError(f"core_warp must be a dict of input name -> warp "
+                        f"exponent, e.g. {{'phi_e': 1.3}}, got {core_warp!r}")
+    # the warp is a run-time setting of the map (a lock-step batch of
+    # different warps is one group); {} is no warp, as before
     fmap = fuzzy_map(map_name, omega_max=omega_max, rule_base=rule_base,
-                     **map_options)
+                     core_warp=core_warp or None, **map_options)
     return fuzzy_controller(fmap, name=name, dt=dt, composed=composed)
 
 
