@@ -47,6 +47,10 @@ INTERPOLATIONS = {"shepard": 4.0, "kh": 1.0}
 #: bound rounded down; a rule base whose own bound is lower is refused by
 #: the engine with its bound.
 P_MAX = 25.0
+#: Variants of a fuzzy map kept (:class:`~zfl_analysis._params.RuntimeParams`
+#: cache): one tuning population (at most 10 per tuned dimension, 40 for
+#: fl2) over all its training scenarios is built once.
+VARIANTS_KEPT = 64
 #: Fuzzy maps known to :func:`fuzzy_map`.
 FUZZY_MAPS = ("zfl", "fl1", "fl2")
 _UNIT_FACTORS = {"deg": 180.0 / math.pi, "rad": 1.0, "m": 1.0, "": 1.0}
@@ -448,7 +452,7 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
     fmap.variants = RuntimeParams(
         f"fuzzy map {name!r}", settings,
         {k: _SETTING_CHECKS[k](rule_base) for k in settings}, rebuild,
-        default_settings=fmap)
+        default_settings=fmap, maxsize=VARIANTS_KEPT)
     return fmap
 
 

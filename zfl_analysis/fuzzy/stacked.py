@@ -70,26 +70,35 @@ class SugenoStack:
         self._lo = [c[:, 0] for c in self._cores]
         self._hi = [c[:, -1] for c in self._cores]
         grids = np.stack([e._grid for e in unique])            # (G, n0, n1, p)
-        self._grid, self._idx = grids, idx
-        self._rows = np.arange(self.n)
+        G, n0, n1, p = grids.shape
+        # flat tables: one np.take per look-up instead of fancy indexing
+        self._grid = grids.reshape(G * n0 * n1, p)
+        self._n1 = n1
+        self._base = idx * (n0 * n1)                            # (N,)
+        self._flat_cores = [c.ravel() for c in self._cores]
+        self._offsets = [np.arange(self.n) * c.shape[1] for c in self._cores]
 
     def evaluate_rows(self, X):
         """Outputs ``(N, p)`` for observations X (N, 2) in the rule base's
         units, row i as engine i's ``evaluate_one(X[i])``."""
-        r = self._rows
         cells = []
         for j, c in enumerate(self._cores):
             x = np.minimum(np.maximum(X[:, j], self._lo[j]), self._hi[j])
             k = np.minimum(np.maximum(
                 np.count_nonzero(c <= x[:, None], axis=1) - 1, 0),
                 c.shape[1] - 2)
-            cells.append((k, (x - c[r, k]) / (c[r, k + 1] - c[r, k])))
+            at = self._offsets[j] + k
+            flat = self._flat_cores[j]
+            ck, ck1 = np.take(flat, at), np.take(flat, at + 1)
+            cells.append((k, (x - ck) / (ck1 - ck)))
         (k0, s0), (k1, s1) = cells
-        g, gi = self._grid, self._idx
+        g, n1 = self._grid, self._n1
+        at = self._base + k0 * n1 + k1
+        g00, g01 = np.take(g, at, axis=0), np.take(g, at + 1, axis=0)
+        g10, g11 = np.take(g, at + n1, axis=0), np.take(g, at + n1 + 1, axis=0)
         s0, s1 = s0[:, None], s1[:, None]
-        return ((1 - s0) * ((1 - s1) * g[gi, k0, k1] + s1 * g[gi, k0, k1 + 1])
-                + s0 * ((1 - s1) * g[gi, k0 + 1, k1]
-                        + s1 * g[gi, k0 + 1, k1 + 1]))
+        return ((1 - s0) * ((1 - s1) * g00 + s1 * g01)
+                + s0 * ((1 - s1) * g10 + s1 * g11))
 
 
 class _InputTables:

@@ -15,9 +15,13 @@ controllers is a comparison of the laws, not of how much care each got:
   generations follow from the budget (:func:`plan`), and the controller's
   default point is one member of the first population;
 - each **generation** is evaluated as one :func:`zfl_analysis.run_batch`
-  per training scenario (candidates × seeds rows; candidates that differ
-  only in run-time parameters step in one lock-step group, those that
-  build different systems — moved cores — one group each);
+  per training scenario (candidates × seeds rows). The controller is
+  built once per scenario and the candidates are its run-time
+  ``params`` (the fuzzy maps' core warps, ``p``, the FOU, FL-PID's and the
+  classic trackers' gains), so a generation steps as ONE lock-step group
+  (docs/method.md §16); a controller whose tuned parameters are not all
+  run-time parameters of a lock-step block (NMPC's weights) passes them as
+  options instead, one group per candidate;
 - the **objective** is the sum over the scenarios of the seed-mean of a
   metric (default ``IAE_D``, m·s). A candidate whose run fails (an error
   naming the run) scores +inf and keeps its message in the history;
@@ -30,6 +34,7 @@ import math
 import numpy as np
 
 from ..batch import run_batch
+from ..scenarios import Scenario, scenario as make_scenario
 from ..systems.controllers import controller_spec
 from .space import ParameterSpace
 
@@ -202,6 +207,8 @@ def tune(controller, *, scenarios, budget, seeds=(0,), noise="low",
     probe = _probe_params(controller, scenarios[0], base)
     default_values, _ = space.defaults(probe)
     records, spent = [], [0]
+    runner = _Runner(controller, base, space, noise, seeds, plant,
+                     real_robot, h)
 
     def evaluate(z):
         """Objective of the candidates ``z`` (shape (d, S), DE's layout)."""
@@ -211,9 +218,7 @@ def tune(controller, *, scenarios, budget, seeds=(0,), noise="low",
         per_scen = np.zeros((len(cands), len(scenarios)))
         errors = [""] * len(cands)
         for k, scen in enumerate(scenarios):
-            per_scen[:, k] = _scenario_scores(
-                controller, scen, cands, seeds, noise, objective, plant,
-                real_robot, h, errors)
+            per_scen[:, k] = runner.scores(scen, cands, objective, errors)
         spent[0] += len(cands) * per_candidate
         total = per_scen.sum(axis=1)
         generation = len({r["generation"] for r in records})
@@ -261,34 +266,81 @@ def _initial_population(space, population, default_values, seed):
     return pts
 
 
-def _scenario_scores(controller, scenario, cands, seeds, noise, objective,
-                     plant, real_robot, h, errors):
-    """Seed-mean of `objective` of every candidate on one scenario: one
-    run_batch over candidates × seeds; on an error, candidate by candidate
-    (a failing candidate scores +inf)."""
-    n_seeds = len(seeds)
-    try:
-        res = run_batch(controller, scenario,
-                        seeds=[s for _ in cands for s in seeds], noise=noise,
-                        options=[c for c in cands for _ in seeds],
-                        plant=plant, real_robot=real_robot, h=h,
-                        keep="metrics")
-        if objective not in res.metrics:
-            raise KeyError(f"objective {objective!r} is not a metric of "
-                           f"{controller}'s runs; metrics: "
-                           + ", ".join(res.metrics.columns))
-        vals = res.metrics[objective].to_numpy(float)
-        return vals.reshape(len(cands), n_seeds).mean(axis=1)
-    except (ValueError, RuntimeError, ArithmeticError):
-        pass
-    out = np.empty(len(cands))
-    for i, c in enumerate(cands):
+class _Runner:
+    """Evaluates candidates on one scenario: :meth:`scores`.
+
+    With every tuned parameter a run-time parameter of a controller that
+    has a lock-step ``batch`` (all but NMPC), the controller is built
+    once per scenario (`base` options) and the candidates go to
+    :func:`~zfl_analysis.run_batch` as per-run ``params``: one lock-step
+    group per call, and the fuzzy maps of the candidates built once for
+    all the scenarios (the map's variant cache). Otherwise the candidates
+    are per-run ``options`` (run_batch groups the runs by the system they
+    build).
+    """
+
+    def __init__(self, controller, base, space, noise, seeds, plant,
+                 real_robot, h):
+        self.controller, self.base, self.space = controller, base, space
+        self.noise, self.seeds, self.plant = noise, seeds, plant
+        self.real_robot, self.h = real_robot, h
+        self.spec = controller_spec(controller)
+        self.heads = sorted({t.name.split(".")[0] for t in space.tunables})
+        self._systems = {}
+
+    def _system(self, scenario):
+        """The controller for `scenario` built from the base options, or
+        None when the candidates must be options."""
+        key = scenario if isinstance(scenario, str) else id(scenario)
+        if key not in self._systems:
+            sc = (scenario if isinstance(scenario, Scenario) else
+                  make_scenario(scenario, real_robot=self.real_robot,
+                                h=self.h))
+            extra = ({"scenario": sc, "dt": sc.h}
+                     if self.spec.needs_scenario else {})
+            ctrl = self.spec.build(**extra, **self.base)
+            ok = callable(getattr(ctrl, "batch", None)) and all(
+                k in ctrl.params for k in self.heads)
+            self._systems[key] = ctrl if ok else None
+        return self._systems[key]
+
+    def _run(self, scenario, cands, seeds):
+        ctrl = self._system(scenario)
+        rows = [c for c in cands for _ in seeds]
+        common = dict(seeds=[s for _ in cands for s in seeds],
+                      noise=self.noise, plant=self.plant,
+                      real_robot=self.real_robot, h=self.h, keep="metrics")
+        if ctrl is None:
+            return run_batch(self.controller, scenario, options=rows,
+                             **common)
+        # the candidate's tuned values (mapping options merged with the
+        # base's, as space.options made them); the blocks check them
+        return run_batch(ctrl, scenario, params=[
+            {k: c[k] for k in self.heads} for c in rows], **common)
+
+    def scores(self, scenario, cands, objective, errors):
+        """Seed-mean of `objective` of every candidate on `scenario`: one
+        run_batch over candidates × seeds; on an error, candidate by
+        candidate (a failing candidate scores +inf, its message kept in
+        `errors`)."""
+        n_seeds = len(self.seeds)
         try:
-            res = run_batch(controller, scenario, seeds=seeds, noise=noise,
-                            options=[c] * n_seeds, plant=plant,
-                            real_robot=real_robot, h=h, keep="metrics")
-            out[i] = float(res.metrics[objective].mean())
-        except (ValueError, RuntimeError, ArithmeticError) as exc:
-            out[i] = math.inf
-            errors[i] = errors[i] or f"{scenario}: {exc}"
-    return out
+            res = self._run(scenario, cands, self.seeds)
+            if objective not in res.metrics:
+                raise KeyError(
+                    f"objective {objective!r} is not a metric of "
+                    f"{self.controller}'s runs; metrics: "
+                    + ", ".join(res.metrics.columns))
+            vals = res.metrics[objective].to_numpy(float)
+            return vals.reshape(len(cands), n_seeds).mean(axis=1)
+        except (ValueError, RuntimeError, ArithmeticError):
+            pass
+        out = np.empty(len(cands))
+        for i, c in enumerate(cands):
+            try:
+                res = self._run(scenario, [c], self.seeds)
+                out[i] = float(res.metrics[objective].mean())
+            except (ValueError, RuntimeError, ArithmeticError) as exc:
+                out[i] = math.inf
+                errors[i] = errors[i] or f"{scenario}: {exc}"
+        return out
