@@ -205,10 +205,11 @@ def test_classic_controller_params_are_its_settings():
 
 
 @pytest.mark.parametrize("name, expected", [
-    ("zfl", {"omega_max": 6.0, "p": 4.0, "observation_reliability": "U"}),
-    ("fl1", {"omega_max": 6.0}),
+    ("zfl", {"omega_max": 6.0, "p": 4.0, "observation_reliability": "U",
+             "core_warp": None}),
+    ("fl1", {"omega_max": 6.0, "core_warp": None}),
     ("fl2", {"omega_max": 6.0, "type_reducer": "km", "fou_shrink": 0.25,
-             "lower_height": 0.5}),
+             "lower_height": 0.5, "core_warp": None}),
 ])
 def test_fuzzy_controller_params_are_its_map_settings(name, expected):
     assert zfl.controller(name).params == expected

@@ -73,8 +73,9 @@ class FuzzyController(ct.NonlinearIOSystem):
         (:func:`~zfl_analysis.maps_rows.stacked_map`) where the engines
         stack.
         """
+        variants = self._variants
         return FuzzyBatch(self.name, resolve_rows(
-            self._variants, [_hashable(p) for p in params]))
+            lambda p: variants(_hashable(p)), params))
 
     def __str__(self):
         return super().__str__() + f"\nFuzzy map: {self.fuzzy_map!r}"
