@@ -4,16 +4,23 @@
 
 The issue's target: tuning one paper controller with a budget of 2,000
 closed-loop runs over four training scenarios in <= 2 min on this 2-core
-machine. Measured: FL (its two core warps) on line, circle, lemniscate and
-B-spline 1, one low-noise seed, budget 2,000 (``--quick``: pure pursuit on
-the line, budget 20, no target). Reported: wall and CPU seconds, runs per
-second, and the objective default -> tuned. Candidates that move the cores
-build different systems, so each is its own lock-step group
-(``docs/method.md`` §16): the per-candidate set-up and the per-step Python
-of small groups are what this measures.
+machine. Measured (full): FL (its two core warps), Z-FL (``p`` and the
+two warps) and Kanayama (three gains) on line, circle, lemniscate and
+B-spline 1, one low-noise seed, budget 2,000 each; wall and CPU seconds
+(the machine is shared: CPU-s and the load average say how much of the
+wall was ours), runs per second, the objective default -> tuned. Each
+generation is one lock-step batch per scenario (docs/method.md §16); a
+ratio in the same run: one FL population (20 candidates with different
+core warps) on the circle as one batch vs the per-run fused path over the
+same candidates. NMPC is not population-batched (its weights build
+different solvers): the cost of one NMPC run per training scenario is
+measured and a 2,000-run tuning extrapolated (``info``).
+
+``--quick``: pure pursuit and FL on the line, budget 20, no target.
 """
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -21,43 +28,113 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import result  # noqa: E402
 
-SCHEMA = "zfl-bench-tune/1"
+SCHEMA = "zfl-bench-tune/2"
 TARGET_S = 120.0
-FULL = {"controller": "fl1",
-        "scenarios": ("line", "circle", "lemniscate", "bspline1"),
-        "budget": 2000}
-QUICK = {"controller": "purepursuit", "scenarios": ("line",), "budget": 20}
+SCENARIOS = ("line", "circle", "lemniscate", "bspline1")
+FULL = [{"controller": c, "scenarios": SCENARIOS, "budget": 2000,
+         "target": c == "fl1"} for c in ("fl1", "zfl", "kanayama")]
+QUICK = [{"controller": c, "scenarios": ("line",), "budget": 20,
+          "target": False} for c in ("purepursuit", "fl1")]
 
 
-def measure(quick=False):
-    """Tune once; a report with one record (``results``)."""
+def _load():
+    return ([round(x, 2) for x in os.getloadavg()]
+            if hasattr(os, "getloadavg") else None)
+
+
+def _tune_record(spec):
     import zfl_analysis as zfl
 
-    spec = QUICK if quick else FULL
+    load = _load()
     t0, c0 = time.perf_counter(), time.process_time()
     res = zfl.tune(spec["controller"], scenarios=spec["scenarios"],
                    budget=spec["budget"], seeds=(0,), noise="low")
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     name = (f"tune {spec['controller']}: {res.runs} runs over "
             f"{len(spec['scenarios'])} scenario(s)")
-    r = result(name, "tuning", median=wall, minimum=wall, times=[wall],
-               per_call_items=res.runs, unit="runs",
-               target=None if quick else {"max_us": TARGET_S * 1e6},
-               info={"cpu_s": cpu, "budget": spec["budget"],
-                     "population": res.settings["population"],
-                     "generations": res.settings["generations"],
-                     "objective_default": res.default_objective,
-                     "objective_tuned": res.objective,
-                     "options": res.options})
-    return {"schema": SCHEMA, "quick": quick, "results": [r]}
+    return result(name, "tuning", median=wall, minimum=wall, times=[wall],
+                  per_call_items=res.runs, unit="runs",
+                  target={"max_us": TARGET_S * 1e6} if spec["target"]
+                  else None,
+                  info={"cpu_s": cpu, "loadavg_before": load,
+                        "loadavg_after": _load(), "budget": spec["budget"],
+                        "population": res.settings["population"],
+                        "generations": res.settings["generations"],
+                        "objective_default": res.default_objective,
+                        "objective_tuned": res.objective,
+                        "options": res.options})
+
+
+def _population_ratio(n=20):
+    """One FL population on the circle: one batch vs the per-run path."""
+    import numpy as np
+
+    import zfl_analysis as zfl
+
+    gammas = np.geomspace(0.5, 2.0, n)
+    cands = [{"core_warp": {"D": float(g), "phi_e": float(1.0 / g)}}
+             for g in gammas]
+    ctrl = zfl.controller("fl1")
+    t0, c0 = time.perf_counter(), time.process_time()
+    zfl.run_batch(ctrl, "circle", noise="low", params=cands, keep="metrics")
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    t1, c1 = time.perf_counter(), time.process_time()
+    for c in cands:
+        zfl.run("fl1", "circle", noise="low", **c)
+    base, base_cpu = time.perf_counter() - t1, time.process_time() - c1
+    base_name = f"zfl.run per candidate: FL, {n} core warps, circle"
+    b = result(base_name, "tuning", median=base, minimum=base, times=[base],
+               per_call_items=n, unit="runs", info={"cpu_s": base_cpu})
+    r = result(f"FL population of {n} core warps, circle: one lock-step "
+               "batch", "tuning", median=wall, minimum=wall, times=[wall],
+               per_call_items=n, unit="runs", baseline=base_name,
+               info={"cpu_s": cpu, "baseline_cpu_s": base_cpu,
+                     "cpu_ratio": base_cpu / cpu if cpu else None,
+                     "loadavg": _load()})
+    return [b, r]
+
+
+def _nmpc_record():
+    """One NMPC run per training scenario; a 2,000-run tuning's cost."""
+    import zfl_analysis as zfl
+
+    per = {}
+    c0 = time.process_time()
+    t0 = time.perf_counter()
+    for s in SCENARIOS:
+        t = time.perf_counter()
+        zfl.run("nmpc", s, noise="low")
+        per[s] = time.perf_counter() - t
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    mean = wall / len(SCENARIOS)
+    return result("nmpc: one run per training scenario (not batched)",
+                  "tuning", median=mean, minimum=min(per.values()),
+                  times=list(per.values()), per_call_items=1, unit="runs",
+                  info={"wall_s_by_scenario": per, "cpu_s": cpu,
+                        "tuning_2000_runs_s_estimate": 2000 * mean,
+                        "tuning_2000_runs_cpu_s_estimate":
+                            2000 * cpu / len(SCENARIOS),
+                        "loadavg": _load()})
+
+
+def measure(quick=False):
+    """Tune each controller once; a report with its records."""
+    records = [_tune_record(spec) for spec in (QUICK if quick else FULL)]
+    if not quick:
+        records += _population_ratio()
+        records.append(_nmpc_record())
+    return {"schema": SCHEMA, "quick": quick, "results": records}
 
 
 if __name__ == "__main__":
     import json
+    from _common import finish
     rep = measure(quick="--quick" in sys.argv)
+    finish(rep["results"])
     if "--json" in sys.argv:
         print(json.dumps(rep, indent=2, default=str))
     else:
         for r in rep["results"]:
-            print(f"{r['name']}: {r['median_us'] / 1e6:.1f} s wall, "
-                  f"{r['info']['cpu_s']:.1f} s CPU; {r['info']}")
+            ratio = f", ratio {r['ratio']:.1f}x" if r.get("ratio") else ""
+            print(f"{r['name']}: {r['median_us'] / 1e6:.2f} s wall{ratio}; "
+                  f"{r['info']}")
