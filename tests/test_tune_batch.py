@@ -190,3 +190,19 @@ def test_tune_objectives_are_per_run_objectives():
         assert row["objective"] == pytest.approx(total, rel=0, abs=1e-12)
     best = res.history["objective"].idxmin()
     assert res.objective == res.history.loc[best, "objective"]
+
+
+def test_core_warp_at_run_time_is_cached_and_equals_the_option():
+    """zfl.run(params={"core_warp": {...}}) is the option's run, and the
+    dict (unhashable) is one cache entry, not a rebuild per step."""
+    warp = {"phi_e": 1.3, "D": 0.9}
+    ctrl = zfl.controller("fl1")
+    cache = ctrl.fuzzy_map.variants._cache
+    before = len(cache)
+    by_param = zfl.run(ctrl, "line", noise="low", params={"core_warp": warp})
+    by_option = zfl.run("fl1", "line", noise="low", core_warp=warp)
+    np.testing.assert_array_equal(by_param.response.outputs,
+                                  by_option.response.outputs)
+    assert len(cache) == before + 1
+    assert ctrl.fuzzy_map.variants({"core_warp": dict(warp)}) is \
+        ctrl.fuzzy_map.variants({"core_warp": warp})

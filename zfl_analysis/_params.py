@@ -46,6 +46,30 @@ class ParamCheck:
         self.check, self.valid = check, valid
 
 
+def _frozen(values):
+    """A hashable key for a tuple of values whose dicts are unhashable: a
+    dict becomes ``(_DICT, sorted items)`` (equal dicts, equal keys); None
+    if a value stays unhashable."""
+    out = []
+    for v in values:
+        if isinstance(v, dict):
+            try:
+                v = (_DICT, tuple(sorted(v.items())))
+                hash(v)
+            except TypeError:
+                return None
+        out.append(v)
+    try:
+        hash(tuple(out))
+    except TypeError:
+        return None
+    return tuple(out)
+
+
+#: Tags a frozen dict in a cache key (no run-time value is this object).
+_DICT = object()
+
+
 class RuntimeParams:
     """A system's run-time parameters, resolved to settings and cached.
 
@@ -101,13 +125,20 @@ class RuntimeParams:
             params = params or {}
             key = tuple([params[n] if n in params else defaults[n]
                          for n in names])
+        values = key
         try:
             return self._cache[key]
         except KeyError:
             pass
-        except TypeError:                   # an unhashable value: no cache
-            return self.resolve(dict(zip(names, key)))
-        settings = self.resolve(dict(zip(names, key)))
+        except TypeError:                   # an unhashable value
+            key = _frozen(key)
+            if key is None:                 # no cache
+                return self.resolve(dict(zip(names, values)))
+            try:
+                return self._cache[key]
+            except KeyError:
+                pass
+        settings = self.resolve(dict(zip(names, values)))
         cache = self._cache
         if len(cache) >= self.maxsize:      # keep the defaults' entry
             cache.clear()
