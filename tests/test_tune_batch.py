@@ -206,3 +206,14 @@ def test_core_warp_at_run_time_is_cached_and_equals_the_option():
     assert len(cache) == before + 1
     assert ctrl.fuzzy_map.variants({"core_warp": dict(warp)}) is \
         ctrl.fuzzy_map.variants({"core_warp": warp})
+
+
+def test_population_run_info_is_the_per_run_info():
+    """res[i].info records candidate i's own map (its warped rule base,
+    its p), as zfl.run does."""
+    cands = POPULATIONS["zfl"][1:3]
+    res = zfl.run_batch("zfl", SCENARIO, options=cands)
+    for i, cand in enumerate(cands):
+        ref = zfl.run("zfl", SCENARIO, **cand)
+        assert res[i].info == ref.info
+        assert "cores warped" in res[i].info["rule_base"]

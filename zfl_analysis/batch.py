@@ -384,6 +384,7 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
     outputs = np.empty((n, nout, len(t))) if keep == "all" else None
     metrics = [None] * n
     statistics = [{} for _ in range(n)]
+    row_infos = [None] * n          # the evaluator's record of each loop
     out_labels = groups[0].loop.system.output_labels
     for group in groups:
         hook = getattr(group.controller, "run_statistics", None)
@@ -401,7 +402,10 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
             xr, yr = (sig[s] for s in REFERENCE_OUTPUT)
             table = tracking_metrics_rows(t, sig["x"], sig["y"], xr, yr,
                                           sig["v"], sig["omega"])
+            row_info = getattr(ev, "row_info", None)
             for j, i in enumerate(rows):
+                if callable(row_info):
+                    row_infos[i] = row_info(j)
                 m = {k: float(a[j]) for k, a in table.items()}
                 if callable(hook):
                     sys = group.loop.system
@@ -439,8 +443,9 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
         opts = per["options"][i]
         info = {"method": "fused", "h": sc.h, "T": sc.T,
                 "real_robot": sc.real_robot, "plant": group.plant.name,
-                **getattr(getattr(group.controller, "fuzzy_map", None),
-                          "params", {}),
+                **(row_infos[i] if row_infos[i] is not None else getattr(
+                    getattr(group.controller, "fuzzy_map", None), "params",
+                    {})),
                 **_scalar_items(opts), **_scalar_items(per["params"][i])}
         infos.append(info)
         runs.append({"group": g, "seed": per["seeds"][i],

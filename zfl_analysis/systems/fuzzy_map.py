@@ -103,11 +103,17 @@ class FuzzyBatch:
 
     def __init__(self, name, maps):
         self.name = name
+        self.maps = list(maps)
         self.groups = group_rows(maps)
         self.n = len(maps)
         self.stacked = None
         if len(self.groups) > 1:
             self.stacked = stacked_map(maps)
+
+    def row_info(self, i):
+        """What loop i's map was built with (its ``params``: the rule base
+        with its warp, ``p``, ...), as the per-run path records it."""
+        return dict(self.maps[i].params)
 
     def output(self, t, X, U):
         """Commands ``(n, 2)`` (``v`` m/s, ``omega`` rad/s) for inputs

@@ -26,7 +26,14 @@ controllers is a comparison of the laws, not of how much care each got:
   metric (default ``IAE_D``, m·s). A candidate whose run fails (an error
   naming the run) scores +inf and keeps its message in the history;
 - **deterministic** from `seed` (the optimizer's generator) and the run
-  seeds.
+  seeds; the objectives are bit-identical to ``zfl.run`` per candidate,
+  so the result is the per-candidate path's.
+
+Cost (``benchmarks/bench_tune.py``, docs/method.md §16): FL with a
+budget of 2,000 runs over four scenarios, 38.5 CPU-s (124 s wall on a
+machine loaded 5x over; 608 s before a generation was one group); Z-FL
+67 CPU-s, Kanayama 31 CPU-s; NMPC (not population-batched) about 3.5
+CPU-s a run.
 """
 from dataclasses import dataclass, field
 import math
