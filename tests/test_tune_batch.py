@@ -76,9 +76,9 @@ def test_population_batch_equals_per_run(name):
     assert len(np.unique(iae[:, 0].round(9))) == len(cands)
 
 
-@pytest.mark.parametrize("name", ["fl1", "zfl"])
+@pytest.mark.parametrize("name", ["fl1", "zfl", "fl2"])
 def test_population_is_one_map_call(name):
-    """fl1 and Z-FL populations stack into one vectorised map."""
+    """Fuzzy populations stack into one vectorised map."""
     cands = POPULATIONS[name]
     ctrl = zfl.controller(name)
     params = [dict(ctrl.params, **c) for c in cands]
@@ -108,12 +108,15 @@ def _observations(rng, n):
 
 
 @pytest.mark.parametrize("name, kwargs", [
-    ("fl1", {}), ("zfl", {}), ("zfl", {"interpolation": "kh"})])
-def test_stacked_map_rows_equal_each_map(name, kwargs):
+    ("fl1", {}), ("zfl", {}), ("zfl", {"interpolation": "kh"}),
+    ("fl2", {})])
+@pytest.mark.parametrize("n", [40, 6])
+def test_stacked_map_rows_equal_each_map(name, kwargs, n):
     """Row i of the stacked map is map i's evaluate, bit for bit, with
-    different warps, exponents and omega_max (per-row output bounds)."""
+    different warps, exponents, FOUs and omega_max (per-row output bounds;
+    fl2 stacks only one omega_max). 6 rows: fl2's point-by-point path."""
     rng = np.random.default_rng(7)
-    X = _observations(rng, 40)
+    X = _observations(rng, n)
     settings = [({"phi_e": 1.4}, 6.0), (None, 6.0), ({"D": 0.6}, 2.0),
                 ({"D": 1.9, "phi_e": 0.5}, 6.0)]
     maps = []
@@ -122,6 +125,10 @@ def test_stacked_map_rows_equal_each_map(name, kwargs):
         extra = dict(kwargs)
         if name == "zfl" and i % 3 == 0:
             extra["p"] = 2.5
+        if name == "fl2":
+            w = 6.0
+            extra.update(fou_shrink=(0.0, 0.3, 0.85)[i % 3],
+                         lower_height=(1.0, 0.5, 0.15)[i % 3])
         maps.append(fuzzy_map(name, omega_max=w, core_warp=warp, **extra))
     stacked = stacked_map(maps)
     assert stacked is not None
@@ -130,10 +137,30 @@ def test_stacked_map_rows_equal_each_map(name, kwargs):
     np.testing.assert_array_equal(got, want)
 
 
-def test_type2_maps_do_not_stack():
-    """fl2 keeps one call per distinct map (its engine has no stack)."""
-    maps = [fuzzy_map("fl2"), fuzzy_map("fl2", core_warp={"phi_e": 1.5})]
-    assert stacked_map(maps) is None
+def test_maps_of_other_kinds_or_scales_do_not_stack():
+    """Different map kinds, or fl2 maps of different omega_max, keep one
+    call per distinct map."""
+    assert stacked_map([fuzzy_map("fl1"), fuzzy_map("zfl")]) is None
+    assert stacked_map([fuzzy_map("fl2"),
+                        fuzzy_map("fl2", omega_max=2.0)]) is None
+
+
+def test_large_fl2_population_equals_per_run():
+    """16 rows and more: fl2's vectorised path with per-row FOU and cores."""
+    cands = [{"core_warp": {"D": d, "phi_e": g}, "fou_shrink": r,
+              "lower_height": hl}
+             for d, g, r, hl in ((1.0, 1.0, 0.25, 0.5), (0.7, 1.5, 0.0, 1.0),
+                                 (1.6, 0.6, 0.8, 0.2), (1.2, 0.8, 0.5, 0.6),
+                                 (0.5, 2.0, 0.1, 0.9), (1.9, 1.3, 0.6, 0.3),
+                                 (0.9, 0.7, 0.4, 0.4), (1.4, 1.1, 0.2, 0.8))]
+    res = _population_batch("fl2", cands)
+    assert len(res._groups) == 1 and len(res) >= 16
+    for k, cand in enumerate(cands):
+        for j, seed in enumerate(SEEDS):
+            ref = zfl.run("fl2", SCENARIO, noise="low", seed=seed, **cand)
+            np.testing.assert_allclose(res[k * len(SEEDS) + j].response.outputs,
+                                       ref.response.outputs, rtol=0,
+                                       atol=1e-12)
 
 
 # --------------------------------------------------------- the warp setting

@@ -24,10 +24,12 @@ distance) are left to the caller (:func:`stacked_engine` returns None).
 """
 import numpy as np
 
+from . import type2 as _type2
 from .sugeno import SugenoInference
+from .type2 import IntervalType2Inference
 from .zfl import ZFLInference
 
-__all__ = ["stacked_engine", "SugenoStack", "ZFLStack"]
+__all__ = ["stacked_engine", "SugenoStack", "ZFLStack", "Type2Stack"]
 
 
 def _segments(breaks, x, lengths):
@@ -217,6 +219,73 @@ class ZFLStack:
         return self._first._defuzzify(sums)
 
 
+class Type2Stack:
+    """Interval type-2 engines on one grid rule base, one per row: per-row
+    cores, FOU width and lower height (the module docstring).
+
+    Parameters
+    ----------
+    engines : sequence of IntervalType2Inference
+        One per row; the grid-cell (sparse) path, the same consequents and
+        type reducer.
+
+    Notes
+    -----
+    The engine's own batch path (``interval``) with each row's cores,
+    ``rho``, ``1 / (1 - rho)`` and ``h_L`` as ``(N,)`` arrays, the corner
+    tables and the reducer shared; below ``_SMALL_BATCH`` rows the engine
+    goes point by point, and so does this (each row's ``evaluate_one``).
+    """
+
+    def __init__(self, engines):
+        unique, idx = _distinct(engines)
+        first = unique[0]
+        self.n, self._first = len(idx), first
+        self._engines = [unique[k] for k in idx]
+        m = len(first._cores)
+        self._cores = [np.stack([e._cores[j] for e in unique])[idx]
+                       for j in range(m)]
+        self._rho = np.array([e.fou_shrink for e in unique])[idx]
+        self._h = np.array([e.lower_height for e in unique])[idx]
+        self._inv = 1.0 / (1.0 - self._rho)
+
+    def evaluate_rows(self, X):
+        """Outputs ``(N, p)`` for observations X (N, m) in the rule base's
+        units, row i as engine i's ``evaluate_one(X[i])``."""
+        first = self._first
+        if len(X) < _type2._SMALL_BATCH:
+            return np.array([e.evaluate_one(x) for e, x in
+                             zip(self._engines, X.tolist())])
+        N = len(X)
+        r = np.arange(N)
+        rho, h, inv = self._rho, self._h, self._inv
+        nc = first._bits.shape[0]
+        U, L = np.ones((nc, N)), np.ones((nc, N))
+        cid = np.zeros(N, dtype=int)
+        for j, c in enumerate(self._cores):
+            x = np.minimum(np.maximum(X[:, j], c[:, 0]), c[:, -1])
+            k = np.minimum(np.maximum(
+                np.count_nonzero(c <= x[:, None], axis=1) - 1, 0),
+                c.shape[1] - 2)
+            s = (x - c[r, k]) / (c[r, k + 1] - c[r, k])
+            u = np.stack([1.0 - s, s])
+            lw = h * np.stack([np.maximum(0.0, 1.0 - s * inv),
+                               np.maximum(0.0, (s - rho) * inv)])
+            b = first._bits[:, j]
+            U *= u[b]
+            L *= lw[b]
+            cid += k * first._cell_strides[j]
+        L = np.minimum(L, U)
+        p = first.consequents.shape[1]
+        yl, yr = np.empty((N, p)), np.empty((N, p))
+        for o in range(p):
+            order = first._cell_order[o][:, cid]
+            yl[:, o], yr[:, o] = first._reduce(
+                first._cell_c[o][:, cid], np.take_along_axis(L, order, axis=0),
+                np.take_along_axis(U, order, axis=0))
+        return 0.5 * (yl + yr)
+
+
 def stacked_engine(engines):
     """One engine evaluating ``engines[i]`` on row i, or None.
 
@@ -251,4 +320,11 @@ def stacked_engine(engines):
                          zip(e._antecedents, first._antecedents))
                  for e in engines)
         return ZFLStack(engines) if ok else None
+    if all(type(e) is IntervalType2Inference for e in engines):
+        ok = all(e.sparse and e.type_reducer == first.type_reducer
+                 and e.consequents.shape == first.consequents.shape
+                 and np.array_equal(e.consequents, first.consequents)
+                 and [len(c) for c in e._cores]
+                 == [len(c) for c in first._cores] for e in engines)
+        return Type2Stack(engines) if ok else None
     return None
