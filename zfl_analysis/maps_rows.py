@@ -31,8 +31,9 @@ def stacked_map(maps):
     FuzzyMap or None
         Its :meth:`~zfl_analysis.maps.FuzzyMap.rows` takes exactly
         ``len(maps)`` rows. None if the maps do not stack (different
-        kinds, inputs, units, or an engine without a stacked form, e.g.
-        the interval type-2 engine): evaluate each map on its own rows.
+        kinds, inputs, units, or engines without a common stacked form,
+        e.g. fl2 maps of different ``omega_max``): evaluate each map on
+        its own rows.
 
     Examples
     --------

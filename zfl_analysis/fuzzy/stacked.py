@@ -12,7 +12,10 @@ engine evaluates them all in one vectorised call on per-row tables:
 - :class:`ZFLStack` (Z-FL on a grid rule base with no reliability
   distance, Table 1): per-row alpha-cut distance tables over each input's
   axis (padded to one length), per-row weight exponents, per-row cores of
-  the flanking test, per-row consequent moments.
+  the flanking test, per-row consequent moments;
+- :class:`Type2Stack` (interval type-2 on the grid-cell path, one set of
+  consequents and one type reducer): per-row cores, FOU width and lower
+  height in the corner firing; the corner tables and the reducer shared.
 
 Row i equals the engine of row i's one-observation path
 (``evaluate_one``) bit for bit: the same IEEE operations in the same order,
@@ -20,7 +23,8 @@ only indexed per row (a table look-up by counting the breakpoints at or
 below the input instead of a binary search, which finds the same segment;
 the weight power grouped by exponent, as the engine applies it). Engines
 that do not fit a stack (another kind, a dense rule base, a reliability
-distance) are left to the caller (:func:`stacked_engine` returns None).
+distance, fl2 maps of different ``omega_max``) are left to the caller
+(:func:`stacked_engine` returns None).
 """
 import numpy as np
 
@@ -296,7 +300,7 @@ def stacked_engine(engines):
 
     Returns
     -------
-    SugenoStack, ZFLStack or None
+    SugenoStack, ZFLStack, Type2Stack or None
         None when the engines are not all of one stackable kind (see the
         module docstring): the caller then evaluates each engine on its
         own rows.
