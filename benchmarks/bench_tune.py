@@ -21,7 +21,8 @@ measured and a 2,000-run tuning extrapolated (``info``).
 Measured (docs/method.md §16; load average 10-13 on the 2 cores, so CPU
 is the comparable number): FL 2,000 runs 124 s wall / 38.5 CPU-s
 (before the population batch: 608 s), Z-FL 1,920 runs 167 s / 67 CPU-s,
-Kanayama 1,920 runs 88 s / 31 CPU-s; the FL population on the circle
+Kanayama 1,920 runs 88 s / 31 CPU-s (fl2, outside the bench: 1,920 runs 79
+CPU-s); the FL population on the circle
 2.7x the per-run path; NMPC about 3.5 CPU-s a run, a 2,000-run tuning
 about 7,000 CPU-s.
 """
