@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 
 from .metrics import METRIC_UNITS, PAPER_METRICS
 from .signals import REFERENCE_OUTPUT
+from .statistics import mean_ci
 from .systems.controllers import available_controllers
 
 __all__ = ["tracking_figure", "plot_trajectories", "plot_tracking_errors",
@@ -357,8 +358,9 @@ def tracking_figure(results, title=None, fig=None, *, extras=(),
 
 
 # -------------------------------------------------------------- summary
-def _aggregate(rows, noise, metrics):
-    """Mean, standard deviation and count of every metric value.
+def _aggregate(rows, noise, metrics, spread="sd"):
+    """Mean, spread (standard deviation, or the 95 % t-interval's
+    half-width for ``spread="ci"``) and count of every metric value.
 
     Returns ``{(scenario, controller, metric): (mean, std, n)}`` and the
     scenarios and controllers in order of first appearance.
@@ -372,13 +374,16 @@ def _aggregate(rows, noise, metrics):
         controllers.setdefault(row["controller"])
         values[row["scenario"], row["controller"], row["metric"]].append(
             float(row["value"]))
-    stats = {key: (float(np.mean(v)), float(np.std(v)), len(v))
-             for key, v in values.items()}
+    if spread == "ci":
+        stats = {key: (*mean_ci(v), len(v)) for key, v in values.items()}
+    else:
+        stats = {key: (float(np.mean(v)), float(np.std(v)), len(v))
+                 for key, v in values.items()}
     return stats, list(scenarios), list(controllers)
 
 
 def metrics_bar_figure(rows, noise="none", metrics=PAPER_METRICS, title=None,
-                       fig=None):
+                       fig=None, spread="sd"):
     """Grouped bars of tracking metrics per scenario and controller.
 
     The summary of the paper's Figs. 13-15: one panel per metric, one
@@ -399,6 +404,10 @@ def metrics_bar_figure(rows, noise="none", metrics=PAPER_METRICS, title=None,
         Metrics to draw, one panel each.
     title : str, optional
     fig : matplotlib.figure.Figure, optional
+    spread : {"sd", "ci"}, default "sd"
+        Error bars: one standard deviation of the seeds (ddof 0), or the
+        half-width of the 95 % Student-t confidence interval of their mean
+        (:func:`zfl_analysis.statistics.mean_ci`).
 
     Returns
     -------
@@ -407,10 +416,13 @@ def metrics_bar_figure(rows, noise="none", metrics=PAPER_METRICS, title=None,
     Raises
     ------
     ValueError
-        If no row has noise level `noise` and one of `metrics`.
+        If no row has noise level `noise` and one of `metrics`, or for an
+        unknown `spread`.
     """
+    if spread not in ("sd", "ci"):
+        raise ValueError(f"spread must be 'sd' or 'ci', got {spread!r}")
     metrics = tuple(metrics)
-    stats, scenarios, controllers = _aggregate(rows, noise, metrics)
+    stats, scenarios, controllers = _aggregate(rows, noise, metrics, spread)
     if not stats:
         raise ValueError(f"no metric rows with noise {noise!r} and metrics "
                          f"{list(metrics)}")
@@ -443,7 +455,8 @@ def metrics_bar_figure(rows, noise="none", metrics=PAPER_METRICS, title=None,
     axes[len(metrics)].legend(handles, labels, loc="center",
                               title="controller", fontsize="medium")
     if title is None:
-        spread = (f", mean ± sd over {seeds} seeds" if seeds > 1 else "")
-        title = f"Tracking metrics, noise {noise}{spread}"
+        what = "sd" if spread == "sd" else "95 % CI (t)"
+        extra = (f", mean ± {what} over {seeds} seeds" if seeds > 1 else "")
+        title = f"Tracking metrics, noise {noise}{extra}"
     fig.suptitle(title)
     return fig

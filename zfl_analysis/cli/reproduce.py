@@ -20,8 +20,9 @@ def add_parser(sub):
                    help="output directory (default paper_figures)")
     p.add_argument("--seeds", type=positive_int, metavar="N",
                    help=f"noisy runs use seeds 0..N-1 (default {DEFAULT_SEEDS}"
-                   f"; --quick: {QUICK['seeds']}; --plant p3dx: "
-                   f"{reproduce_p3dx.DEFAULT_SEEDS})")
+                   f"; --quick: {QUICK['seeds']}; --plant p3dx: every cell, "
+                   "noise-free too, seed k drawing the start pose and the "
+                   f"noise, default {reproduce_p3dx.DEFAULT_SEEDS})")
     p.add_argument("--controllers", type=name_list, metavar="A,B",
                    help="comma-separated controllers (default all registered,"
                    " the paper's four first)")

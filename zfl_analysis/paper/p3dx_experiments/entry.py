@@ -29,7 +29,7 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
     controllers, scenarios : sequence of str
         Names (validated by the caller).
     seeds : int
-        Number of seeds of each noisy level.
+        Seeds of every cell (start pose and, when noisy, wheel noise).
     log : callable, optional
         Called with one line for each phase (and for each leftover of a
         killed run found in `out`).
@@ -47,9 +47,12 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
     max_runs : int, optional
         Largest number of runs an executor receives at once (one
         :class:`~.runs.RunChunk`: one controller build). Default
-        :data:`~.runs.MAX_RUNS`, less for a small grid (at least 8 chunks
-        per worker, so the progress moves and the workers share the end).
-        The files do not depend on it.
+        :data:`~.runs.MAX_RUNS` (every run of one controller, scenario and
+        configuration in one chunk, whatever `jobs`). With the default the files
+        are the same bits for every `jobs`; other chunkings agree to
+        1e-12 on the well-conditioned loops only (the h = 0.05 s physics
+        loops amplify a last-bit change: docs/method.md, "Every physics
+        cell is a distribution").
 
     Returns
     -------
@@ -93,7 +96,7 @@ def reproduce_p3dx(out, controllers, scenarios, seeds, log=None, *,
     for spec, task in zip(specs, flat):
         keep[spec] = keep.get(spec, False) or task.keep
     if max_runs is None:
-        max_runs = max(1, min(MAX_RUNS, len(keep) // (8 * jobs)))
+        max_runs = MAX_RUNS                      # not of `jobs`: same files
     chunks = chunk_specs(list(keep), list(keep.values()), max_runs)
     bar = make_progress(progress, len(keep))
 

@@ -15,11 +15,18 @@ from ...noise import NOISE_LEVELS
 from ..reproduce.figure_files import save_figure
 from ..._numbers import format_value
 from ..catalog import table_digits
-from .report import (_comparison_figure, _comparison_md, _lookup,
-                     _sensitivity_md, _tracking)
-from .settings import (CONFIGURATIONS, CSV_HEADER, PREFIX,
-                       SENSITIVITY_VARIANTS)
+from .poses import pose_offset
+from .report import (comparison_figure, comparison_md, sensitivity_md,
+                     _tracking)
+from .settings import (COMPARISON_METRICS, CONFIDENCE, CONFIGURATIONS,
+                       CSV_HEADER, POSE_BOX, PREFIX, SENSITIVITY_VARIANTS,
+                       sensitivity_seeds)
 from .runs import pioneer_wheels
+from .summary import SUMMARY_HEADER, seed_sums, summary_rows, zfl_verdicts
+
+#: Columns of ``p3dx_runs.csv`` (the per-run table of the comparison grid).
+RUNS_HEADER = ("configuration", "plant", "scenario", "controller", "noise",
+               "seed", "metric", "value")
 
 
 def _rows(metrics, scenario, controller, noise, seed):
@@ -69,6 +76,12 @@ def _speed_limit():
     return g.wheel_speed_limit * g.wheel_radius
 
 
+def _written(value, controller):
+    """`value` as the tables write it, read back (the summaries are
+    computed from the committed digits)."""
+    return float(format_value(value, table_digits(controller)))
+
+
 def sec_v_files(out, results, seeds):
     """Files of the Sec. V grid; `results` in task order. ``(rows, files)``."""
     from ...figures import metrics_bar_figure
@@ -86,30 +99,53 @@ def sec_v_files(out, results, seeds):
     for s, runs in clean.items():
         files.append(_save(_tracking(runs, (
             f"MuJoCo Pioneer 3DX, paper Sec. V settings: {s}\n(noise none, "
-            "h = 1 s, start heading 0, omega_max = 6 rpm)"), _speed_limit()),
+            "h = 1 s, start heading 0, omega_max = 6 rpm; seed 0: the "
+            "paper's start pose)"), _speed_limit()),
             out / f"{PREFIX}fig_tracking_{s}.png"))
-    spread = f", mean ± sd over {seeds} seeds" if seeds > 1 else ""
     for noise in NOISE_LEVELS:
-        files.append(_save(metrics_bar_figure(rows, noise=noise, title=(
-            f"MuJoCo Pioneer 3DX, Sec. V settings (h = 1 s, omega_max = 6 "
-            f"rpm): tracking metrics, noise {noise}"
-            + ("" if noise == "none" else spread))),
+        files.append(_save(metrics_bar_figure(
+            [{**r, "value": _written(r["value"], r["controller"])}
+             for r in rows], noise=noise, spread="ci", title=(
+                f"MuJoCo Pioneer 3DX, Sec. V settings (h = 1 s, omega_max "
+                f"= 6 rpm): tracking metrics, noise {noise}"
+                + (f"\nmean and 95 % CI (t) over {seeds} seeds (start pose "
+                   "in the box" + ("" if noise == "none" else
+                                   "; wheel noise") + ")"
+                   if seeds > 1 else ""))),
             out / f"{PREFIX}fig_summary_{noise}.png"))
     return rows, files
 
 
+def start_poses_file(out, seeds):
+    """``p3dx_start_poses.csv``: each seed's offset from the paper's pose."""
+    rows = [dict(zip(("seed", "dx", "dy", "dtheta"),
+                     (k, *(format_value(v) for v in pose_offset(k)))))
+            for k in range(seeds)]
+    return _write_csv(out / f"{PREFIX}start_poses.csv", rows,
+                      ("seed", "dx", "dy", "dtheta"))
+
+
 def comparison_files(out, controllers, scenarios, seeds, results,
                      sensitivity_results):
-    """Files of the kinematic-vs-physics grid and the sensitivity check."""
+    """Files of the kinematic-vs-physics grid and the sensitivity check:
+    the per-run table, the summary (mean, CI, n per cell), the mean table,
+    the Markdown report, the figures."""
     geometry = pioneer_wheels()
     values = defaultdict(list)   # (config, s, c, noise, metric, plant) -> [v]
     clean_50ms = defaultdict(list)
+    per_run = []
     for r in results:
         t = r.task
         label = CONFIGURATIONS[int(t.real_robot)][0]
         for m, v in r.metrics.items():
             values[label, t.scenario, t.controller, t.noise, m,
                    t.plant].append(v)
+            if m in COMPARISON_METRICS:
+                per_run.append({
+                    "configuration": label, "plant": t.plant,
+                    "scenario": t.scenario, "controller": t.controller,
+                    "noise": t.noise, "seed": t.seed, "metric": m,
+                    "value": _written(v, t.controller)})
         if r.result is not None:
             clean_50ms[t.scenario].append(r.result)
     table = _comparison_table(values)
@@ -121,42 +157,69 @@ def comparison_files(out, controllers, scenarios, seeds, results,
                           "physics": format_value(
                               r["physics"], table_digits(r["controller"]))}
                          for r in table], header)]
+    files.append(_write_csv(out / f"{PREFIX}runs.csv", [
+        {**r, "value": format_value(r["value"], table_digits(
+            r["controller"]))} for r in per_run], RUNS_HEADER))
+    sums = seed_sums(per_run, scenarios)
+    summary = summary_rows(per_run + sums)
+    files.append(_write_csv(out / f"{PREFIX}summary.csv", [
+        {**r, **{k: format_value(r[k], table_digits(r["controller"]))
+                 for k in ("mean", "sd", "ci_low", "ci_high")}}
+        for r in summary], SUMMARY_HEADER))
+    files.append(start_poses_file(out, seeds))
+    verdicts = {config: {plant: zfl_verdicts(
+        [r for r in per_run + sums if r["configuration"] == config
+         and r["plant"] == plant], controllers)
+        for plant in ("unicycle", "p3dx")} for config, _ in CONFIGURATIONS}
     md = out / f"{PREFIX}kinematic_vs_physics.md"
-    md.write_text(_comparison_md(table, controllers, scenarios, seeds,
-                                 geometry), encoding="utf-8")
+    text = comparison_md(summary, verdicts, controllers, scenarios, seeds,
+                         POSE_BOX, CONFIDENCE, geometry)
     files.append(md)
-    files.append(_save(_comparison_figure(table, controllers, scenarios),
+    files.append(_save(comparison_figure(summary, controllers, scenarios,
+                                         seeds),
                        out / f"{PREFIX}fig_kinematic_vs_physics.png"))
     for s, runs in clean_50ms.items():
         files.append(_save(_tracking(runs, (
             f"MuJoCo Pioneer 3DX, paper Sec. IV settings: {s}\n(noise none, "
-            "h = 0.05 s, start heading -pi)"), _speed_limit()),
+            "h = 0.05 s, start heading -pi; seed 0: the paper's start "
+            "pose)"), _speed_limit()),
             out / f"{PREFIX}fig_tracking_{s}_50ms.png"))
-    index = _lookup(table)
-    sensitivity = {"kinematic unicycle": {
-        c: sum(index[CONFIGURATIONS[0][0], s, c, "none", "IAE_D"]["kinematic"]
-               for s in scenarios) for c in controllers},
-        **_sensitivity(controllers, sensitivity_results)}
+    kinematic = [{**r, "configuration": "kinematic unicycle"} for r in sums
+                 if r["seed"] < sensitivity_seeds(seeds)
+                 and r["configuration"] == CONFIGURATIONS[0][0]
+                 and r["plant"] == "unicycle" and r["noise"] == "none"]
+    sensitivity = _sensitivity(kinematic, sensitivity_results, scenarios)
     files.append(_write_csv(
         out / f"{PREFIX}sensitivity.csv",
-        [{"variant": v, "controller": c,
-          "sum_IAE_D": format_value(x, table_digits(c))}
+        [{"variant": v, "controller": c, "n": x["n"],
+          **{k: format_value(x[k], table_digits(c))
+             for k in ("mean", "ci_low", "ci_high")}}
          for v, row in sensitivity.items() for c, x in row.items()],
-        ("variant", "controller", "sum_IAE_D")))
-    md.write_text(md.read_text(encoding="utf-8")
-                  + _sensitivity_md(sensitivity, controllers, scenarios),
+        ("variant", "controller", "n", "mean", "ci_low", "ci_high")))
+    md.write_text(text + sensitivity_md(sensitivity, controllers, scenarios,
+                                        sensitivity_seeds(seeds)),
                   encoding="utf-8")
     return files
 
 
-def _sensitivity(controllers, results):
-    """Noise-free h = 0.05 s IAE_D summed over the scenarios, per variant
-    (in the order of :data:`SENSITIVITY_VARIANTS`)."""
-    table = {}
+def _sensitivity(kinematic, results, scenarios):
+    """Noise-free h = 0.05 s IAE_D summed over the scenarios per seed,
+    summarised per variant (the kinematic row first, then in the order of
+    :data:`SENSITIVITY_VARIANTS`) and controller: ``{variant: {controller:
+    summary row}}``."""
+    rows = list(kinematic)
     for r in results:
-        label = SENSITIVITY_VARIANTS[r.task.variant][0]
-        row = table.setdefault(label, dict.fromkeys(controllers, 0.0))
-        row[r.task.controller] += r.metrics["IAE_D"]
+        t = r.task
+        rows.append({"configuration": SENSITIVITY_VARIANTS[t.variant][0],
+                     "plant": "p3dx", "scenario": t.scenario,
+                     "controller": t.controller, "noise": "none",
+                     "seed": t.seed, "metric": "IAE_D",
+                     "value": _written(r.metrics["IAE_D"], t.controller)})
+    sums = [r for r in rows if r["scenario"] == "sum"] + seed_sums(
+        [r for r in rows if r["scenario"] != "sum"], scenarios)
+    table = {}
+    for cell in summary_rows(sums):
+        table.setdefault(cell["configuration"], {})[cell["controller"]] = cell
     return table
 
 

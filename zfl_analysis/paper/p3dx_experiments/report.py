@@ -47,95 +47,123 @@ def kendall_tau(a, b):
 
 
 # ------------------------------------------------------------- reporting
-def _lookup(table):
-    return {(r["configuration"], r["scenario"], r["controller"], r["noise"],
-             r["metric"]): r for r in table}
+def _ci(cell):
+    """``mean [low, high]`` of a summary row, 3 significant digits."""
+    return (f"{format_number(cell['mean'])} [{format_number(cell['ci_low'])}"
+            f", {format_number(cell['ci_high'])}]")
 
 
-def _ranking(index, config, scenario, controllers, noise, plant,
+def _index(summary):
+    return {(r["configuration"], r["plant"], r["scenario"], r["controller"],
+             r["noise"], r["metric"]): r for r in summary}
+
+
+def _ranking(index, config, plant, scenario, controllers, noise,
              metric="IAE_D"):
     return sorted(controllers, key=lambda c: (
-        index[config, scenario, c, noise, metric][plant], c))
+        index[config, plant, scenario, c, noise, metric]["mean"], c))
 
 
-def _sensitivity_md(table, controllers, scenarios):
-    lines = ["", "## Sensitivity to the physical parameters", "",
-             "Noise-free, h = 0.05 s, each controller with its defaults: "
-             f"IAE_D (m·s) summed over {', '.join(scenarios)}, for one "
-             "plant parameter changed at a time (the others at their "
-             "defaults); the kinematic row is the exact unicycle with the "
-             "same wheels. In brackets: the rank among the controllers. The "
-             "last row moves the start by 1 µm: where it changes a number "
-             "as much as a physical parameter does, that number is set by "
-             "the closed loop's sensitivity to its initial state (hunting "
-             "about the heading), not by the parameter.", "",
-             "| plant | " + " | ".join(controllers) + " |",
-             "|---|" + "---|" * len(controllers)]
-    for label, row in table.items():
-        order = sorted(controllers, key=lambda c: (row[c], c))
-        lines.append(f"| {label} | " + " | ".join(
-            f"{format_number(row[c])} ({order.index(c) + 1})" for c in controllers)
-            + " |")
-    lines.append("")
-    return "\n".join(lines)
+def _sign(verdicts, plant, scenario, noise, rival, metric="IAE_D"):
+    got = verdicts[plant].get((scenario, noise, metric, rival))
+    return "–" if got is None else {-1: "lower", 1: "higher",
+                                    0: "n.e."}[got[0]]
 
 
-def _comparison_md(table, controllers, scenarios, seeds, geometry):
-    index = _lookup(table)
-    lines = [
+def intro_md(seeds, box, confidence, geometry):
+    """The opening of ``p3dx_kinematic_vs_physics.md``: what a cell is."""
+    dx, dy, dth = box
+    return [
         "# Kinematic vs physics plant (MuJoCo Pioneer 3DX)", "",
         "Written by `zfl-analysis reproduce --plant p3dx`. Every controller "
         "(at h = 0.05 s with its default options), the paper's five "
-        "references, noise "
-        f"none (seed 0) and low/high (mean over seeds 0..{seeds - 1}). "
-        "*kinematic*: the exact unicycle; *physics*: `zfl.p3dx_plant` "
-        "(MuJoCo: 10 kg robot, velocity servos kv = 2.5 N m s/rad, torque "
-        "limit 2 N m per wheel, tyre friction 1, RK4 at 10 ms). Both use "
-        f"the Pioneer's wheels (track {geometry.track} m, radius "
-        f"{geometry.wheel_radius} m, wheel-speed clip "
-        f"±{geometry.wheel_speed_limit:g} rad/s), so the difference is the "
-        "physics alone. At h = 1 s both plants run the Sec. V options "
+        "references, noise none/low/high. *kinematic*: the exact unicycle; "
+        "*physics*: `zfl.p3dx_plant` (MuJoCo: 10 kg robot, velocity servos "
+        "kv = 2.5 N m s/rad, torque limit 2 N m per wheel, tyre friction 1, "
+        "RK4 at 10 ms). Both use the Pioneer's wheels (track "
+        f"{geometry.track} m, radius {geometry.wheel_radius} m, wheel-speed "
+        f"clip ±{geometry.wheel_speed_limit:g} rad/s), so the difference is "
+        "the physics alone. At h = 1 s both plants run the Sec. V options "
         "(`omega_max=\"rpm\"` wherever a controller takes it, Kanayama's "
-        "h = 1 s gains; docs/method.md §3, §11), as `p3dx_metrics.csv`. "
-        "Rank 1 = smallest IAE_D among the controllers of that scenario. "
-        "Full data: `p3dx_kinematic_vs_physics.csv`.", ""]
+        "h = 1 s gains; docs/method.md §3, §11), as `p3dx_metrics.csv`.", "",
+        f"**Every cell is a distribution over {seeds} seeds**, never one "
+        "run: seed 0 starts at the paper's pose, seed k ≥ 1 at the paper's "
+        f"pose plus an offset drawn uniformly from the box ±{dx:g} m in x, "
+        f"±{dy:g} m in y, ±{np.degrees(dth):.0f}° in θ "
+        "(`p3dx_start_poses.csv`); at low/high noise seed k also draws the "
+        "wheel noise. Seed k is the same for every controller and plant, so "
+        "comparisons are paired. A number is the mean over the seeds; "
+        f"[low, high] its {confidence:.0%} Student-t confidence interval "
+        "(`p3dx_summary.csv`; per run: `p3dx_runs.csv`). Z-FL against a "
+        "rival is judged by the claims' one rule "
+        "(`paper/claims/rule.py`): **lower**/**higher** when the means "
+        "differ by ≥ 5 % and the paired Wilcoxon p, Holm-adjusted over "
+        "the rivals of its family (paper controllers; extras), is < 0.05; "
+        "otherwise **n.e.** (no established difference). With "
+        f"{seeds} seeds the smallest possible p is "
+        f"{format_number(2 / 2 ** seeds)}. Rankings order the means; Rank "
+        "1 = smallest mean IAE_D.", ""]
+
+
+def comparison_md(summary, verdicts, controllers, scenarios, seeds, box,
+                  confidence, geometry):
+    """``p3dx_kinematic_vs_physics.md`` (without its sensitivity part).
+
+    `summary`: rows of :func:`~.summary.summary_rows` (per reference and
+    ``scenario="sum"``); `verdicts`: ``{configuration: {plant:
+    zfl_verdicts}}``.
+    """
+    index = _index(summary)
+    lines = intro_md(seeds, box, confidence, geometry)
     for config, _ in CONFIGURATIONS:
+        ver = verdicts[config]
         lines += [f"## {config}", "", "### Summary over the five "
-                  "references", "",
-                  "| controller | noise | ΣIAE_D kinematic (m·s) | "
-                  "ΣIAE_D physics (m·s) | physics / kinematic | mean rank "
-                  "kinematic | mean rank physics |",
-                  "|---|---|---|---|---|---|---|"]
-        ranks = {}
-        for noise in NOISE_LEVELS:
-            for plant in ("kinematic", "physics"):
-                for s in scenarios:
-                    for k, c in enumerate(_ranking(index, config, s,
-                                                   controllers, noise,
-                                                   plant), 1):
-                        ranks.setdefault((c, noise, plant), []).append(k)
+                  "references", "", "ΣIAE_D (m·s): per seed the sum over "
+                  "the references, then mean [CI] over the seeds. *Z-FL vs "
+                  "this*: the rule on the per-seed sums.", "",
+                  "| controller | noise | ΣIAE_D kinematic | ΣIAE_D physics "
+                  "| physics / kinematic | Z-FL vs this, kinematic | Z-FL vs "
+                  "this, physics |", "|---|---|---|---|---|---|---|"]
         for c in controllers:
             for noise in NOISE_LEVELS:
-                kin = sum(index[config, s, c, noise, "IAE_D"]["kinematic"]
-                          for s in scenarios)
-                phy = sum(index[config, s, c, noise, "IAE_D"]["physics"]
-                          for s in scenarios)
+                kin = index[config, "unicycle", "sum", c, noise, "IAE_D"]
+                phy = index[config, "p3dx", "sum", c, noise, "IAE_D"]
+                signs = ["–" if c == "zfl" else
+                         _sign(ver, plant, "sum", noise, c)
+                         for plant in ("unicycle", "p3dx")]
                 lines.append(
-                    f"| {c} | {noise} | {format_number(kin)} | {format_number(phy)} | "
-                    f"{phy / kin:.2f} | "
-                    f"{np.mean(ranks[c, noise, 'kinematic']):.1f} | "
-                    f"{np.mean(ranks[c, noise, 'physics']):.1f} |")
-        lines += ["", "### Rankings by IAE_D (best first)", "",
-                  "| scenario | noise | kinematic | physics | Kendall τ |",
-                  "|---|---|---|---|---|"]
+                    f"| {c} | {noise} | {_ci(kin)} | {_ci(phy)} | "
+                    f"{phy['mean'] / kin['mean']:.2f} | {signs[0]} | "
+                    f"{signs[1]} |")
+        lines += ["", "### Z-FL against each rival, counted over the "
+                  "references and noise levels (IAE_D)", "",
+                  "| rival | kinematic: Z-FL lower / higher / n.e. | "
+                  "physics: Z-FL lower / higher / n.e. |", "|---|---|---|"]
+        for c in controllers:
+            if c == "zfl":
+                continue
+            cells = []
+            for plant in ("unicycle", "p3dx"):
+                got = [_sign(ver, plant, s, noise, c) for s in scenarios
+                       for noise in NOISE_LEVELS]
+                cells.append(" / ".join(str(got.count(w)) for w in
+                                        ("lower", "higher", "n.e.")))
+            lines.append(f"| {c} | {cells[0]} | {cells[1]} |")
+        lines += ["", "### Rankings by mean IAE_D (best first)", "",
+                  "| scenario | noise | kinematic | physics | Kendall τ | "
+                  "Z-FL vs FL kin | Z-FL vs FL phys |",
+                  "|---|---|---|---|---|---|---|"]
         for s in scenarios:
             for noise in NOISE_LEVELS:
-                a = _ranking(index, config, s, controllers, noise,
-                             "kinematic")
-                b = _ranking(index, config, s, controllers, noise, "physics")
+                a = _ranking(index, config, "unicycle", s, controllers,
+                             noise)
+                b = _ranking(index, config, "p3dx", s, controllers, noise)
+                fl = [_sign(ver, plant, s, noise, "fl1")
+                      for plant in ("unicycle", "p3dx")]
                 lines.append(f"| {s} | {noise} | {', '.join(a)} | "
-                             f"{', '.join(b)} | {kendall_tau(a, b):.2f} |")
-        lines += ["", "### Noise-free metrics per reference", "",
+                             f"{', '.join(b)} | {kendall_tau(a, b):.2f} | "
+                             f"{fl[0]} | {fl[1]} |")
+        lines += ["", "### Noise-free metrics per reference (mean [CI])", "",
                   "| scenario | controller | "
                   + " | ".join(f"{m} kin | {m} phys" for m in
                                COMPARISON_METRICS)
@@ -143,46 +171,81 @@ def _comparison_md(table, controllers, scenarios, seeds, geometry):
                   "|---|---|" + "---|---|" * len(COMPARISON_METRICS)
                   + "---|---|"]
         for s in scenarios:
-            rk = _ranking(index, config, s, controllers, "none", "kinematic")
-            rp = _ranking(index, config, s, controllers, "none", "physics")
+            rk = _ranking(index, config, "unicycle", s, controllers, "none")
+            rp = _ranking(index, config, "p3dx", s, controllers, "none")
             for c in controllers:
-                cells = []
-                for m in COMPARISON_METRICS:
-                    r = index[config, s, c, "none", m]
-                    cells += [format_number(r["kinematic"]), format_number(r["physics"])]
+                cells = [_ci(index[config, plant, s, c, "none", m])
+                         for m in COMPARISON_METRICS
+                         for plant in ("unicycle", "p3dx")]
                 lines.append(f"| {s} | {c} | " + " | ".join(cells)
                              + f" | {rk.index(c) + 1} | {rp.index(c) + 1} |")
         lines.append("")
     return "\n".join(lines)
 
 
-def _comparison_figure(table, controllers, scenarios):
+def sensitivity_md(table, controllers, scenarios, seeds):
+    """The sensitivity part of the Markdown: `table` is ``{variant:
+    {controller: summary row of the per-seed sums}}``."""
+    lines = ["", "## Sensitivity to the physical parameters", "",
+             "Noise-free, h = 0.05 s, each controller with its defaults: "
+             f"IAE_D (m·s) summed over {', '.join(scenarios)} per seed, mean "
+             f"[CI] over the first {seeds} seeds' start poses (the seeds of "
+             "the grids above), for one plant "
+             "parameter changed at a time (the others at their defaults); "
+             "the kinematic row is the exact unicycle with the same wheels. "
+             "In brackets after the interval: the rank of the mean among "
+             "the controllers. The last row moves every start by a further "
+             "1 µm along x: a single run can move as much under it as under "
+             "a physical parameter (the loops hunt about the heading and "
+             "amplify a last-bit change), the mean over the box should not "
+             "move beyond its interval.", "",
+             "| plant | " + " | ".join(controllers) + " |",
+             "|---|" + "---|" * len(controllers)]
+    for label, row in table.items():
+        order = sorted(controllers, key=lambda c: (row[c]["mean"], c))
+        lines.append(f"| {label} | " + " | ".join(
+            f"{_ci(row[c])} ({order.index(c) + 1})" for c in controllers)
+            + " |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def comparison_figure(summary, controllers, scenarios, seeds):
+    """Mean noise-free IAE_D at h = 0.05 s per controller, both plants, with
+    the confidence intervals as error bars (on the log axis a lower bound
+    under a tenth of the mean, or negative, is drawn at a tenth)."""
     from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
 
     from ...figures import controller_color
 
-    index = _lookup(table)
+    index = _index(summary)
     config = CONFIGURATIONS[0][0]
     fig = Figure(figsize=(11, 4.8), layout="constrained")
     axes = fig.subplots(1, len(scenarios), sharey=True, squeeze=False)[0]
     pos = np.arange(len(controllers))
     for ax, s in zip(axes, scenarios):
         for k, c in enumerate(controllers):
-            r = index[config, s, c, "none", "IAE_D"]
             color = controller_color(c, controllers)
-            ax.bar(k - 0.2, r["kinematic"], 0.4, color=color, alpha=0.35,
-                   hatch="//", edgecolor=color)
-            ax.bar(k + 0.2, r["physics"], 0.4, color=color)
+            for dx, plant, style in ((-0.2, "unicycle", {
+                    "alpha": 0.35, "hatch": "//", "edgecolor": color}),
+                    (0.2, "p3dx", {})):
+                r = index[config, plant, s, c, "none", "IAE_D"]
+                err = [[r["mean"] - max(r["ci_low"], 0.1 * r["mean"])],
+                       [r["ci_high"] - r["mean"]]]
+                ax.bar(k + dx, r["mean"], 0.4, color=color, yerr=err,
+                       capsize=2, error_kw={"elinewidth": 0.8}, **style)
         ax.set_xticks(pos, controllers, rotation=60, fontsize="small")
         ax.set_title(s, fontsize="medium")
         ax.set_yscale("log")
         ax.grid(True, axis="y", which="both", alpha=0.3)
     axes[0].set_ylabel("IAE_D (m·s), log scale")
-    from matplotlib.patches import Patch
     fig.legend(handles=[Patch(facecolor="0.6", alpha=0.35, hatch="//",
                               edgecolor="0.4", label="kinematic unicycle"),
                         Patch(facecolor="0.4", label="MuJoCo Pioneer 3DX")],
                loc="outside lower center", ncol=2, frameon=False)
-    fig.suptitle("Kinematic vs physics plant, h = 0.05 s, noise none: "
-                 "IAE_D per controller")
+    fig.suptitle("Kinematic vs physics plant, h = 0.05 s, noise none: mean "
+                 f"IAE_D over {seeds} start poses, 95 % CI (t) as error bars\n"
+                 "(log scale: a lower bound under a tenth of the mean is "
+                 "drawn at a tenth of the mean)", fontsize="medium")
     return fig

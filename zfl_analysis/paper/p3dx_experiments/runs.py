@@ -14,40 +14,41 @@ share its result.
 
 The distinct runs travel in :class:`RunChunk`\\ s of one controller,
 scenario and configuration (at most :data:`MAX_RUNS` runs): a chunk builds
-the controller once and each plant once and runs its specs one after the
-other through ``zfl.run`` with those systems. Reusing them gives the same
-bits as building them per run (none keeps anything from one run to the
-next: the controllers' and plants' states are python-control states, the
-NMPC's solver record is keyed by each step's time, state and input, the
-MuJoCo data is loaded from the state every period; ``tests/test_p3dx_runs.py`` checks
-against fresh ``zfl.run`` calls), so results do not depend on the
-chunking, the order or the worker.
+the controller once and runs the specs of each distinct plant as one
+lock-step :func:`zfl_analysis.run_batch` (run i of a batch equals
+``zfl.run`` of its seed, noise and start pose to 1e-12;
+``tests/test_p3dx_runs.py`` checks a chunk against fresh ``zfl.run``
+calls on the well-conditioned h = 1 s loops). The chunks are a fixed
+function of the grid (not of ``--jobs``), so the files do not depend on
+the executor, the order or the worker.
 """
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 import functools
 import inspect
 import time
 
-from ...experiment import run
-from ...noise import NOISE_LEVELS
 from ...scenarios import scenario as make_scenario
 from ..catalog import step_cost
 from ..reproduce.runner import _host
 from ..reproduce.tables import is_timing
+from .poses import start_pose
 from .settings import SENSITIVITY_VARIANTS, sec_iv_options, sec_v_options
 
 __all__ = ["RunSpec", "RunChunk", "RunOutcome", "run_spec", "chunk_specs",
            "run_chunk", "pioneer_wheels", "MAX_RUNS", "PHYSICS_COST"]
 
-#: Largest number of runs in a chunk: the controller is built once per
-#: chunk, and chunks this small keep the two workers busy to the end and
-#: the progress bar moving (an NMPC chunk at h = 0.05 s is ~8 x 3 s).
-MAX_RUNS = 8
+#: Largest number of runs in a chunk (one lock-step batch per plant): every
+#: run of one controller, scenario and configuration -- 3 noise levels x
+#: the seeds x 2 plants, and the sensitivity variants' seeds at h = 0.05 s
+#: -- fits in one chunk for up to 12 seeds.
+MAX_RUNS = 256
 #: Relative cost of a step on the MuJoCo plant (RK4 substeps) against the
 #: kinematic unicycle, for the order in which chunks are submitted.
 PHYSICS_COST = 20.0
 # p3dx_plant keywords that do not change the simulation
 _NOT_MODEL = ("batch_threads", "name")
+# columns of run_batch's table that are not metrics
+_NOT_METRICS = ("seed", "noise", "x0", "y0", "theta0")
 
 
 @functools.lru_cache(maxsize=None)
@@ -67,8 +68,10 @@ class RunSpec:
     ----------
     controller, scenario : str
     noise : str
-        Noise level; a noise-free run always has ``seed`` 0.
+        Noise level.
     seed : int
+        Draws the start pose (:func:`~.poses.start_pose`) and, at a noisy
+        level, the wheel noise.
     real_robot : bool
         ``zfl.scenario(scenario, real_robot=...)``.
     options : tuple of (str, object)
@@ -157,15 +160,14 @@ def run_spec(task):
     c = task.controller
     if task.grid == "sensitivity":
         _, options, dx = SENSITIVITY_VARIANTS[task.variant]
-        return RunSpec(c, task.scenario,
+        return RunSpec(c, task.scenario, seed=task.seed,
                        options=tuple(sorted(sec_iv_options(c).items())),
                        plant="p3dx",
                        plant_options=_plant_options("p3dx", **options),
                        dx=float(dx))
     options = sec_v_options(c) if task.real_robot else sec_iv_options(c)
     geometry = pioneer_wheels() if task.grid == "comparison" else None
-    seed = task.seed if NOISE_LEVELS[task.noise] else 0
-    return RunSpec(c, task.scenario, task.noise, seed, task.real_robot,
+    return RunSpec(c, task.scenario, task.noise, task.seed, task.real_robot,
                    tuple(sorted(options.items())), task.plant,
                    _plant_options(task.plant, geometry))
 
@@ -264,48 +266,60 @@ def chunk_specs(specs, keep, max_runs=MAX_RUNS):
 def run_chunk(chunk):
     """Run a :class:`RunChunk` (top level, so executors can ship it).
 
-    The controller is built once, each distinct plant once; each run is
-    ``zfl.run(controller, scenario, noise=, seed=, plant=)`` with them.
+    The controller is built once; the runs of each distinct plant go
+    through one lock-step :func:`zfl_analysis.run_batch` with that
+    controller and plant (seed k starts at :func:`~.poses.start_pose` and,
+    at a noisy level, draws wheel noise k).
 
     Returns
     -------
     list of RunOutcome
-        In the order of ``chunk.specs``.
+        In the order of ``chunk.specs``; each run's ``seconds`` and
+        ``cpu_seconds`` are its share of the chunk's (builds included).
     """
+    from ...batch import run_batch
     from ...systems.controllers import controller as make_controller
     from ...systems.controllers import needs_scenario
     from ...systems.plants import named_plant
     from ...systems.unicycle import WheelGeometry
 
     first = chunk.specs[0]
-    ctrl, plants, out = None, {}, []
-    for spec, keep in zip(chunk.specs, chunk.keep):
+    for spec in chunk.specs:
         if spec.controller_key != first.controller_key:
             raise ValueError(f"a chunk's runs share one controller: "
                              f"{spec.label!r} after {first.label!r}")
-        w0, c0 = time.perf_counter(), time.process_time()
-        sc = make_scenario(spec.scenario, real_robot=spec.real_robot)
-        if spec.dx:
-            x0, y0, th0 = sc.initial_pose
-            sc = replace(sc, initial_pose=(x0 + spec.dx, y0, th0))
-        if ctrl is None:
-            extra = ({"scenario": sc, "dt": sc.h}
-                     if needs_scenario(spec.controller) else {})
-            ctrl = make_controller(spec.controller, **extra,
-                                   **dict(spec.options))
-        key = (spec.plant, spec.plant_options)
-        if key not in plants:
-            kw = dict(spec.plant_options)
-            plants[key] = (named_plant("unicycle", dt=sc.h,
-                                       geometry=WheelGeometry(**kw))
-                           if spec.plant == "unicycle" else
-                           named_plant("p3dx", dt=sc.h, **kw))
-        res = run(ctrl, sc, noise=spec.noise, seed=spec.seed,
-                  plant=plants[key])
-        values = {m: float(v) for m, v in res.metrics.items()}
-        out.append(RunOutcome(
-            {m: v for m, v in values.items() if not is_timing(m)},
-            {m: v for m, v in values.items() if is_timing(m)},
-            res if keep else None, time.perf_counter() - w0,
-            time.process_time() - c0, _host()))
-    return out
+    w0, c0 = time.perf_counter(), time.process_time()
+    sc = make_scenario(first.scenario, real_robot=first.real_robot)
+    extra = ({"scenario": sc, "dt": sc.h}
+             if needs_scenario(first.controller) else {})
+    ctrl = make_controller(first.controller, **extra, **dict(first.options))
+    groups = {}
+    for i, spec in enumerate(chunk.specs):
+        groups.setdefault((spec.plant, spec.plant_options), []).append(i)
+    found = [None] * len(chunk.specs)
+    for (plant, plant_options), rows in groups.items():
+        kw = dict(plant_options)
+        system = (named_plant("unicycle", dt=sc.h,
+                              geometry=WheelGeometry(**kw))
+                  if plant == "unicycle" else
+                  named_plant("p3dx", dt=sc.h, **kw))
+        specs = [chunk.specs[i] for i in rows]
+        keep = any(chunk.keep[i] for i in rows)
+        res = run_batch(
+            ctrl, sc, seeds=[s.seed for s in specs],
+            noise=[s.noise for s in specs],
+            initial_poses=[start_pose(sc.initial_pose, s.seed, s.dx)
+                           for s in specs],
+            plant=system, keep="all" if keep else "metrics")
+        names = [c for c in res.metrics.columns if c not in _NOT_METRICS]
+        for j, i in enumerate(rows):
+            row = res.metrics.iloc[j]
+            found[i] = ({m: float(row[m]) for m in names},
+                        res[j] if chunk.keep[i] else None)
+    seconds = (time.perf_counter() - w0) / len(found)
+    cpu = (time.process_time() - c0) / len(found)
+    host = _host()
+    return [RunOutcome({m: v for m, v in values.items() if not is_timing(m)},
+                       {m: v for m, v in values.items() if is_timing(m)},
+                       result, seconds, cpu, host)
+            for values, result in found]

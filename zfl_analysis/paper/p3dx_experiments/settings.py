@@ -1,4 +1,6 @@
-"""What the physics-plant experiments run: names, options, variants."""
+"""What the physics-plant experiments run: names, options, variants, seeds."""
+import math
+
 from ..catalog import run_options
 
 PREFIX = "p3dx_"
@@ -6,8 +8,27 @@ PREFIX = "p3dx_"
 CSV_HEADER = ("scenario", "controller", "noise", "seed", "metric", "value")
 #: ``--quick``: scenarios and seeds.
 QUICK_SCENARIOS, QUICK_SEEDS = ("line", "circle"), 1
-#: Seeds of each noisy level unless ``--seeds`` says otherwise.
-DEFAULT_SEEDS = 3
+#: Seeds of every cell (every noise level, "none" included) unless
+#: ``--seeds`` says otherwise: seed k draws the start pose (:mod:`.poses`)
+#: and, at a noisy level, the wheel noise (docs/method.md, "Physics plant
+#: (MuJoCo)", "Every physics cell is a distribution").
+DEFAULT_SEEDS = 8
+
+
+def sensitivity_seeds(seeds):
+    """Seeds of each sensitivity variant: the first half of `seeds`
+    (rounded up; the variants are 7 more h = 0.05 s physics grids, so they
+    would cost more than the rest together at the full count)."""
+    return max(1, (int(seeds) + 1) // 2)
+#: Half-widths of the box of start poses around the paper's pose:
+#: x (m), y (m), theta (rad) -- ±0.25 m, ±0.25 m, ±15°.
+POSE_BOX = (0.25, 0.25, math.radians(15.0))
+#: First key of the generator of the start poses (``np.random.
+#: default_rng([POSE_STREAM, seed])``), so they never share a stream with
+#: the wheel noise.
+POSE_STREAM = 20261218
+#: Confidence of the committed intervals (Student t on the seeds' mean).
+CONFIDENCE = 0.95
 #: Metrics of the comparison table (all metrics go to the CSV).
 COMPARISON_METRICS = ("IAE_D", "RMSE_D", "max_D")
 #: The two configurations compared: (label, real_robot).

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 from ...noise import NOISE_LEVELS
 from ..reproduce.grid import TaskResult
 from .runs import RunChunk, pioneer_wheels, run_chunk, run_spec
-from .settings import CONFIGURATIONS, SENSITIVITY_VARIANTS
+from .settings import (CONFIGURATIONS, SENSITIVITY_VARIANTS,
+                       sensitivity_seeds)
 
 __all__ = ["P3dxTask", "run_p3dx_task", "p3dx_task_cost", "build_p3dx_tasks",
            "pioneer_wheels"]
@@ -84,10 +85,6 @@ def p3dx_task_cost(task):
     return run_spec(task).cost()
 
 
-def _seeds_of(noise, seeds):
-    return [0] if NOISE_LEVELS[noise] == 0 else list(range(seeds))
-
-
 def build_p3dx_tasks(controllers, scenarios, seeds):
     """Every task of :func:`reproduce_p3dx`, by grid.
 
@@ -95,14 +92,19 @@ def build_p3dx_tasks(controllers, scenarios, seeds):
     ----------
     controllers, scenarios : sequence of str
     seeds : int
-        Seeds ``0 .. seeds - 1`` of each noisy level (noise-free: seed 0).
+        Seeds ``0 .. seeds - 1`` of every cell, each noise level (none
+        included); the sensitivity variants run the first
+        :func:`~.settings.sensitivity_seeds` of them. Seed k starts at
+        :func:`~.poses.start_pose` ``(pose, k)`` and draws the wheel noise
+        of a noisy level.
 
     Returns
     -------
     dict of str -> list of P3dxTask
         ``"sec_v"``, ``"comparison"`` and ``"sensitivity"``, each in the
         order of its tables (configuration, scenario, controller, noise,
-        seed, plant; the sensitivity by variant, scenario, controller).
+        seed, plant; the sensitivity by variant, scenario, controller,
+        seed).
 
     Examples
     --------
@@ -114,24 +116,26 @@ def build_p3dx_tasks(controllers, scenarios, seeds):
     for s in scenarios:
         for c in controllers:
             for noise in NOISE_LEVELS:
-                for seed in _seeds_of(noise, seeds):
+                for seed in range(seeds):
                     grids["sec_v"].append(P3dxTask(
                         "sec_v", c, s, noise, seed, True, "p3dx",
-                        keep=NOISE_LEVELS[noise] == 0))
+                        keep=NOISE_LEVELS[noise] == 0 and seed == 0))
     for _, real_robot in CONFIGURATIONS:
         for s in scenarios:
             for c in controllers:
                 for noise in NOISE_LEVELS:
-                    for seed in _seeds_of(noise, seeds):
+                    for seed in range(seeds):
                         for plant in ("unicycle", "p3dx"):
                             grids["comparison"].append(P3dxTask(
                                 "comparison", c, s, noise, seed, real_robot,
                                 plant, keep=(plant == "p3dx" and not
                                              real_robot and
-                                             NOISE_LEVELS[noise] == 0)))
+                                             NOISE_LEVELS[noise] == 0
+                                             and seed == 0)))
     for k in range(len(SENSITIVITY_VARIANTS)):
         for s in scenarios:
             for c in controllers:
-                grids["sensitivity"].append(P3dxTask("sensitivity", c, s,
-                                                     variant=k))
+                for seed in range(sensitivity_seeds(seeds)):
+                    grids["sensitivity"].append(P3dxTask(
+                        "sensitivity", c, s, seed=seed, variant=k))
     return grids
