@@ -192,7 +192,8 @@ def _lockstep(zfl, sc, U, quick, repeat):
 
 
 def _chunks(zfl, quick, repeat):
-    """One experiments chunk (one controller build) vs per-run builds."""
+    """One experiments chunk (one controller build, lock-step batches)
+    vs per-run builds of the same runs (the seeds' start poses)."""
     import time
 
     from zfl_analysis.paper.p3dx_experiments import (build_p3dx_tasks,
@@ -206,10 +207,16 @@ def _chunks(zfl, quick, repeat):
     specs = specs[:2] + specs[-2:]
     chunk, = chunk_specs(specs, [False] * len(specs))
 
+    from dataclasses import replace
+
+    from zfl_analysis.paper.p3dx_experiments.poses import start_pose
+
     def per_run():
         for s in specs:
-            zfl.run(c, s.scenario, noise=s.noise, seed=s.seed,
-                    real_robot=True, plant=s.plant,
+            sc = zfl.scenario(s.scenario, real_robot=True)
+            sc = replace(sc, initial_pose=start_pose(sc.initial_pose,
+                                                     s.seed))
+            zfl.run(c, sc, noise=s.noise, seed=s.seed, plant=s.plant,
                     geometry=pioneer_wheels(), **sec_v_options(c))
     fns = {"per-run": per_run, "chunk": lambda: run_chunk(chunk)}
     times = {k: [] for k in fns}

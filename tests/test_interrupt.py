@@ -63,6 +63,7 @@ WRITTEN_P3DX = ["p3dx_metrics.csv", "p3dx_fig_tracking_line.png",
                 "p3dx_kinematic_vs_physics.md",
                 "p3dx_fig_kinematic_vs_physics.png",
                 "p3dx_fig_tracking_line_50ms.png", "p3dx_sensitivity.csv",
+                "p3dx_runs.csv", "p3dx_summary.csv", "p3dx_start_poses.csv",
                 "p3dx_timings.csv"]
 # Lines the command may print besides its last one.
 PROGRESS = re.compile(r"^(\[|grid: |p3dx grids: |statistics: |figures?: "

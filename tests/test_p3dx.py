@@ -401,8 +401,9 @@ def test_reproduce_plant_p3dx_smoke(p3dx_command):
 
 def test_p3dx_grid_does_not_depend_on_the_number_of_jobs(tmp_path):
     """``reproduce --plant p3dx`` runs its distinct runs through
-    reproduce's executors: one process (chunks of up to 8 runs) and two
-    local processes (one run per chunk) write the same files, and the
+    reproduce's executors: one process (each controller's runs one chunk
+    of lock-step batches) and two local processes (one run per chunk)
+    write the same files, and the
     progress counts every distinct run."""
     from zfl_analysis.paper.p3dx_experiments import (build_p3dx_tasks,
                                                      reproduce_p3dx)

@@ -5,6 +5,7 @@ options, a fresh controller and plant per run) -- the per-run path --
 and an executor that records what it was sent.
 """
 from concurrent.futures import Executor, Future
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -19,6 +20,8 @@ from zfl_analysis.paper.p3dx_experiments.runs import (  # noqa: E402
     RunChunk, RunSpec, chunk_specs, run_chunk, run_spec)
 from zfl_analysis.paper.p3dx_experiments.tasks import (  # noqa: E402
     pioneer_wheels)
+from zfl_analysis.paper.p3dx_experiments.poses import (  # noqa: E402
+    start_pose)
 
 pytestmark = pytest.mark.xdist_group("p3dx")
 
@@ -30,12 +33,15 @@ def _metrics(res):
 def test_twins_are_the_same_run_and_nothing_else_is():
     """The specs say which tasks are one run: Sec. V = the h = 1 s physics
     half of the comparison, the sensitivity's defaults = the noise-free
-    h = 0.05 s physics run; every other task is its own run."""
+    h = 0.05 s physics runs of its seeds; every other task is its own run.
+    Every noise level has every seed (seed k: start pose k)."""
     grids = build_p3dx_tasks(["fl1"], ["line"], 2)
     flat = [t for g in grids.values() for t in g]
     specs = [run_spec(t) for t in flat]
-    assert len(flat) == 5 + 20 + 8
-    assert len(set(specs)) == len(flat) - 5 - 1
+    assert len(flat) == 6 + 24 + 8        # sensitivity: 1 of the 2 seeds
+    assert len(set(specs)) == len(flat) - 6 - 1
+    assert {(t.noise, t.seed) for t in grids["sec_v"]} == {
+        (n, k) for n in ("none", "low", "high") for k in (0, 1)}
     twins = {}
     for t, s in zip(flat, specs):
         twins.setdefault(s, []).append(t)
@@ -43,7 +49,7 @@ def test_twins_are_the_same_run_and_nothing_else_is():
                                 for t in ts))
                    for ts in twins.values() if len(ts) > 1)
     assert pairs == [(("comparison", False, 0), ("sensitivity", False, 0))] \
-        + [(("comparison", True, 0), ("sec_v", True, 0))] * 5
+        + [(("comparison", True, 0), ("sec_v", True, 0))] * 6
     # the sensitivity variants are distinct plants
     sens = {run_spec(t) for t in grids["sensitivity"]}
     assert len(sens) == 8
@@ -66,9 +72,11 @@ def test_twins_run_the_same_per_run():
 
 
 def test_a_chunk_equals_fresh_runs():
-    """A chunk builds the controller once and each plant once; every run
-    equals ``zfl.run`` of the names (a fresh controller and plant). NMPC
-    included (its solver record lives on the controller)."""
+    """A chunk builds the controller once and runs each plant's specs as
+    one lock-step batch; every run equals ``zfl.run`` of the names (a
+    fresh controller and plant, the seed's start pose) to 1e-9 on these
+    well-conditioned h = 1 s loops. NMPC included (its solver record lives
+    on the controller)."""
     for c in ("kanayama", "nmpc"):
         specs = [s for s in (run_spec(t) for t in build_p3dx_tasks(
             [c], ["line"], 2)["comparison"]) if s.real_robot]
@@ -76,13 +84,21 @@ def test_a_chunk_equals_fresh_runs():
         assert {s.plant for s in specs} == {"unicycle", "p3dx"}
         chunk, = chunk_specs(specs, [True] * len(specs), max_runs=8)
         outs = run_chunk(chunk)
+        assert {s.seed for s in specs} == {0, 1}
         for spec, o in zip(specs, outs):
-            ref = zfl.run(c, spec.scenario, noise=spec.noise, seed=spec.seed,
-                          real_robot=True, plant=spec.plant,
-                          geometry=pioneer_wheels(), **sec_v_options(c))
-            assert o.metrics == _metrics(ref), spec.label
-            assert np.array_equal(o.result.response.outputs,
-                                  ref.response.outputs)
+            sc = zfl.scenario(spec.scenario, real_robot=True)
+            sc = replace(sc, initial_pose=start_pose(sc.initial_pose,
+                                                     spec.seed))
+            ref = zfl.run(c, sc, noise=spec.noise, seed=spec.seed,
+                          plant=spec.plant, geometry=pioneer_wheels(),
+                          **sec_v_options(c))
+            want = _metrics(ref)
+            assert set(o.metrics) == set(want), spec.label
+            for m, v in want.items():
+                assert o.metrics[m] == pytest.approx(v, rel=1e-9, abs=1e-12)
+            np.testing.assert_allclose(o.result.response.outputs,
+                                       ref.response.outputs, rtol=1e-9,
+                                       atol=1e-9)
             assert set(o.timings) == ({"solve_time_median_ms",
                                        "solve_time_p99_ms",
                                        "solve_time_max_ms"}
