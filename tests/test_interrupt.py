@@ -300,8 +300,10 @@ def p3dx_out(tmp_path_factory):
 
 @pytest.mark.parametrize("when, sig", [
     (r"^p3dx grids: ", signal.SIGINT),
-    (r"^\[1/\d+\]", signal.SIGINT),             # after its first run
-    (r"^\[3/\d+\]", signal.SIGKILL),
+    # after its first chunk (one controller's lock-step batches: the quick
+    # grid of fl1 on the line is two chunks, 6 and 13 runs)
+    (r"^\[\d+/\d+\]", signal.SIGINT),
+    (r"^\[\d+/\d+\]", signal.SIGKILL),
 ])
 def test_interrupting_reproduce_p3dx(p3dx_out, when, sig):
     folder, before = p3dx_out
