@@ -31,6 +31,7 @@ import pytest
 from scipy import stats
 
 import zfl_analysis as zfl
+from zfl_analysis.paper.catalog import table_digits
 from zfl_analysis.paper.p3dx_experiments import P3dxTask
 from zfl_analysis.paper.p3dx_experiments.poses import pose_offset, start_pose
 from zfl_analysis.paper.p3dx_experiments.runs import (chunk_specs, run_chunk,
@@ -178,10 +179,12 @@ def test_committed_intervals_recomputed_with_scipy(committed):
                                       scale=sd / math.sqrt(n))
         else:
             lo = hi = mean
+        # written at the controller's declared digits (NMPC 4, else 6)
+        rel = 0.51 * 10.0 ** (1 - table_digits(key[3]))
         for name, want in (("mean", mean), ("sd", sd), ("ci_low", lo),
                            ("ci_high", hi)):
             assert float(row[name]) == pytest.approx(
-                want, rel=2e-5, abs=1e-9 * max(1.0, abs(mean))), (key, name)
+                want, rel=rel, abs=1e-9 * max(1.0, abs(mean))), (key, name)
         seen += 1
     assert seen == len(committed)
 
