@@ -23,12 +23,21 @@
   The table ends with a sensitivity check (``p3dx_sensitivity.csv``): the
   noise-free 50 ms grid again with one plant parameter changed at a time.
 
+Every cell is a distribution over the seeds (:mod:`.poses`: seed k
+starts in a box around the paper's pose and, when noisy, draws wheel
+noise k): ``p3dx_runs.csv`` (per run, the comparison grid),
+``p3dx_summary.csv`` (per cell n, mean, sd, t interval; :mod:`.summary`),
+``p3dx_start_poses.csv``; the Markdown judges Z-FL against each rival by
+the claims' rule on those distributions.
+
 Everything is a pure function of names and seeds. Within one invocation
 a run two grids ask for is simulated once (:mod:`.runs`); nothing is kept
 between invocations. NMPC's wall-clock solve times go to
 ``p3dx_timings.csv`` (not committed), not to the tables.
 
-The work is split by job: :mod:`.settings` (names, options, variants),
+The work is split by job: :mod:`.settings` (names, options, variants,
+seeds, the box), :mod:`.poses` (start poses), :mod:`.summary`
+(distributions, intervals, verdicts),
 :mod:`.tasks` (the runs, as tasks: one per table row), :mod:`.runs` (the
 distinct runs behind the tasks, in chunks for ``reproduce``'s executors:
 local processes or Dask, ``--jobs`` and ``--scheduler``), :mod:`.grids` (the
