@@ -117,6 +117,7 @@ class FuzzyMap:
         self.variants = None
         self.input_names = rule_base.input_names
         self.output_names = rule_base.output_names
+        self._what = "observations (" + ", ".join(self.input_names) + ")"
         try:
             scale = [_UNIT_FACTORS[v.unit] for v in rule_base.inputs]
         except KeyError as exc:
@@ -180,12 +181,14 @@ class FuzzyMap:
                 f"{self.rule_base.n_rules} rules from {self.rule_base.source}>")
 
     def _checked(self, Y, X):
-        if not np.all(np.isfinite(Y)):
+        # method forms: the same ufuncs as np.all / np.clip without their
+        # dispatch, which costs more than the arithmetic on a few rows
+        if not np.isfinite(Y).all():
             bad = int(np.argmax(~np.all(np.isfinite(Y), axis=1)))
             raise FloatingPointError(
                 f"fuzzy map {self.name!r} produced a non-finite command "
                 f"{Y[bad].tolist()} for observation {X[bad].tolist()}")
-        return np.clip(Y, self._lo, self._hi)
+        return Y.clip(self._lo, self._hi)
 
     def __call__(self, X):
         """Commands for a batch of observations.
@@ -226,20 +229,28 @@ class FuzzyMap:
         return self._batch(X, wrap=False)
 
     def _batch(self, X, wrap, rows=False):
-        what = "observations (" + ", ".join(self.input_names) + ")"
-        X = as_finite_array(X, what, shape=(None, len(self.input_names)))
+        # the small batches of a root search (2-12 rows, thousands of
+        # calls) pay these checks on every call: the common case (a finite
+        # float64 (N, m) array, no negative distance, angles in range) is
+        # decided with a few reductions; anything else takes the full path
+        # with its messages (docs/method.md §2)
+        m = len(self.input_names)
+        if not (type(X) is np.ndarray and X.dtype == np.float64
+                and X.ndim == 2 and X.shape[1] == m and np.isfinite(X).all()):
+            X = as_finite_array(X, self._what, shape=(None, m))
         for j in self._distance_cols:
-            negative = np.flatnonzero(X[:, j] < 0.0)
-            if negative.size:
-                i = int(negative[0])
+            col = X[:, j]
+            if (col < 0.0).any():
+                i = int(np.flatnonzero(col < 0.0)[0])
                 raise ValueError(
-                    f"{what}: {self.input_names[j]} is a distance and must "
-                    f"be >= 0, got {float(X[i, j])!r} at index ({i}, {j})")
-        if wrap and self._angle_cols:
-            cols = X[:, self._angle_cols]
-            if np.any((cols <= -math.pi) | (cols > math.pi)):
-                X = X.copy()            # never modify the caller's array
-                X[:, self._angle_cols] = wrap_angle_array(cols)
+                    f"{self._what}: {self.input_names[j]} is a distance and "
+                    f"must be >= 0, got {float(X[i, j])!r} at index ({i}, "
+                    f"{j})")
+        if wrap and self._angle_cols and X.shape[0] and any(
+                X[:, j].min() <= -math.pi or X[:, j].max() > math.pi
+                for j in self._angle_cols):
+            X = X.copy()                # never modify the caller's array
+            X[:, self._angle_cols] = wrap_angle_array(X[:, self._angle_cols])
         # a huge finite D may overflow to +inf in a unit conversion; every
         # engine clips it to the universe edge, which is its meaning
         with np.errstate(over="ignore"):

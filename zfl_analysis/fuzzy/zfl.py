@@ -166,9 +166,13 @@ class _InputDistances:
     def distances_of_inputs(self, x):
         """Tabulated distances for raw inputs `x` (N,), observation-last:
         (n, N). Inputs are clipped to the universe first."""
-        x = np.clip(x, self.lo, self.hi)
-        i = np.clip(np.searchsorted(self.grid_x, x, side="right") - 1,
-                    0, len(self.grid_x) - 2)
+        # ndarray.clip and minimum/maximum: np.clip's results without its
+        # dispatch (tens of microseconds on an int array, more than the
+        # arithmetic on the few rows of a root search)
+        x = x.clip(self.lo, self.hi)
+        i = np.minimum(np.maximum(
+            np.searchsorted(self.grid_x, x, side="right") - 1, 0),
+            len(self.grid_x) - 2)
         return (np.take(self.values_x_t, i, axis=1)
                 + (x - self.grid_x[i]) * np.take(self.slopes_x_t, i, axis=1))
 

@@ -217,7 +217,9 @@ class FuzzySlice(StaticNonlinearity):
         p = np.asarray(phi_e, dtype=float)
         if self.wrap_input:
             p = wrap(p)
-        X = np.column_stack([np.full(p.size, self.D), p.ravel()])
+        X = np.empty((p.size, 2))       # (D, phi_e) rows, as column_stack
+        X[:, 0] = self.D
+        X[:, 1] = p.ravel()
         return self.fmap(X)[:, self._col].reshape(p.shape)
 
     def _increment(self, x):
