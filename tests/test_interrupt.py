@@ -234,35 +234,14 @@ def test_ctrl_c_of_a_first_run_leaves_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.fixture(scope="module")
-def scheduler():
-    """A Dask LocalCluster in its own process group (a Ctrl-C sent to the
-    command must not reach it); its address."""
-    pytest.importorskip("distributed")
-    code = ("import sys\nfrom distributed import LocalCluster\n"
-            "if __name__ == '__main__':\n"
-            "    c = LocalCluster(n_workers=2, threads_per_worker=1, "
-            "processes=True, dashboard_address=None)\n"
-            "    print(c.scheduler_address, flush=True)\n"
-            "    sys.stdin.read()\n    c.close()\n")
-    proc = subprocess.Popen([sys.executable, "-c", code], text=True,
-                            stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    try:
-        address = proc.stdout.readline().strip()
-        assert address.startswith("tcp://"), address
-        yield address
-    finally:
-        proc.stdin.close()
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-
-
-def test_ctrl_c_mid_grid_on_dask(out, scheduler):
+# The suite's one Dask LocalCluster (conftest.dask_client): its processes
+# are the pytest worker's children, outside the process group the Ctrl-C
+# is sent to, so it reaches the command only, as with a remote cluster;
+# sharing it saves starting a scheduler and two fresh worker interpreters
+@pytest.mark.xdist_group("dask_local_cluster")      # conftest.DASK_CLUSTER
+def test_ctrl_c_mid_grid_on_dask(out, dask_client):
     folder, before = out
+    scheduler = dask_client.scheduler.address
     status, after = interrupt(["reproduce", *SMALL, "--scheduler", scheduler,
                                "--out", folder], rf"^\[1/{RUNS}\]")
     assert_one_line(status, after, rf"during the grid \(\d+/{RUNS} runs "
