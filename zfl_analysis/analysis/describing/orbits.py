@@ -273,12 +273,23 @@ def periodic_orbit(nonlinearity, loop, guess, tol=1e-10):
         raise ValueError(f"guess must be a finite 1-D array of at least 2 "
                          f"samples, got {guess!r}")
     F = nonlinearity
+    seen = {}
+
+    def residual(x, F, loop):
+        # the residual at a point already evaluated, from memory: scipy
+        # checks fun at x0 before MINPACK evaluates it again, and sol.x is
+        # a point it evaluated (the same bits: F is deterministic)
+        key = np.asarray(x, dtype=float).tobytes()
+        if key not in seen:
+            seen[key] = _residual(x, F, loop)
+        return seen[key].copy()
+
     best = x0
-    best_res = float(np.max(np.abs(_residual(x0, F, loop))))
+    best_res = float(np.max(np.abs(residual(x0, F, loop))))
     if best_res > tol:
-        sol = root(_residual, x0, args=(F, loop), method="hybr",
+        sol = root(residual, x0, args=(F, loop), method="hybr",
                    jac=_jacobian, options={"xtol": 1e-14})
-        res = float(np.max(np.abs(_residual(sol.x, F, loop))))
+        res = float(np.max(np.abs(residual(sol.x, F, loop))))
         if res < best_res:
             best, best_res = sol.x, res
     scale = max(float(np.max(np.abs(x0))), 1e-12)
