@@ -3,7 +3,7 @@ from ..paper.reproduce import QUICK, SchedulerError, reproduce
 from ..paper.reproduce.chunks import MAX_RUNS
 from .common import (UserError, check_controllers, check_scenario,
                      grid_errors, name_list, positive_int)
-from . import reproduce_p3dx
+from . import reproduce_p3dx, reproduce_tuned
 
 __all__ = ["add_parser", "command"]
 
@@ -43,11 +43,14 @@ def add_parser(sub):
                    help="p3dx: the paper's Sec. V on the MuJoCo Pioneer 3DX "
                    "and a kinematic-vs-physics table, files p3dx_* "
                    "(zfl_analysis.paper.p3dx_experiments; default unicycle)")
+    reproduce_tuned.add_arguments(p)
     p.set_defaults(command=command)
 
 
 def command(args):
     """Run the grids and print where the time went; returns the exit status."""
+    if args.tuned or args.budget is not None:
+        return reproduce_tuned.command(args)
     if args.plant == "p3dx":
         if args.batch_size is not None:
             raise UserError("--batch-size applies to the kinematic grid; "

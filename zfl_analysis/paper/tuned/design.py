@@ -14,7 +14,7 @@ is deterministic from ``design.seed``:
   ``(seed, stream, fold, scenario)``: the training stream (0) and the
   test stream (1) never share a draw;
 - **noise seeds**: training runs use :func:`train_noise_seeds` (below
-  :data:`TEST_NOISE_BASE`), test runs :func:`test_noise_seeds` (from it):
+  :data:`TEST_NOISE_BASE`), test runs :func:`eval_noise_seeds` (from it):
   disjoint, so a test run never repeats a training run's wheel noise.
 """
 from dataclasses import dataclass, replace
@@ -28,8 +28,8 @@ from ...systems.controllers import controller_spec
 from ..catalog import paper_controllers, paper_scenarios, rival_controllers
 
 __all__ = ["TunedDesign", "QUICK", "ALL", "folds", "start_poses",
-           "training_scenarios", "test_scenario", "train_noise_seeds",
-           "test_noise_seeds", "tune_seed", "tuned_controllers",
+           "training_scenarios", "held_out_scenario", "train_noise_seeds",
+           "eval_noise_seeds", "tune_seed", "tuned_controllers",
            "untuned_controllers", "TEST_NOISE_BASE"]
 
 #: Name of the fold tuned on every scenario (nothing held out).
@@ -213,7 +213,7 @@ def training_scenarios(design, fold, training):
     return out
 
 
-def test_scenario(design, name):
+def held_out_scenario(design, name):
     """The held-out scenario at the design's h."""
     return make_scenario(name, h=design.h)
 
@@ -225,7 +225,7 @@ def train_noise_seeds(design, fold):
     return [1_000 + 100 * fi + k for k in range(design.train_seeds)]
 
 
-def test_noise_seeds(design):
+def eval_noise_seeds(design):
     """Wheel-noise seeds of the M test runs of every held-out scenario."""
     return [TEST_NOISE_BASE + j for j in range(design.test_draws)]
 

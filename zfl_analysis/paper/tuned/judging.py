@@ -26,7 +26,7 @@ from ...statistics import compare, holm, mean_ci, paired_comparisons
 from ..catalog import is_extra
 from ..claims.rule import (FAILS, HOLDS, UNINFORMATIVE, UNTESTABLE,
                            established, tracks, verdict)
-from .design import test_scenario
+from .design import held_out_scenario
 
 __all__ = ["cells", "default_vs_tuned", "zfl_vs_rivals", "verdicts",
            "reference_length", "CONFIDENCE", "DIRECTION_WORDS"]
@@ -41,7 +41,7 @@ DIRECTION_WORDS = {-1: "lower", 0: "no established difference",
 
 def reference_length(design, scenario):
     """Path length of the reference over the run's samples, m."""
-    sc = test_scenario(design, scenario)
+    sc = held_out_scenario(design, scenario)
     xs, ys = sc.reference(np.asarray(sc.timepts, dtype=float))
     return float(np.hypot(np.diff(xs), np.diff(ys)).sum())
 

@@ -174,7 +174,8 @@ def _summary(study, cell_table, dvt, zvr, verd):
               "|---|---|---|---|---|---|"]
     for p in d.plants:
         for c in d.controllers:
-            g = dvt[(dvt["plant"] == p) & (dvt["controller"] == c)]
+            g = dvt[(dvt["plant"] == p) & (dvt["controller"] == c)] \
+                if not dvt.empty else dvt
             if g.empty:
                 continue
             lines.append(
@@ -202,7 +203,7 @@ def _findings(study, dvt, zvr, verd):
     d = study.design
     f3 = format_number
     out = []
-    for p in d.plants:
+    for p in d.plants if not dvt.empty else ():
         g = dvt[dvt["plant"] == p]
         if g.empty:
             continue
@@ -220,7 +221,7 @@ def _findings(study, dvt, zvr, verd):
                        " scenarios: " + ", ".join(
                            f"{display_name(c)} {f3(sums[c])}" for c in ranked)
                        + ".")
-        v = verd[verd["plant"] == p]
+        v = verd[verd["plant"] == p] if not verd.empty else verd
         if not v.empty:
             won = [display_name(r.b) for r in v.itertuples()
                    if r.verdict == "reproduced"]

@@ -8,7 +8,7 @@ how many workers there are):
   training set (:func:`~.design.training_scenarios`: the fold's training
   scenarios, each at ``train_draws`` start poses in the box), kinematic
   plant, the design's h, noise, objective and budget;
-- :class:`TestTask` — one controller on one held-out scenario on one
+- :class:`HeldOutTask` — one controller on one held-out scenario on one
   plant: the M test draws (start pose in the box + a noise seed) of the
   default and of the tuned options, as one ``zfl.run_batch`` (2M rows).
 """
@@ -21,12 +21,12 @@ from ...batch import run_batch
 from ...metrics import METRIC_UNITS
 from ...tuning import tune
 from ..catalog import run_options, step_cost
-from .design import (folds, start_poses, test_noise_seeds,
-                     test_scenario, train_noise_seeds, training_scenarios,
+from .design import (folds, start_poses, eval_noise_seeds,
+                     held_out_scenario, train_noise_seeds, training_scenarios,
                      tune_seed)
 
-__all__ = ["SETTINGS", "TuneTask", "TestTask", "TunedStudy", "run_tuned_study",
-           "tune_tasks", "test_tasks", "path_lengths"]
+__all__ = ["SETTINGS", "TuneTask", "HeldOutTask", "TunedStudy", "run_tuned_study",
+           "tune_tasks", "held_out_tasks", "path_lengths"]
 
 #: Settings of a test run: the controller as shipped, or tuned.
 SETTINGS = ("default", "tuned")
@@ -56,7 +56,7 @@ class TuneTask:
 
 
 @dataclass(frozen=True)
-class TestTask:
+class HeldOutTask:
     """`controller` on held-out scenario `scenario`, plant `plant`: the M
     test draws, with each of `options` (``{setting: options}``)."""
 
@@ -69,10 +69,10 @@ class TestTask:
     def __call__(self):
         d = self.design
         t0 = time.process_time()
-        sc = test_scenario(d, self.scenario)
+        sc = held_out_scenario(d, self.scenario)
         poses = start_poses(d, self.scenario, d.test_draws, "test",
                             self.scenario)
-        seeds = test_noise_seeds(d)
+        seeds = eval_noise_seeds(d)
         settings = [s for s, _ in self.options]
         opts = [o for _, o in self.options]
         m = d.test_draws
@@ -115,18 +115,18 @@ def tune_tasks(design):
     return sorted(tasks, key=lambda t: -step_cost(t.controller))
 
 
-def test_tasks(design, tuned):
-    """Every :class:`TestTask`; `tuned` maps ``(controller, fold)`` to the
+def held_out_tasks(design, tuned):
+    """Every :class:`HeldOutTask`; `tuned` maps ``(controller, fold)`` to the
     tuned options. A reference (untuned) controller runs its defaults."""
     tasks = []
     for plant in design.plants:
         for s in design.scenarios:
             for c in design.controllers:
                 base = run_options(c, "sim")
-                tasks.append(TestTask(design, c, s, plant, (
+                tasks.append(HeldOutTask(design, c, s, plant, (
                     ("default", base), ("tuned", tuned[c, s]))))
             for c in design.references:
-                tasks.append(TestTask(design, c, s, plant, (
+                tasks.append(HeldOutTask(design, c, s, plant, (
                     ("default", run_options(c, "sim")),)))
     return sorted(tasks, key=lambda t: -step_cost(t.controller))
 
@@ -201,7 +201,7 @@ def run_tuned_study(design, *, jobs=1, progress=None):
         for t, (_, sec) in zip(t_tasks, out):
             by_c[t.controller] = by_c.get(t.controller, 0.0) + sec
         tuned = {k: r.options for k, r in tunes.items()}
-        s_tasks = test_tasks(design, tuned)
+        s_tasks = held_out_tasks(design, tuned)
         tested = _map(s_tasks, executor)
         if progress:
             progress(len(s_tasks), len(s_tasks), "testing")
