@@ -243,6 +243,7 @@ def test_cli_smoke(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, message", [
     (["--budget", "0"], "--budget"),
+    (["--train-draws", "x"], "--train-draws"),
     (["--plant", "p3dx"], "both plants"),
     (["--controllers", "nosuch"], "nosuch"),
 ])

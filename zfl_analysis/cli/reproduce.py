@@ -49,7 +49,8 @@ def add_parser(sub):
 
 def command(args):
     """Run the grids and print where the time went; returns the exit status."""
-    if args.tuned or args.budget is not None:
+    if args.tuned or args.budget is not None \
+            or args.train_draws is not None:
         return reproduce_tuned.command(args)
     if args.plant == "p3dx":
         if args.batch_size is not None:

@@ -32,18 +32,23 @@ def add_arguments(p):
     p.add_argument("--budget", type=_budget, metavar="RUNS",
                    help="with --tuned: closed-loop runs of every tuning "
                    f"(default {DEFAULT_BUDGET}; --quick {QUICK['budget']})")
+    p.add_argument("--train-draws", type=_positive, metavar="N",
+                   help="with --tuned: start poses per training scenario "
+                   "(default 2)")
 
 
-def _budget(text):
+def _positive(text):
     try:
         v = int(text)
     except ValueError:
         v = 0
     if v < 1:
         from argparse import ArgumentTypeError
-        raise ArgumentTypeError(f"--budget must be a positive number of "
-                                f"runs, got {text!r}")
+        raise ArgumentTypeError(f"must be a positive integer, got {text!r}")
     return v
+
+
+_budget = _positive
 
 
 def _design(args):
@@ -64,6 +69,8 @@ def _design(args):
         base["budget"] = args.budget
     elif not args.quick:
         base["budget"] = DEFAULT_BUDGET
+    if args.train_draws:
+        base["train_draws"] = args.train_draws
     if args.seeds:
         base["test_draws"] = args.seeds
     elif not args.quick:
@@ -83,8 +90,8 @@ def command(args):
     if args.plant != "unicycle":
         raise UserError("--tuned tests on both plants (kinematic and p3dx); "
                         "leave --plant out")
-    if args.budget and not args.tuned:
-        raise UserError("--budget applies to --tuned")
+    if not args.tuned:
+        raise UserError("--budget and --train-draws apply to --tuned")
     design = _design(args)
     if "p3dx" in design.plants:
         try:

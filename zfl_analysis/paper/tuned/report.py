@@ -93,6 +93,7 @@ def tuned_figure(cell_table, design, *, width=7.16):
     """
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     plants, scen = list(design.plants), list(design.scenarios)
     ctrls = list(design.controllers) + list(design.references)
@@ -118,8 +119,12 @@ def tuned_figure(cell_table, design, *, width=7.16):
                             ls="none", ms=3.5, lw=0.9, capsize=1.5,
                             **style[setting])
             ax.set_yscale("log")
+            ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+            ax.yaxis.set_major_formatter(FuncFormatter(
+                lambda v, _: format_number(v, 2)))
+            ax.yaxis.set_minor_formatter(NullFormatter())
             ax.grid(axis="y", which="major", lw=0.4, color="0.85")
-            ax.tick_params(labelsize=6.5)
+            ax.tick_params(which="both", labelsize=6.5)
             if i == 0:
                 ax.set_title(f"held out: {scenario_title(s)}", fontsize=7.5)
             if j == 0:
