@@ -162,7 +162,8 @@ def _summary(study, cell_table, dvt, zvr, verd):
         "paper's pose, and an independent noise seed), on the kinematic "
         "plant and the MuJoCo Pioneer 3DX (`p3dx`). Method: "
         "`docs/method.md` §18; regenerate: `zfl-analysis reproduce "
-        f"--tuned --budget {d.budget} --seeds {d.test_draws}`.", ""]
+        f"--tuned --budget {d.budget} --train-draws {d.train_draws} "
+        f"--seeds {d.test_draws}`.", ""]
     if d.references:
         lines += ["**Not tuned**: " + ", ".join(
             display_name(c) for c in d.references) + " runs at its default "
