@@ -9,13 +9,16 @@ them). Tiny budgets: these test the structure, not the tuning.
 """
 import csv
 import math
+import re
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
 import zfl_analysis as zfl
+from zfl_analysis import statistics as zst
 from zfl_analysis._numbers import format_value
 from zfl_analysis.cli import main
 from zfl_analysis.paper.claims import rule
@@ -252,3 +255,58 @@ def test_cli_errors_name_the_value(argv, message, tmp_path, capsys):
               + argv)
     assert rc == 2
     assert message in capsys.readouterr().err
+
+
+# ------------------------------------------------ the committed outputs
+COMMITTED = Path(__file__).resolve().parents[1] / "paper_figures" / "tuned"
+
+
+def _committed_design():
+    text = (COMMITTED / "tuned.md").read_text(encoding="utf-8")
+    m = re.search(r"--budget (\d+) --train-draws (\d+) --seeds (\d+)", text)
+    assert m, "tuned.md names its regenerate command"
+    budget, draws, seeds = map(int, m.groups())
+    return TunedDesign(budget=budget, train_draws=draws, test_draws=seeds)
+
+
+def _fresh_rows(design, controller, scenario, plant, setting):
+    from zfl_analysis.paper.catalog import run_options
+    from zfl_analysis.paper.tuned.study import HeldOutTask
+    opts = (run_options(controller, "sim") if setting == "default" else
+            tuned_options(controller, scenario, folder=COMMITTED))
+    rows, _ = HeldOutTask(design, controller, scenario, plant,
+                          ((setting, opts),))()
+    return rows
+
+
+def test_committed_kinematic_runs_are_reproduced_byte_for_byte():
+    # a kinematic loop is well conditioned: the same 6-digit text
+    d = _committed_design()
+    committed = list(csv.reader((COMMITTED / "test_runs.csv").open(
+        encoding="utf-8")))
+    header, body = committed[0], committed[1:]
+    for setting in ("default", "tuned"):
+        fresh = _fresh_rows(d, "fl1", "line", "unicycle", setting)
+        want = [r for r in body if r[:4] == ["unicycle", "line", "fl1",
+                                             setting]]
+        assert len(want) == d.test_draws
+        for row, line in zip(fresh, want):
+            for col in ("IAE_D", "IAE_xy", "path", "x0", "theta0"):
+                assert format_value(row[col]) == line[header.index(col)], col
+
+
+def test_committed_physics_summary_is_within_its_interval():
+    # p3dx loops are not byte-reproducible across machines (issue 13,
+    # item 10); the committed cell mean must lie in the interval of a
+    # fresh run of the same draws
+    d = _committed_design()
+    cells_csv = pd.read_csv(COMMITTED / "cells.csv")
+    for c, s in (("zfl", "line"), ("fl1", "line")):
+        fresh = pd.DataFrame(_fresh_rows(d, c, s, "p3dx", "default"))
+        mean, half = zst.mean_ci(fresh["IAE_D"].to_numpy(float))
+        cell = cells_csv[(cells_csv["plant"] == "p3dx")
+                         & (cells_csv["scenario"] == s)
+                         & (cells_csv["controller"] == c)
+                         & (cells_csv["setting"] == "default")]
+        assert len(cell) == 1
+        assert abs(cell["mean"].iloc[0] - mean) <= half, (c, s)

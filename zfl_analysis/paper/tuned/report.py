@@ -139,8 +139,8 @@ def tuned_figure(cell_table, design, *, width=7.16):
     fig.legend(handles=handles, loc="outside upper center", ncols=2,
                fontsize=7, frameon=False)
     if design.references:
-        fig.text(0.5, 0.0, "* untuned reference (default options only); "
-                 "† not in the paper", ha="center", va="bottom", fontsize=6.5)
+        fig.supxlabel("* untuned reference (default options only); "
+                      "† not in the paper", fontsize=6.5)
     return fig
 
 
@@ -167,8 +167,8 @@ def _summary(study, cell_table, dvt, zvr, verd):
     if d.references:
         lines += ["**Not tuned**: " + ", ".join(
             display_name(c) for c in d.references) + " runs at its default "
-            "options (one run costs ~50× a fuzzy controller's; tuning it "
-            "at this budget does not fit the study's time): it is marked "
+            "options (one run costs 10–90× another controller's; tuning it "
+            "at the final budget does not fit the study's time): it is marked "
             "*untuned* in every table.", ""]
     lines += ["## Tuning: default vs tuned on the held-out scenario", "",
               f"Σ over the held-out scenarios of the mean {d.objective} "
@@ -229,15 +229,15 @@ def _findings(study, dvt, zvr, verd):
                        + ".")
         v = verd[verd["plant"] == p] if not verd.empty else verd
         if not v.empty:
-            won = [display_name(r.b) for r in v.itertuples()
-                   if r.verdict == "reproduced"]
-            lost = [display_name(r.b) for r in v.itertuples()
-                    if r.rival_lower > r.zfl_lower]
-            out.append("  Tuned Z-FL is established lower than "
-                       + (", ".join(won) if won else "no rival")
-                       + " on every held-out scenario; the rival is "
-                       "established lower more often than Z-FL against "
-                       + (", ".join(lost) if lost else "none") + ".")
+            parts = [f"{display_name(r.b)}"
+                     f"{'' if r.b_tuned else UNTUNED_MARK}: Z-FL lower in "
+                     f"{r.zfl_lower}, the rival lower in {r.rival_lower}, "
+                     f"neither in {r.counted - r.zfl_lower - r.rival_lower}"
+                     f" of {r.counted} ({r.verdict})"
+                     for r in v.itertuples()]
+            out.append("  Tuned Z-FL against each rival on the held-out "
+                       "scenarios (established by the rule): "
+                       + "; ".join(parts) + ".")
     if d.budget < 2000:
         out.append(f"- The budget ({d.budget} runs) is small: "
                    "differential evolution ran few generations, so *tuned* "
