@@ -59,8 +59,88 @@ def _headline(ctx, metrics=("IAE_D", "IAE_xy", "RMSE_D")):
     return lines
 
 
-def write_markdown(path, results, ctx):
-    """``claims.md``: a verdict table, then every claim with its statistic."""
+def findings_lines(results, ctx, robustness=None):
+    """A short, generated "What the reproduction finds" for the index of
+    the output folder: the verdicts by label, each reproduced or mixed
+    claim with its robustness, and where the details are.
+
+    Parameters
+    ----------
+    results : list of ClaimResult
+    ctx : Context
+    robustness : dict of str -> str, optional
+        As :func:`write_markdown`.
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
+    by_verdict = {}
+    for r in results:
+        by_verdict.setdefault(r.verdict, []).append(r)
+    rob = robustness or {}
+    lines = ["## What the reproduction finds", "",
+             "The paper publishes no numbers (its results are bar charts "
+             "and sentences) and no membership-function parameters, so "
+             f"what is tested is each of its {len(results)} claims, read as "
+             "comparisons that can fail (`claims.md`: a difference of at "
+             f"least {100 * MARGIN:.0f} % and, with noise, a Holm-adjusted "
+             "p < 0.05; comparisons equal by construction are untestable, "
+             "those between controllers that do not track uninformative; "
+             "neither counts).", "",
+             "Verdicts with the shipped settings: "
+             + "; ".join(f"{v} {len(rs)}" for v, rs in
+                         sorted(by_verdict.items())) + "."]
+    for verdict in ("reproduced", "mixed"):
+        for r in by_verdict.get(verdict, ()):
+            extra = f"; {rob[r.claim.id]}" if r.claim.id in rob else ""
+            quote = r.claim.text if len(r.claim.text) < 90 else (
+                r.claim.text[:87].rsplit(" ", 1)[0] + " …")
+            lines.append(f"- {verdict}: **{r.claim.id}** “{quote}” — "
+                         f"{r.holds}/{r.total} comparisons hold{extra}")
+    if robustness is not None:
+        never = [r.claim.id for r in results
+                 if rob.get(r.claim.id, "").startswith("reproduced in 0 ")]
+        lines += ["", f"Over the settings of `sensitivity/` (what the paper "
+                  f"leaves open, one change at a time), {len(never)} of "
+                  f"{len(results)} claims are reproduced in none."]
+    lines += ["", "Where Z-FL wins and where it does not, per rival: the "
+              "table at the top of `claims.md`; the physics plant: "
+              "`p3dx_*`; tuned under one budget: `tuned/` (when "
+              "present).", ""]
+    return lines
+
+
+def robustness_note(robustness):
+    """The sentence above the verdict table that says where the
+    robustness column comes from."""
+    if robustness is None:
+        return ("*Robustness* (in how many settings of the sensitivity "
+                "sweep a verdict is reproduced): not available — run "
+                "`zfl-analysis sensitivity` into `sensitivity/` beside "
+                "this file, then `reproduce` again.")
+    return ("*Robustness*: in how many of the settings of the sensitivity "
+            "sweep (`sensitivity/sensitivity.md`: core shapes, p, "
+            "interpolation, ω_max, h, the plant; one change at a time) "
+            "where the claim can be judged it is reproduced — read from "
+            "`sensitivity/verdicts.csv`, written by `zfl-analysis "
+            "sensitivity`.")
+
+
+def write_markdown(path, results, ctx, robustness=None):
+    """``claims.md``: a verdict table, then every claim with its statistic.
+
+    Parameters
+    ----------
+    path : str or Path
+    results : list of ClaimResult
+    ctx : Context
+    robustness : dict of str -> str, optional
+        Claim id -> its robustness over the sensitivity sweep
+        (:func:`~.robustness.read_robustness`); without it the column says
+        that the sweep was not run.
+    """
     missing = [c for c in PAPER_FOUR if c not in ctx.controllers]
     counts = {}
     for r in results:
@@ -109,14 +189,17 @@ def write_markdown(path, results, ctx):
     lines += _headline(ctx)
     lines += ["Verdicts: " + ", ".join(f"{v} {n}" for v, n in
                                        sorted(counts.items())) + ".", "",
-              "| claim | paper says | verdict | holds | left out (∅ / ○) |",
-              "|---|---|---|---:|---:|"]
+              robustness_note(robustness), "",
+              "| claim | paper says | verdict | holds | left out (∅ / ○) "
+              "| robustness |",
+              "|---|---|---|---:|---:|---|"]
     for r in results:
         quote = r.claim.text if len(r.claim.text) < 110 else (
             r.claim.text[:107].rsplit(" ", 1)[0] + " …")
         lines.append(f"| [{r.claim.id}](#{r.claim.id.lower().replace('.', '')})"
                      f" | {quote} | **{r.verdict}** | {r.holds}/{r.total} | "
-                     f"{r.untestable} / {r.uninformative} |")
+                     f"{r.untestable} / {r.uninformative} | "
+                     f"{(robustness or {}).get(r.claim.id, '–')} |")
     lines.append("")
     for r in results:
         c = r.claim
