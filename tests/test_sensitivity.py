@@ -110,3 +110,26 @@ def test_written_outputs(tmp_path):
                                        "verdict_map.png", "verdict_map.svg"}
     back = pd.read_csv(tmp_path / "verdicts.csv")
     assert list(back["verdict"]) == list(res.verdicts["verdict"])
+
+
+def test_the_tuned_setting_reads_the_tuned_study(tmp_path):
+    import shutil
+    from zfl_analysis.paper.sensitivity import default_settings, tuned_setting
+    from zfl_analysis.paper.tuned import tuned_options
+    assert tuned_setting(folder=tmp_path) is None           # no study yet
+    assert default_settings(folder=tmp_path) == SETTINGS
+    src = pytest.importorskip("zfl_analysis.paper.tuned.options").DEFAULT_FOLDER
+    if not (src / "parameters.csv").is_file():
+        pytest.skip("no committed tuned study")
+    shutil.copy(src / "parameters.csv", tmp_path / "parameters.csv")
+    tuned = tuned_setting(folder=tmp_path)
+    assert tuned.name == "tuned" and default_settings(tmp_path)[-1] == tuned
+    # the tuned options reach exactly their controller, on both grids
+    want = tuned_options("fl1", folder=tmp_path)
+    assert want                                       # something is tuned
+    for cfg in ("sim", "real_robot"):
+        got = tuned.options_for("fl1", cfg)
+        assert got == want
+    assert tuned.options_for("zfl", "sim") == tuned_options(
+        "zfl", folder=tmp_path)
+    assert tuned.options_for("kanayama", "sim") == {}   # not a paper four

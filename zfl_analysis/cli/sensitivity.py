@@ -1,6 +1,6 @@
 """``zfl-analysis sensitivity``: every verdict under what the paper leaves open."""
-from ..paper.sensitivity import (SETTINGS, run_sensitivity, setting,
-                                 write_sensitivity)
+from ..paper.sensitivity import (SETTINGS, default_settings,
+                                 run_sensitivity, setting, write_sensitivity)
 from .common import UserError, name_list, positive_int
 
 __all__ = ["add_parser", "command"]
@@ -10,10 +10,11 @@ def add_parser(sub):
     """Add ``sensitivity`` to the subparsers `sub`."""
     s = sub.add_parser("sensitivity", help="judge every claim again under "
                        "the settings the paper leaves open (cores, p, "
-                       "omega_max, h)")
+                       "omega_max, h, the plant, tuned parameters)")
     s.add_argument("--settings", type=name_list, metavar="NAME,...",
                    help="settings to run (default all: "
-                   + ", ".join(x.name for x in SETTINGS) + ")")
+                   + ", ".join(x.name for x in SETTINGS)
+                   + ", and tuned when paper_figures/tuned exists)")
     s.add_argument("--seeds", type=positive_int, default=10,
                    help="seeds per noisy level (default 10)")
     s.add_argument("--jobs", type=positive_int, default=1,
@@ -28,7 +29,7 @@ def command(args):
     """Run the sweep and write it; returns the exit status."""
     try:
         chosen = (tuple(setting(n) for n in args.settings) if args.settings
-                  else SETTINGS)
+                  else default_settings())
     except ValueError as exc:
         raise UserError(str(exc)) from None
     res = run_sensitivity(chosen, seeds=args.seeds, jobs=args.jobs,

@@ -10,7 +10,8 @@ from dataclasses import dataclass
 
 from ...systems.controllers import controller_spec
 
-__all__ = ["Setting", "SETTINGS", "setting"]
+__all__ = ["Setting", "SETTINGS", "setting", "tuned_setting",
+           "default_settings"]
 
 
 @dataclass(frozen=True)
@@ -80,11 +81,56 @@ SETTINGS = (
 )
 
 
+def tuned_setting(controllers=("zfl", "fl1", "fl2", "flpid"), folder=None):
+    """The "tuned" setting: each controller with its parameters tuned on
+    all five scenarios under the study's one budget
+    (:func:`zfl_analysis.paper.tuned.tuned_options`, fold ``"all"``).
+
+    Parameters
+    ----------
+    controllers : sequence of str
+        Default the paper's four.
+    folder : path, optional
+        The tuned study's folder (default the committed
+        ``paper_figures/tuned``).
+
+    Returns
+    -------
+    Setting or None
+        None when the study's parameters do not exist (not run yet).
+
+    Raises
+    ------
+    ValueError
+        When the file lacks a controller (naming it and the file).
+    """
+    from ..tuned import tuned_options
+    try:
+        per = tuple((c, tuple(sorted(tuned_options(c, folder=folder)
+                                     .items())))
+                    for c in controllers)
+    except FileNotFoundError:
+        return None
+    return Setting("tuned", "tuning", per_controller=per,
+                   note="each fuzzy controller with the parameters the "
+                        "tuned study (`tuned/`) found on all five scenarios "
+                        "(kinematic, h = 0.05 s, one budget of closed-loop "
+                        "runs each), applied to both grids: at h = 1 s "
+                        "they are not retuned.")
+
+
+def default_settings(folder=None):
+    """:data:`SETTINGS`, then :func:`tuned_setting` when the tuned study's
+    parameters exist."""
+    tuned = tuned_setting(folder=folder)
+    return SETTINGS + ((tuned,) if tuned is not None else ())
+
+
 def setting(name):
-    """The setting of :data:`SETTINGS` called `name` (ValueError listing
-    the known ones)."""
-    for s in SETTINGS:
+    """The setting of :func:`default_settings` called `name` (ValueError
+    listing the known ones)."""
+    for s in default_settings():
         if s.name == name:
             return s
     raise ValueError(f"unknown setting {name!r}; known: "
-                     + ", ".join(repr(s.name) for s in SETTINGS))
+                     + ", ".join(repr(s.name) for s in default_settings()))
