@@ -310,3 +310,26 @@ def test_committed_physics_summary_is_within_its_interval():
                          & (cells_csv["setting"] == "default")]
         assert len(cell) == 1
         assert abs(cell["mean"].iloc[0] - mean) <= half, (c, s)
+
+
+def test_tasks_are_counted_as_they_end_and_returned_in_order():
+    import functools
+    from concurrent.futures import ProcessPoolExecutor
+    from zfl_analysis.paper.tuned.study import _map
+
+    class Count:
+        def __init__(self):
+            self.n = 0
+
+        def update(self, n=1, what=""):
+            self.n += n
+
+    tasks = [functools.partial(pow, 2, k) for k in range(6)]
+    for executor in (None, ProcessPoolExecutor(2)):
+        bar = Count()
+        try:
+            assert _map(tasks, executor, bar) == [2 ** k for k in range(6)]
+        finally:
+            if executor is not None:
+                executor.shutdown()
+        assert bar.n == 6

@@ -100,7 +100,8 @@ def command(args):
             raise UserError(str(exc)) from None
     t0 = time.perf_counter()
     study = run_tuned_study(
-        design, jobs=args.jobs or len(os.sched_getaffinity(0)))
+        design, jobs=args.jobs or len(os.sched_getaffinity(0)),
+        progress=True)
     files = write_tuned(study, Path(args.out) / "tuned")
     cpu = study.cpu_seconds
     print(f"tuned comparison: {len(study.tunes)} tunings of {design.budget} "

@@ -21,6 +21,7 @@ from ...batch import run_batch
 from ...metrics import METRIC_UNITS
 from ...tuning import tune
 from ..catalog import run_options, step_cost
+from ..reproduce.runner import make_progress
 from .design import (folds, start_poses, eval_noise_seeds,
                      held_out_scenario, train_noise_seeds, training_scenarios,
                      tune_seed)
@@ -159,10 +160,30 @@ class TunedStudy:
     cpu_seconds: dict
 
 
-def _map(tasks, executor):
+def _what(task):
+    """A task's label for the progress bar."""
+    return " ".join(str(getattr(task, k)) for k in ("controller", "fold",
+                                                    "plant", "scenario")
+                    if hasattr(task, k))
+
+
+def _map(tasks, executor, bar=None):
+    """Results of `tasks` in their order; `bar` (a progress object) counts
+    each task as it ends, in whatever order the workers finish."""
     if executor is None:
-        return [t() for t in tasks]
-    return list(executor.map(_call, tasks))
+        out = []
+        for t in tasks:
+            out.append(t())
+            if bar is not None:
+                bar.update(1, _what(t))
+        return out
+    from concurrent.futures import as_completed
+    futures = {executor.submit(_call, t): t for t in tasks}
+    for f in as_completed(futures):
+        f.result()                      # a failure ends the study here
+        if bar is not None:
+            bar.update(1, _what(futures[f]))
+    return [f.result() for f in futures]
 
 
 def run_tuned_study(design, *, jobs=1, progress=None):
@@ -175,8 +196,9 @@ def run_tuned_study(design, *, jobs=1, progress=None):
     jobs : int, default 1
         Local worker processes (1: in this process). The result does not
         depend on it.
-    progress : callable, optional
-        ``progress(done, total, what)`` after each task.
+    progress : bool or progress object, optional
+        True: a progress bar (count and ETA) over the tunings, then one
+        over the test runs (:func:`~..reproduce.runner.make_progress`).
 
     Returns
     -------
@@ -193,18 +215,20 @@ def run_tuned_study(design, *, jobs=1, progress=None):
     executor = ProcessPoolExecutor(jobs) if jobs > 1 else None
     try:
         t_tasks = tune_tasks(design)
-        out = _map(t_tasks, executor)
-        if progress:
-            progress(len(t_tasks), len(t_tasks), "tuning")
+        bar = make_progress(progress, len(t_tasks), label="tunings")
+        out = _map(t_tasks, executor, bar)
+        if bar is not None:
+            bar.close()
         tunes = {(t.controller, t.fold): r for t, (r, _) in zip(t_tasks, out)}
         by_c = {}
         for t, (_, sec) in zip(t_tasks, out):
             by_c[t.controller] = by_c.get(t.controller, 0.0) + sec
         tuned = {k: r.options for k, r in tunes.items()}
         s_tasks = held_out_tasks(design, tuned)
-        tested = _map(s_tasks, executor)
-        if progress:
-            progress(len(s_tasks), len(s_tasks), "testing")
+        bar = make_progress(progress, len(s_tasks), label="test batches")
+        tested = _map(s_tasks, executor, bar)
+        if bar is not None:
+            bar.close()
     finally:
         if executor is not None:
             executor.shutdown()
