@@ -122,7 +122,8 @@ def robustness_note(robustness):
                 "this file, then `reproduce` again.")
     return ("*Robustness*: in how many of the settings of the sensitivity "
             "sweep (`sensitivity/sensitivity.md`: core shapes, p, "
-            "interpolation, ω_max, h, the plant; one change at a time) "
+            "interpolation, ω_max, h, the plant, tuned parameters; one "
+            "change at a time) "
             "where the claim can be judged it is reproduced — read from "
             "`sensitivity/verdicts.csv`, written by `zfl-analysis "
             "sensitivity`.")
