@@ -116,9 +116,9 @@ def test_the_tuned_setting_reads_the_tuned_study(tmp_path):
     import shutil
     from zfl_analysis.paper.sensitivity import default_settings, tuned_setting
     from zfl_analysis.paper.tuned import tuned_options
+    from zfl_analysis.paper.tuned.options import DEFAULT_FOLDER as src
     assert tuned_setting(folder=tmp_path) is None           # no study yet
     assert default_settings(folder=tmp_path) == SETTINGS
-    src = pytest.importorskip("zfl_analysis.paper.tuned.options").DEFAULT_FOLDER
     if not (src / "parameters.csv").is_file():
         pytest.skip("no committed tuned study")
     shutil.copy(src / "parameters.csv", tmp_path / "parameters.csv")

@@ -73,7 +73,7 @@ def run_tasks_batched(tasks):
         # One loop: the per-run fused simulator gives the same run (a
         # batch's rows equal zfl.run) at 1/3-1/5 of the lock-step
         # path's fixed cost per step (measured: circle, fl1 0.05 vs
-        # 0.32 s, zfl 0.11 vs 0.41 s); the grid's noise-free cells are
+        # 0.32 s, zfl 0.11 vs 0.41 s); the omega_max ablation's runs are
         # such groups.
         return [run_task(tasks[0])]
     start, cpu = time.perf_counter(), time.process_time()

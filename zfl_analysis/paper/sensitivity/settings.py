@@ -9,6 +9,7 @@ keeps its 1 s link), or run keywords of both grids (the plant).
 from dataclasses import dataclass
 
 from ...systems.controllers import controller_spec
+from ..catalog import paper_controllers
 
 __all__ = ["Setting", "SETTINGS", "setting", "tuned_setting",
            "default_settings"]
@@ -81,15 +82,15 @@ SETTINGS = (
 )
 
 
-def tuned_setting(controllers=("zfl", "fl1", "fl2", "flpid"), folder=None):
+def tuned_setting(controllers=None, folder=None):
     """The "tuned" setting: each controller with its parameters tuned on
     all five scenarios under the study's one budget
     (:func:`zfl_analysis.paper.tuned.tuned_options`, fold ``"all"``).
 
     Parameters
     ----------
-    controllers : sequence of str
-        Default the paper's four.
+    controllers : sequence of str, optional
+        Default the paper's four (:func:`~..catalog.paper_controllers`).
     folder : path, optional
         The tuned study's folder (default the committed
         ``paper_figures/tuned``).
@@ -105,6 +106,8 @@ def tuned_setting(controllers=("zfl", "fl1", "fl2", "flpid"), folder=None):
         When the file lacks a controller (naming it and the file).
     """
     from ..tuned import tuned_options
+    if controllers is None:
+        controllers = paper_controllers()
     try:
         per = tuple((c, tuple(sorted(tuned_options(c, folder=folder)
                                      .items())))
