@@ -22,6 +22,7 @@ from ._checks import (YAW_RATE_LIMIT, as_finite_array, as_real, check_choice,
 from ._params import ParamCheck, RuntimeParams
 from .fuzzy import SugenoInference, ZFLInference, load_rule_base
 from .fuzzy.reshape import core_warp_key, with_warped_cores
+from .fuzzy.sparse import fill_gaps, is_complete
 from .fuzzy.type2 import IntervalType2Inference, check_fou
 from .fuzzy.type_reduction import TYPE_REDUCERS
 from .signals import TRACKING_ERROR as TRACKING_INPUTS
@@ -51,6 +52,11 @@ P_MAX = 25.0
 #: cache): one tuning population (at most 10 per tuned dimension, 40 for
 #: fl2) over all its training scenarios is built once.
 VARIANTS_KEPT = 64
+#: What a map does with the absent cells of a sparse rule base
+#: (``fuzzy_map(gaps=)``, docs/method.md §5b): ``"interpolate"`` from the
+#: rules that exist (Z-FL only) or ``"fill"`` them from their neighbours
+#: first (:func:`~zfl_analysis.fuzzy.sparse.fill_gaps`).
+GAPS = ("interpolate", "fill")
 #: Fuzzy maps known to :func:`fuzzy_map`.
 FUZZY_MAPS = ("zfl", "fl1", "fl2")
 _UNIT_FACTORS = {"deg": 180.0 / math.pi, "rad": 1.0, "m": 1.0, "": 1.0}
@@ -317,7 +323,8 @@ class FuzzyMap:
 
 def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
               observation_reliability="U", type_reducer="km", fou_shrink=0.25,
-              lower_height=0.5, interpolation="shepard", core_warp=None):
+              lower_height=0.5, interpolation="shepard", core_warp=None,
+              gaps=None):
     """Build a fuzzy map by name.
 
     Parameters
@@ -363,6 +370,15 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
         :func:`~zfl_analysis.fuzzy.reshape.core_warp_key`), so that a
         lock-step batch of loops with different warps is one group
         (docs/method.md §16).
+    gaps : {"interpolate", "fill"}, optional
+        A sparse rule base (absent cells, docs/method.md §5b):
+        ``"interpolate"`` evaluates the rules that exist (Z-FL only, its
+        default); ``"fill"`` completes the table first with
+        :func:`~zfl_analysis.fuzzy.sparse.fill_gaps` (each absent cell
+        from its neighbours, the least reliable consequent reliability):
+        the only choice, and the default, of ``fl1`` and ``fl2``, whose
+        products of grades are 0 where only absent rules would fire. No
+        effect on a complete rule base.
 
     Returns
     -------
@@ -387,6 +403,16 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
             f"{tuple(rule_base.input_names)}; a tracking map takes "
             f"{TRACKING_INPUTS} in this order: declare [inputs.D] before "
             "[inputs.phi_e] (and no other input)")
+    if gaps is None:
+        gaps = "interpolate" if name == "zfl" else "fill"
+    check_choice(gaps, "gaps", GAPS)
+    if name != "zfl" and gaps != "fill":
+        raise ValueError(f"gaps={gaps!r}: the {name!r} map cannot "
+                         "interpolate over absent rules (its grades multiply "
+                         "to 0 there); use gaps='fill'")
+    sparse = not is_complete(rule_base)
+    if gaps == "fill" and sparse:
+        rule_base = fill_gaps(rule_base)
     warp = core_warp_key(core_warp)
     base = rule_base                # unwarped: what a variant warps anew
     if warp is not None:
@@ -411,6 +437,8 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
             "loaded with; a loaded RuleBase keeps its scale: pass "
             "rule_base.rescaled(omega_max=...) or the file name")
     params = {"omega_max": recorded, "rule_base": rule_base.source}
+    if sparse:
+        params["gaps"] = gaps
     settings = {}
     if "omega_max" in scales:
         settings["omega_max"] = recorded
@@ -446,7 +474,7 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
     options = dict(p=p, observation_reliability=observation_reliability,
                    type_reducer=type_reducer, fou_shrink=fou_shrink,
                    lower_height=lower_height, interpolation=interpolation,
-                   core_warp=warp)
+                   core_warp=warp, gaps=gaps)
 
     def rebuild(**changed):
         """The map for other settings, as fuzzy_map builds it."""

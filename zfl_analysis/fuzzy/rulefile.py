@@ -23,7 +23,8 @@ from .rulefile_source import read_source
 from .sets import gmir
 from .variables import LinguisticVariable, OutputVariable
 
-__all__ = ["load_rule_base", "default_rule_base_path", "INPUT_UNITS"]
+__all__ = ["load_rule_base", "default_rule_base_path", "INPUT_UNITS",
+           "MISSING", "MISSING_CELL"]
 
 #: Units an input may declare (the fuzzy maps convert signals from rad/m).
 INPUT_UNITS = ("m", "rad", "deg", "")
@@ -32,7 +33,12 @@ _META = ("name", "description", "source", "author", "version", "notes")
 _INPUT = ("description", "unit", "reliability", "singletons", "terms")
 _OUTPUT = ("description", "unit", "scale", "bound", "clip", "singletons",
            "terms")
-_RULES = ("rows", "columns", "outputs", "consequent_reliability", "table")
+_RULES = ("rows", "columns", "outputs", "consequent_reliability", "missing",
+          "table")
+#: Values of ``[rules] missing``: refuse (default) or allow absent cells.
+MISSING = ("error", "allow")
+#: The cell of an absent rule in a table (under ``missing = "allow"``).
+MISSING_CELL = "-"
 
 
 def default_rule_base_path():
@@ -237,6 +243,12 @@ def _read_rule_table(ck, rules, inputs, outputs, reliability, name, path):
     default_rel = _known_reliability(
         ck, reliability, rules.get("consequent_reliability", "U"),
         keys + ("consequent_reliability",), "[rules] consequent_reliability")
+    missing = ck.string(rules.get("missing", "error"), keys + ("missing",),
+                        "[rules] missing")
+    if missing not in MISSING:
+        ck.fail(keys + ("missing",), f"[rules] missing = {show(missing)} "
+                                     "must be one of "
+                                     + ", ".join(map(repr, MISSING)))
     table = ck.string(rules["table"], keys + ("table",), "[rules] table")
     lines = ck.string_lines(keys + ("table",), table)
     if not lines:
@@ -281,6 +293,13 @@ def _read_rule_table(ck, rules, inputs, outputs, reliability, name, path):
         r = row_var.term_index(label)
         for col_term, c, cell in zip(header, cols, cells):
             rule = f"rule ({row_var.name}={label}, {col_var.name}={col_term})"
+            if cell == MISSING_CELL:
+                if missing != "allow":
+                    ck.fail(None, f"{rule}: cell {MISSING_CELL!r} marks a "
+                                  "missing rule; declare missing = "
+                                  '"allow" in [rules] to allow missing '
+                                  "cells", where)
+                continue
             parts = cell.split(",")
             if len(parts) != len(outputs):
                 ck.fail(None, f"{rule}: cell {show(cell)} must give "
@@ -312,6 +331,9 @@ def _read_rule_table(ck, rules, inputs, outputs, reliability, name, path):
         ck.fail(keys + ("table",),
                 f"table: no row for {row_var.name} term(s) "
                 + ", ".join(missing) + " (missing rules)")
+    if not ante:
+        ck.fail(keys + ("table",), f"table: every cell is {MISSING_CELL!r};"
+                                   " a rule base needs at least one rule")
     return RuleBase(
         tuple(inputs), tuple(outputs), np.array(ante), np.array(cons),
         reliability, np.array(ante_rel, dtype=object),

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .rulefile import MISSING_CELL
 from .rules import RuleBaseError
 from .sets import gmir
 
@@ -48,7 +49,8 @@ def rule_base_toml(rule_base, *, header=None):
     rule_base : RuleBase
         Two inputs (the table's columns and rows: the first input is
         written as the columns, as in the paper's Table 1), every rule of
-        the grid present once, one antecedent reliability per input.
+        the grid at most once (absent cells are written ``-``, with
+        ``missing = "allow"``), one antecedent reliability per input.
     header : str, optional
         Comment lines written at the top (e.g. how the rule base was made).
 
@@ -60,7 +62,7 @@ def rule_base_toml(rule_base, *, header=None):
     ------
     RuleBaseError
         For a rule base the format cannot express: not two inputs, a rule
-        missing or repeated, antecedent reliabilities that differ between
+        repeated, antecedent reliabilities that differ between
         the terms of one input.
     """
     rb = rule_base
@@ -75,10 +77,9 @@ def rule_base_toml(rule_base, *, header=None):
                                 f"{col.term_names[a]}, {row.name}="
                                 f"{row.term_names[b]}) appears twice")
         cells[int(b), int(a)] = i
-    if len(cells) != col.n_terms * row.n_terms:
-        raise RuleBaseError(f"{rb.source}: {len(cells)} rules for a "
-                            f"{row.n_terms} x {col.n_terms} table; a rule "
-                            "file lists every cell")
+    # a sparse rule base writes its absent cells as "-" under
+    # missing = "allow" (docs/method.md §2, "Rule files")
+    sparse = len(cells) != col.n_terms * row.n_terms
     lines = [f"# {line}" for line in (header or "").splitlines()]
     lines += ["[meta]", f"name = {_str(rb.name)}", "", "[reliability]"]
     lines += [f"{k} = {_tri(v)}" for k, v in rb.reliability.items()]
@@ -130,7 +131,10 @@ def rule_base_toml(rule_base, *, header=None):
     for b in range(row.n_terms):
         cells_b = []
         for a in range(col.n_terms):
-            i = cells[b, a]
+            i = cells.get((b, a))
+            if i is None:
+                cells_b.append(MISSING_CELL)
+                continue
             parts = []
             for j, out in enumerate(rb.outputs):
                 term = out.term_names[cons[i, j]]
@@ -143,8 +147,10 @@ def rule_base_toml(rule_base, *, header=None):
     lines += ["", "[rules]", f"rows = {_str(row.name)}",
               f"columns = {_str(col.name)}",
               "outputs = [" + ", ".join(_str(o.name) for o in rb.outputs)
-              + "]", f"consequent_reliability = {_str(default)}",
-              'table = """',
+              + "]", f"consequent_reliability = {_str(default)}"]
+    if sparse:
+        lines.append('missing = "allow"')
+    lines += ['table = """',
               " " * (label_w + 3) + "  ".join(
                   f"{t:<{width}}" for t in col.term_names).rstrip()]
     for label, cells_b in table:

@@ -244,11 +244,23 @@ class ZFLInference:
         self.alphas = np.asarray(alphas, dtype=float)
         self._inputs = [_InputDistances(v, self.alphas)
                         for v in rule_base.inputs]
-        r_obs = rule_base.reliability[observation_reliability]
-        d_rel = alpha_cut_distance(
-            r_obs, rule_base.antecedent_reliability_triangles(), self.alphas)
-        self.reliability_distance = np.sqrt((d_rel ** 2).sum(axis=1))  # (n,)
-        self._no_rel_distance = not np.any(self.reliability_distance)
+        # d_i(R*) of eq. 14 for every reliability term R* the observation
+        # can have, once: the reliability path (an observation whose R*
+        # follows the measurement, docs/method.md §5c) is then a look-up
+        ante_rel = rule_base.antecedent_reliability_triangles()
+        self.reliability_distances = {}
+        for term, r_obs in rule_base.reliability.items():
+            d_rel = alpha_cut_distance(r_obs, ante_rel, self.alphas)
+            dist = np.sqrt((d_rel ** 2).sum(axis=1))                # (n,)
+            dist.setflags(write=False)
+            self.reliability_distances[term] = (dist, not np.any(dist))
+        self.observation_reliability = observation_reliability
+        self.reliability_distance, self._no_rel_distance = \
+            self.reliability_distances[observation_reliability]
+        # a sparse table (docs/method.md §5b): Kóczy–Hirota's flanking
+        # rules may all be absent; such an observation uses every rule
+        sizes = [v.n_terms for v in rule_base.inputs]
+        self._complete = rule_base.n_rules == int(np.prod(sizes))
         n_out = len(rule_base.outputs)
         self._n_out = n_out
         # one product gives sum f P(B), sum f P(R) and sum f for all outputs
@@ -288,7 +300,7 @@ class ZFLInference:
         """Normalised rule weights f_i / sum f, shape (N, n)."""
         f = self._weights_from_delta(self.rule_distances(X, exact))
         if self.rules == "flanking":
-            f = f * self.flanking(X).T
+            f = f * self._flanking_rules(X).T
         return f / f.sum(axis=1, keepdims=True)
 
     def flanking(self, X):
@@ -308,6 +320,15 @@ class ZFLInference:
             mask &= (a == k[None, :]) | (a == k[None, :] + 1)
         return mask
 
+    def _flanking_rules(self, X):
+        """:meth:`flanking`, except that an observation none of whose
+        flanking rules exists (a sparse table, docs/method.md §5b) gets
+        every rule: the average of eq. 13 over all present rules."""
+        mask = self.flanking(X)
+        if not self._complete:
+            mask[:, ~mask.any(axis=0)] = True
+        return mask
+
     def _weights_from_delta(self, delta):
         tol = EXACT_MATCH_TOL
         f = np.maximum(delta, tol) ** -self.p
@@ -317,7 +338,7 @@ class ZFLInference:
         return f
 
     # ------------------------------------------------------------ inference
-    def _weights_t(self, d, out=None):
+    def _weights_t(self, d, out=None, rel=None):
         """Un-normalised rule weights, observation-last.
 
         Parameters
@@ -326,13 +347,19 @@ class ZFLInference:
             Per-input distances to every term.
         out : ndarray, shape (n, N), optional
             Buffer for the result (grid rule bases only).
+        rel : tuple, optional
+            ``(d_i(R*) (n,), all zero)`` of the observation's reliability
+            term (:attr:`reliability_distances`); default the engine's
+            ``observation_reliability``.
 
         Returns
         -------
         ndarray, shape (n, N)
         """
         eps_sq = self._eps_sq
-        if self._grid is not None and self._no_rel_distance:
+        rel_distance, no_rel_distance = rel or (self.reliability_distance,
+                                                self._no_rel_distance)
+        if self._grid is not None and no_rel_distance:
             a, b = self._grid
             A, B = d[a] * d[a], d[b] * d[b]
             n_obs = A.shape[1]
@@ -349,13 +376,13 @@ class ZFLInference:
                 f[:, hit] = q_hit <= eps_sq
             return f
         q = sum(dj[a] ** 2 for dj, a in zip(d, self._antecedents))
-        if self._no_rel_distance:
+        if no_rel_distance:
             hit = q.min(axis=0) <= eps_sq
             f = self._inverse_power(q.copy())
             if hit.any():
                 f[:, hit] = q[:, hit] <= eps_sq
             return f
-        delta = np.sqrt(q) + self.reliability_distance[:, None]
+        delta = np.sqrt(q) + rel_distance[:, None]
         return self._weights_from_delta(delta.T).T
 
 
@@ -388,7 +415,7 @@ class ZFLInference:
         # core is busy (the (2p+1, n) @ (n, N) form did)
         return self._chunked(X, lambda f, moments: f.T @ moments)
 
-    def evaluate_rows(self, X):
+    def evaluate_rows(self, X, reliability=None):
         """As :meth:`__call__`, but each row bit-identical to :meth:`evaluate_one`.
 
         The weighted sums ``f @ [P(B), P(R), 1]`` are one matrix-vector
@@ -402,18 +429,51 @@ class ZFLInference:
         ----------
         X : ndarray, shape (N, m)
             Observations in the rule base's units, finite.
+        reliability : str or sequence of str, optional
+            The observations' reliability term R*, one for all or one per
+            row (the reliability path, docs/method.md §5c); default the
+            engine's ``observation_reliability``. Row i equals
+            ``evaluate_one(X[i], reliability[i])`` bit for bit.
 
         Returns
         -------
         ndarray, shape (N, p)
         """
-        return self._chunked(
-            X, lambda f, moments: np.matmul(f.T[:, None, :], moments)[:, 0])
+        def rows(f, moments):
+            # contiguous rows: the strided view's product differs from
+            # evaluate_one's in the last bit for some rule counts (15)
+            return np.matmul(np.ascontiguousarray(f.T)[:, None, :],
+                             moments)[:, 0]
 
-    def _chunked(self, X, weighted_sums):
+        if reliability is None or isinstance(reliability, str):
+            return self._chunked(X, rows, self._rel(reliability))
+        terms = np.asarray(reliability, dtype=object)
+        X = np.asarray(X, dtype=float)
+        if terms.shape != (X.shape[0],):
+            raise ValueError(f"reliability: one term per observation "
+                             f"({X.shape[0]}), got shape {terms.shape}")
+        out = np.empty((X.shape[0], self._n_out))
+        for term in dict.fromkeys(terms.tolist()):
+            at = np.flatnonzero(terms == term)
+            out[at] = self._chunked(X[at], rows, self._rel(term))
+        return out
+
+    def _rel(self, term):
+        """:attr:`reliability_distances` of `term` (None: the engine's)."""
+        if term is None:
+            return None
+        try:
+            return self.reliability_distances[term]
+        except (KeyError, TypeError):
+            raise ValueError(
+                f"observation reliability {term!r} is not a reliability term"
+                " of the rule base; known: "
+                + ", ".join(self.reliability_distances)) from None
+
+    def _chunked(self, X, weighted_sums, rel=None):
         """Outputs for X (N, m) in chunks of :data:`_CHUNK` rows, the
         weighted sums ``weighted_sums(f, moments) -> (N, 2p+1)`` of the
-        transposed weights f (n, N)."""
+        transposed weights f (n, N); `rel` as in :meth:`_weights_t`."""
         X = np.asarray(X, dtype=float)
         out = np.empty((X.shape[0], self._n_out))
         moments = self._moments
@@ -422,20 +482,25 @@ class ZFLInference:
             Xc = X[start:start + _CHUNK]
             d = [t.distances_of_inputs(Xc[:, j])
                  for j, t in enumerate(self._inputs)]
-            f = self._weights_t(d, out=buffer[:, :len(Xc)])
+            f = self._weights_t(d, out=buffer[:, :len(Xc)], rel=rel)
             if self.rules == "flanking":
-                f *= self.flanking(Xc)
+                f *= self._flanking_rules(Xc)
             out[start:start + _CHUNK] = self._defuzzify(
                 weighted_sums(f, moments))
         return out
 
-    def evaluate_one(self, x):
-        """Crisp outputs for one observation (sequence of m floats) -> (p,)."""
+    def evaluate_one(self, x, reliability=None):
+        """Crisp outputs for one observation (sequence of m floats) -> (p,).
+
+        `reliability` is the observation's reliability term R* (default
+        the engine's ``observation_reliability``), docs/method.md §5c.
+        """
         d = [t.distances_of_input(xj)[:, None]
              for t, xj in zip(self._inputs, x)]
-        f = self._weights_t(d)[:, 0]
+        f = self._weights_t(d, rel=self._rel(reliability))[:, 0]
         if self.rules == "flanking":
-            f = f * self.flanking(np.asarray(x, dtype=float)[None, :])[:, 0]
+            f = f * self._flanking_rules(
+                np.asarray(x, dtype=float)[None, :])[:, 0]
         return self._defuzzify(f @ self._moments)
 
     def consequent(self, X):
