@@ -217,15 +217,16 @@ class FuzzyMap:
         """
         return self._batch(X, wrap=True)
 
-    def rows(self, X):
+    def rows(self, X, reliability=None):
         """As :meth:`__call__`, each row bit-identical to :meth:`evaluate`.
 
         For the lock-step batch simulator: an engine whose batch path
         orders its sums differently from its one-observation path offers
         ``evaluate_rows`` (the Z-FL engine); the others' ``__call__`` is
-        already bit-identical row by row.
+        already bit-identical row by row. `reliability` (Z-FL only): the
+        observations' reliability term, one per row (docs/method.md §5c).
         """
-        return self._batch(X, wrap=True, rows=True)
+        return self._batch(X, wrap=True, rows=True, reliability=reliability)
 
     def on_universe(self, X):
         """The rule base's function on its closed universe, for analysis.
@@ -239,7 +240,7 @@ class FuzzyMap:
         """
         return self._batch(X, wrap=False)
 
-    def _batch(self, X, wrap, rows=False):
+    def _batch(self, X, wrap, rows=False, reliability=None):
         # the small batches of a root search (2-12 rows, thousands of
         # calls) pay these checks on every call: the common case (a finite
         # float64 (N, m) array, no negative distance, angles in range) is
@@ -268,9 +269,11 @@ class FuzzyMap:
             Xr = X if self._identity_scale else X * self._scale
         engine = (getattr(self.engine, "evaluate_rows", self.engine) if rows
                   else self.engine)
+        if reliability is not None:
+            return self._checked(engine(Xr, reliability=reliability), X)
         return self._checked(engine(Xr), X)
 
-    def evaluate(self, *x):
+    def evaluate(self, *x, reliability=None):
         """Commands for one observation, e.g. ``evaluate(D, phi_e)``.
 
         Parameters
@@ -278,6 +281,10 @@ class FuzzyMap:
         *x : float
             One real number per input, in signal units (``D`` in m, >= 0;
             ``phi_e`` in rad, wrapped into ``(-pi, pi]``).
+        reliability : str, optional
+            Z-FL only: the observation's reliability term R* for this call
+            (default the map's ``observation_reliability``; the reliability
+            path, docs/method.md §5c).
 
         Returns
         -------
@@ -309,7 +316,8 @@ class FuzzyMap:
                 raise ValueError(f"observation {name} is a distance and must"
                                  f" be >= 0, got {value!r}")
             xs.append(value * scale)
-        y = self.engine.evaluate_one(xs)
+        y = (self.engine.evaluate_one(xs) if reliability is None
+             else self.engine.evaluate_one(xs, reliability=reliability))
         out = []
         for value, (lo, hi) in zip(y, self._bounds_list):
             value = float(value)

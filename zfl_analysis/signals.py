@@ -23,6 +23,12 @@ WHEEL_DISTURBANCE = ("dwr", "dwl")
 #: Tracking error of eqs. 9-10: distance in m, signed heading error in rad.
 TRACKING_ERROR = ("D", "phi_e")
 
+#: Age of the pose measurement a controller sees: samples since the last
+#: received measurement (0 = fresh). An optional controller input (Z-FL's
+#: reliability path, ``reliability_by_age``); a dropout perturbation
+#: drives it, and a loop without one holds it at 0.
+MEASUREMENT_AGE = "meas_age"
+
 #: Inputs of every controller.
 CONTROLLER_INPUTS = REFERENCE + POSE
 #: Inputs of every plant.

@@ -22,6 +22,7 @@ import numpy as np
 from ._checks import (HEADING_LIMIT, POSITION_LIMIT, as_finite_array,
                       check_choice)
 from .signals import (COMMAND, CONTROLLER_INPUTS, LOOP_INPUTS, LOOP_OUTPUTS,
+                      MEASUREMENT_AGE,
                       POSE, REFERENCE, REFERENCE_OUTPUT, TRACKING_ERROR,
                       WHEEL_DISTURBANCE)
 from .systems.batch import dh_rows
@@ -181,10 +182,16 @@ def closed_loop(controller, plant, name="tracking_loop"):
     inplist = [ends[0] if len(ends) == 1 else ends
                for ends in from_loop.values()]
     outlist = [f"{names[block]}.{s}" for _, block, s in OUTPUT_WIRING]
+    # an optional controller input no block of this loop drives (Z-FL's
+    # meas_age without a dropout perturbation) is held at 0, in the
+    # interconnect as on the fused simulator's bus
+    open_inputs = [f"{c}.{s}" for s in controller.input_labels
+                   if s == MEASUREMENT_AGE]
     system = ct.interconnect(
         [controller, plant, monitor], connections=connections,
         inplist=inplist, outlist=outlist, inputs=LOOP_INPUTS,
-        outputs=LOOP_OUTPUTS, name=name, dt=plant.dt)
+        outputs=LOOP_OUTPUTS, name=name, dt=plant.dt,
+        ignore_inputs=open_inputs or None)
     return ClosedLoop(system, controller, plant, monitor)
 
 

@@ -15,12 +15,49 @@ import numpy as np
 from .._checks import check_timebase
 from ..fuzzy.reshape import core_warp_key
 from ..maps_rows import stacked_map
-from ..signals import COMMAND, CONTROLLER_INPUTS, TRACKING_ERROR
+from ..signals import (COMMAND, CONTROLLER_INPUTS, MEASUREMENT_AGE,
+                       TRACKING_ERROR)
 from .batch import dh_rows, group_rows, resolve_rows
 from .tracking_error import tracking_error_in_block
 
 __all__ = ["FuzzyController", "FuzzyBatch", "fuzzy_map_system",
            "fuzzy_controller"]
+
+
+def check_reliability_by_age(by_age, fmap):
+    """`by_age` as a tuple of reliability terms of `fmap`'s rule base.
+
+    Raises
+    ------
+    ValueError, TypeError
+        For a map that is not Z-FL, an empty sequence, or a term the rule
+        base does not have (naming it and the known terms).
+    """
+    if isinstance(by_age, str) or not hasattr(by_age, "__iter__"):
+        raise TypeError("reliability_by_age must be a sequence of reliability"
+                        f" terms, e.g. ('A', 'U', 'S'), got {by_age!r}")
+    by_age = tuple(by_age)
+    if fmap.name != "zfl":
+        raise ValueError(f"reliability_by_age is a Z-FL option (the "
+                         f"observation's reliability); the {fmap.name!r} map "
+                         "has none")
+    known = tuple(fmap.rule_base.reliability)
+    if not by_age or any(not isinstance(r, str) or r not in known
+                         for r in by_age):
+        raise ValueError(f"reliability_by_age {by_age!r} must list one or "
+                         "more reliability terms of the rule base; known: "
+                         + ", ".join(known))
+    return by_age
+
+
+def _age_index(age, n_terms, block, t):
+    """Index into ``reliability_by_age`` of a measurement age (samples):
+    the age itself, the last term from ``n_terms - 1`` on."""
+    if not (age >= 0.0 and age == age // 1 and age < float("inf")):
+        raise ValueError(
+            f"{block}: at t = {t} s, input {MEASUREMENT_AGE} must be a "
+            f"whole number of samples >= 0, got {age!r}")
+    return min(int(age), n_terms - 1)
 
 
 def _variants(fmap):
@@ -41,6 +78,12 @@ class FuzzyController(ct.NonlinearIOSystem):
     :func:`fuzzy_map_system`, evaluated once per call, with the map chosen
     by the call's ``params``.
 
+    With ``reliability_by_age`` (Z-FL), a sixth input ``meas_age``
+    (samples since the last received measurement, 0 = fresh) selects the
+    observation's reliability term per step: ``reliability_by_age[age]``,
+    the last term for every older age (docs/method.md §5c). It then
+    replaces the ``observation_reliability`` setting.
+
     Attributes
     ----------
     fuzzy_map : FuzzyMap
@@ -48,20 +91,35 @@ class FuzzyController(ct.NonlinearIOSystem):
         surfaces, describing functions).
     params : dict
         The map's run-time settings (see the module docstring).
+    reliability_by_age : tuple of str or None
     """
 
-    def __init__(self, fmap, name=None, dt=None):
+    def __init__(self, fmap, name=None, dt=None, reliability_by_age=None):
         block = name or fmap.name
         variants = _variants(fmap)
+        by_age = (None if reliability_by_age is None
+                  else check_reliability_by_age(reliability_by_age, fmap))
 
-        def outfcn(t, state, u, params):
-            return variants(params).evaluate(
-                *tracking_error_in_block(u, block, t))
+        if by_age is None:
+            def outfcn(t, state, u, params):
+                return variants(params).evaluate(
+                    *tracking_error_in_block(u, block, t))
+            inputs = CONTROLLER_INPUTS
+        else:
+            n_terms = len(by_age)
 
-        super().__init__(None, outfcn, inputs=CONTROLLER_INPUTS,
+            def outfcn(t, state, u, params):
+                term = by_age[_age_index(float(u[5]), n_terms, block, t)]
+                return variants(params).evaluate(
+                    *tracking_error_in_block(u[:5], block, t),
+                    reliability=term)
+            inputs = CONTROLLER_INPUTS + (MEASUREMENT_AGE,)
+
+        super().__init__(None, outfcn, inputs=inputs,
                          outputs=COMMAND, name=block, dt=dt,
                          params=getattr(fmap, "settings", None))
         self.fuzzy_map = fmap
+        self.reliability_by_age = by_age
         self._variants = variants
 
     def batch(self, n, params):
@@ -75,7 +133,8 @@ class FuzzyController(ct.NonlinearIOSystem):
         """
         variants = self._variants
         return FuzzyBatch(self.name, resolve_rows(
-            lambda p: variants(_hashable(p)), params))
+            lambda p: variants(_hashable(p)), params),
+            reliability_by_age=self.reliability_by_age)
 
     def __str__(self):
         return super().__str__() + f"\nFuzzy map: {self.fuzzy_map!r}"
@@ -91,6 +150,10 @@ class FuzzyBatch:
         Controller name, for error messages.
     maps : sequence of FuzzyMap
         The map of each loop (its settings resolved).
+    reliability_by_age : tuple of str, optional
+        As :class:`FuzzyController`'s: the inputs then have a sixth
+        column ``meas_age``, and each row's reliability term is looked up
+        per step.
 
     Notes
     -----
@@ -101,13 +164,15 @@ class FuzzyBatch:
     row (docs/method.md).
     """
 
-    def __init__(self, name, maps):
+    def __init__(self, name, maps, reliability_by_age=None):
         self.name = name
         self.maps = list(maps)
         self.groups = group_rows(maps)
         self.n = len(maps)
         self.stacked = None
-        if len(self.groups) > 1:
+        self.by_age = (None if reliability_by_age is None
+                       else np.array(reliability_by_age, dtype=object))
+        if len(self.groups) > 1 and self.by_age is None:
             self.stacked = stacked_map(maps)
 
     def row_info(self, i):
@@ -118,6 +183,8 @@ class FuzzyBatch:
     def output(self, t, X, U):
         """Commands ``(n, 2)`` (``v`` m/s, ``omega`` rad/s) for inputs
         ``U`` ``(n, 5)``; raises naming the run for a bad input."""
+        if self.by_age is not None:
+            return self._output_by_age(t, U)
         D, phi = dh_rows(U, self.name, t)
         obs = np.column_stack([D, phi])
         if len(self.groups) == 1:
@@ -127,6 +194,26 @@ class FuzzyBatch:
         out = np.empty((self.n, 2))
         for fmap, rows in self.groups:
             out[rows] = fmap.rows(obs[rows])
+        return out
+
+    def _output_by_age(self, t, U):
+        """:meth:`output` with a reliability term per row from ``meas_age``
+        (column 5): one lookup per row, then each map on its rows."""
+        D, phi = dh_rows(U[:, :5], self.name, t)
+        age = U[:, 5]
+        bad = ~((age >= 0.0) & (age == np.floor(age)) & np.isfinite(age))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ValueError(
+                f"run {i}: {self.name}: at t = {t} s, input "
+                f"{MEASUREMENT_AGE} must be a whole number of samples >= 0,"
+                f" got {float(age[i])!r}")
+        last = len(self.by_age) - 1
+        terms = self.by_age[np.minimum(age, last).astype(int)]
+        obs = np.column_stack([D, phi])
+        out = np.empty((self.n, 2))
+        for fmap, rows in self.groups:
+            out[rows] = fmap.rows(obs[rows], reliability=terms[rows])
         return out
 
 
@@ -169,7 +256,7 @@ def fuzzy_map_system(fmap, name=None, dt=None):
 
 
 def fuzzy_controller(fmap="zfl", name=None, dt=None, composed=False,
-                     **map_options):
+                     reliability_by_age=None, **map_options):
     """A fuzzy tracking controller from a fuzzy map or a map name.
 
     Parameters
@@ -184,6 +271,11 @@ def fuzzy_controller(fmap="zfl", name=None, dt=None, composed=False,
         If True, return the explicit ``control.interconnect`` of the DH block
         and the fuzzy-map block (the paper's Fig. 3, with ``D`` and ``phi_e``
         as internal signals) instead of the single fused-output system.
+    reliability_by_age : sequence of str, optional
+        Z-FL only: the observation's reliability term by measurement age,
+        e.g. ``("A", "U", "S")`` ("A" fresh, "U" one missed update, "S"
+        older); adds the input ``meas_age`` (see :class:`FuzzyController`,
+        docs/method.md §5c). Not with ``composed=True``.
     **map_options
         With a map name: options of :func:`~zfl_analysis.maps.fuzzy_map`
         (``omega_max``, ``p``, ``rule_base``, ...).
@@ -211,7 +303,12 @@ def fuzzy_controller(fmap="zfl", name=None, dt=None, composed=False,
             "fmap must be a FuzzyMap or a map name ('zfl', 'fl1', 'fl2'), "
             f"got {type(fmap).__name__}")
     if not composed:
-        return FuzzyController(fmap, name=name, dt=dt)
+        return FuzzyController(fmap, name=name, dt=dt,
+                               reliability_by_age=reliability_by_age)
+    if reliability_by_age is not None:
+        raise ValueError("reliability_by_age needs the one-block controller "
+                         "(composed=False): the map block has no meas_age "
+                         "input")
     name = name or fmap.name
     dh = tracking_error_system(name=f"{name}_dh", dt=dt)
     block = fuzzy_map_system(fmap, name=f"{name}_map", dt=dt)

@@ -5,8 +5,8 @@ Each is a static fuzzy map of ``(D, phi_e)`` behind the DH block
 differ only in the map (:func:`zfl_analysis.fuzzy_map`). Their specs are
 declared here and registered by :mod:`zfl_analysis.systems.controllers`.
 """
-from ...maps import (INTERPOLATIONS, OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS,
-                     P_MAX, P_PRESETS, fuzzy_map)
+from ...maps import (GAPS, INTERPOLATIONS, OMEGA_MAX_LIMIT,
+                     OMEGA_MAX_PRESETS, P_MAX, P_PRESETS, fuzzy_map)
 from ..fuzzy_map import fuzzy_controller
 from .spec import ControllerSpec, Option, Tunable
 
@@ -14,7 +14,7 @@ __all__ = ["zfl_controller", "fl1_controller", "fl2_controller", "SPECS"]
 
 
 def _build(map_name, omega_max, rule_base, composed, name, dt, map_options,
-           core_warp=None):
+           core_warp=None, reliability_by_age=None):
     if core_warp is not None and not isinstance(core_warp, dict):
         raise TypeError(f"core_warp must be a dict of input name -> warp "
                         f"exponent, e.g. {{'phi_e': 1.3}}, got {core_warp!r}")
@@ -22,11 +22,13 @@ def _build(map_name, omega_max, rule_base, composed, name, dt, map_options,
     # different warps is one group); {} is no warp, as before
     fmap = fuzzy_map(map_name, omega_max=omega_max, rule_base=rule_base,
                      core_warp=core_warp or None, **map_options)
-    return fuzzy_controller(fmap, name=name, dt=dt, composed=composed)
+    return fuzzy_controller(fmap, name=name, dt=dt, composed=composed,
+                            reliability_by_age=reliability_by_age)
 
 
 def zfl_controller(*, omega_max="rad_s", rule_base=None, composed=False,
-                   name=None, dt=None, core_warp=None, **map_options):
+                   name=None, dt=None, core_warp=None, reliability_by_age=None,
+                   **map_options):
     """The paper's Z-FL controller (alpha-cut interpolation, GMIR).
 
     Parameters
@@ -46,19 +48,34 @@ def zfl_controller(*, omega_max="rad_s", rule_base=None, composed=False,
         (:func:`zfl_analysis.fuzzy.reshape.warped_cores`: ordered,
         symmetric, same universe; 1 = unchanged); what tuning and the
         sensitivity sweep vary.
+    reliability_by_age : sequence of str, optional
+        The reliability path (docs/method.md §5c): the observation's
+        reliability term by measurement age, e.g. ``("A", "U", "S")``
+        ("A" for a fresh measurement, "U" after one missed update, "S"
+        when older). Adds the input ``meas_age`` (samples since the last
+        received measurement); replaces ``observation_reliability``.
     **map_options
         ``p`` (weight exponent, default 4; 1 with ``interpolation="kh"``),
-        ``observation_reliability`` and ``interpolation`` (``"shepard"`` or
-        ``"kh"``) of :func:`zfl_analysis.fuzzy_map`.
+        ``observation_reliability``, ``interpolation`` (``"shepard"`` or
+        ``"kh"``) and ``gaps`` (``"interpolate"`` or ``"fill"``, a sparse
+        rule base) of :func:`zfl_analysis.fuzzy_map`.
 
     Returns
     -------
     control.NonlinearIOSystem
-        Inputs ``xr, yr, x, y, theta`` (m, rad); outputs ``v`` (m/s),
+        Inputs ``xr, yr, x, y, theta`` (m, rad), and ``meas_age``
+        (samples) with `reliability_by_age`; outputs ``v`` (m/s),
         ``omega`` (rad/s).
+
+    Examples
+    --------
+    >>> import zfl_analysis as zfl
+    >>> ctrl = zfl.controller("zfl", reliability_by_age=("A", "U", "S"))
+    >>> ctrl.input_labels
+    ['xr', 'yr', 'x', 'y', 'theta', 'meas_age']
     """
     return _build("zfl", omega_max, rule_base, composed, name, dt,
-                  map_options, core_warp)
+                  map_options, core_warp, reliability_by_age)
 
 
 def fl1_controller(*, omega_max="rad_s", rule_base=None, composed=False,
@@ -121,7 +138,13 @@ SPECS = (
                    "reliability term of the observation", kind="str"),
             Option("interpolation", "shepard (eq. 13 over every rule) or kh "
                    "(Koczy-Hirota: the four rules flanking the observation)",
-                   kind="str", presets=tuple(INTERPOLATIONS))),
+                   kind="str", presets=tuple(INTERPOLATIONS)),
+            Option("gaps", "a sparse rule base: interpolate over the rules "
+                   "that exist, or fill the absent cells from their "
+                   "neighbours", kind="str", presets=GAPS),
+            Option("reliability_by_age", "observation reliability term by "
+                   "measurement age, e.g. ('A', 'U', 'S'); adds the input "
+                   "meas_age")),
         tunable=(Tunable("p", 1.0, 8.0, doc="interpolation weight exponent"),)
         + _CORE_WARPS),
     ControllerSpec(
