@@ -266,3 +266,39 @@ def test_stacked_and_batch_paths_on_sparse_bases(table1):
             assert np.array_equal(one.response.outputs,
                                   batch[i].response.outputs)
             assert np.isfinite(one.response.outputs).all()
+
+
+# ------------------------------------------------------------- FL-PID tables
+def _zhao_with(tmp_path, old, new, allow=True):
+    from zfl_analysis.systems.controllers.fuzzy_pid import (
+        default_fuzzy_pid_tables_path)
+    text = default_fuzzy_pid_tables_path().read_text()
+    assert text.count(old) == 1
+    text = text.replace(old, new)
+    if allow:
+        text = text.replace("[meta]", 'missing = "allow"\n\n[meta]', 1)
+    path = tmp_path / "zhao_sparse.toml"
+    path.write_text(text)
+    return path
+
+
+def test_fl_pid_table_gap_filled_by_hand(tmp_path):
+    from zfl_analysis.fuzzy import load_mamdani
+    # alpha, row NS, column NB (a 4): neighbours 3 (NM), 5 (ZO), 3 (NS, NM);
+    # values (GMIR) 3, (4 + 4*5 + 5)/6 = 4.833, 3: mean 3.611 -> term "4"
+    path = _zhao_with(tmp_path, "NS: 4 3 3 2 3 3 4", "NS: - 3 3 2 3 3 4")
+    engine = load_mamdani(path)
+    assert engine.filled["alpha"].tolist() == [[2, 0]]
+    assert engine.output_terms[2][engine.tables["alpha"][2, 0]] == "4"
+    # the filled table is the shipped one: FL-PID's run is bit-identical
+    sc = dataclasses.replace(zfl.scenario("circle"), T=2.0)
+    got = zfl.run("flpid", sc, noise="low", seed=1, tables=path)
+    want = zfl.run("flpid", sc, noise="low", seed=1)
+    assert np.array_equal(got.response.outputs, want.response.outputs)
+    strict = _zhao_with(tmp_path, "NS: 4 3 3 2 3 3 4", "NS: - 3 3 2 3 3 4",
+                        allow=False)
+    line = next(i for i, s in enumerate(strict.read_text().splitlines(), 1)
+                if s.startswith("NS: -"))
+    with pytest.raises(RuleBaseError, match=rf"line {line}: tables.alpha: "
+                                            r"row NS, column NB: '-' marks"):
+        load_mamdani(strict)

@@ -152,6 +152,8 @@ class MamdaniInference:
         #: The file's ``[meta]`` table and parsed rule tables, if any.
         self.meta = {}
         self.tables = None
+        #: Cells a loaded file left absent and the loader filled, by output.
+        self.filled = {}
         # rule lookup for the single-observation path
         self._rules_by_key = {}
         for i, key in enumerate(map(tuple, self.antecedents.tolist())):

@@ -11,17 +11,19 @@ from .rulefile_schema import (MAX_GRID_POINTS, MAX_MAMDANI_OUTPUT_TERMS,
                               MAX_OUTPUTS, MAX_RULES, MIN_CORE_GAP, Checker,
                               show)
 from .rulefile_source import read_source
-from .sets import membership
+from .rulefile import MISSING, MISSING_CELL
+from .sets import gmir, membership
+from .sparse import fill_table
 
 __all__ = ["load_mamdani"]
 
-_TOP = ("meta", "inputs", "outputs", "tables")
+_TOP = ("meta", "missing", "inputs", "outputs", "tables")
 _META = ("name", "description", "source", "author", "version", "notes")
 _INPUT = ("description", "unit", "singletons", "terms")
 _OUTPUT = ("description", "unit", "universe", "grid_points", "terms")
 
 
-def _parse_table(ck, keys, text, row_terms, col_terms, out_terms):
+def _parse_table(ck, keys, text, row_terms, col_terms, out_terms, missing):
     where = f"tables.{keys[-1]}"
     rows = ck.string_lines(keys, text)
     if len(rows) != len(row_terms):
@@ -39,6 +41,15 @@ def _parse_table(ck, keys, text, row_terms, col_terms, out_terms):
                           f"entries (columns {', '.join(col_terms)}), got "
                           f"{len(tokens)}", line_no)
         for k, tok in enumerate(tokens):
+            if tok == MISSING_CELL:
+                if missing != "allow":
+                    ck.fail(None, f"{where}: row {want}, column "
+                                  f"{col_terms[k]}: {MISSING_CELL!r} marks a "
+                                  "missing rule; declare missing = \"allow\""
+                                  " at the top of the file to allow missing "
+                                  "cells", line_no)
+                table[r, k] = -1
+                continue
             if tok not in out_terms:
                 ck.fail(None, f"{where}: row {want}, column {col_terms[k]}: "
                               f"unknown term {show(tok)}; known: "
@@ -98,7 +109,11 @@ def load_mamdani(path, *, defuzzification="exact", grid_points=None):
     ``unit`` and a ``.terms`` table, and ``[tables]`` with one multi-line
     string per output: one line per row term, ``"ROW: t t t ..."`` with
     one output term name per column term.  See
-    ``zfl_analysis/data/zhao_fgs_pid.toml``.
+    ``zfl_analysis/data/zhao_fgs_pid.toml``. With ``missing = "allow"``
+    at the top, a cell may be ``-`` (no rule); it is filled from its
+    neighbours in its table as :func:`~.sparse.fill_gaps` fills a rule
+    base (the term nearest to the mean of their values), listed in the
+    engine's ``filled``.
 
     Every key and value is checked as by
     :func:`~zfl_analysis.fuzzy.load_rule_base` (unknown keys suggest the
@@ -119,8 +134,10 @@ def load_mamdani(path, *, defuzzification="exact", grid_points=None):
     Returns
     -------
     MamdaniInference
-        With ``source`` (the path) and ``meta`` (the ``[meta]`` table)
-        attributes.
+        With ``source`` (the path), ``meta`` (the ``[meta]`` table),
+        ``tables`` (each output's table of term indices, gaps filled) and
+        ``filled`` (each output's filled cells, ``(k, 2)`` row and column
+        indices) attributes.
 
     Raises
     ------
@@ -178,10 +195,28 @@ def load_mamdani(path, *, defuzzification="exact", grid_points=None):
         ck.fail(("tables",) + tuple(extra[:1]), (
             f"[tables] must have one table per output {list(out_names)}; "
             f"missing {missing}, unknown {extra}"))
+    missing = ck.string(data.get("missing", "error"), ("missing",),
+                        "missing")
+    if missing not in MISSING:
+        ck.fail(("missing",), f"missing = {show(missing)} must be one of "
+                              + ", ".join(map(repr, MISSING)))
     grid = [_parse_table(ck, ("tables", n),
                          ck.string(tables[n], ("tables", n), f"tables.{n}"),
-                         in_terms[0], in_terms[1], out_terms[o])
+                         in_terms[0], in_terms[1], out_terms[o], missing)
             for o, n in enumerate(out_names)]
+    # absent cells are filled from their neighbours (docs/method.md §5b):
+    # the nearest term to the mean of their values (GMIR)
+    filled = {}
+    for o, n in enumerate(out_names):
+        gaps = np.argwhere(grid[o] < 0)
+        if len(gaps) == grid[o].size:
+            ck.fail(("tables", n), f"tables.{n}: every cell is "
+                                   f"{MISSING_CELL!r}; a table needs at "
+                                   "least one rule")
+        if len(gaps):
+            grid[o] = fill_table(grid[o][:, :, None],
+                                 [gmir(out_tri[o])])[0][:, :, 0]
+        filled[n] = gaps
     rows, cols = np.meshgrid(np.arange(len(in_terms[0])),
                              np.arange(len(in_terms[1])), indexing="ij")
     antecedents = np.stack([rows.ravel(), cols.ravel()], axis=1)
@@ -198,4 +233,5 @@ def load_mamdani(path, *, defuzzification="exact", grid_points=None):
     engine.source = str(path)
     engine.meta = dict(meta)
     engine.tables = {n: g for n, g in zip(out_names, grid)}
+    engine.filled = filled
     return engine

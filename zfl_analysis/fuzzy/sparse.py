@@ -33,8 +33,8 @@ import numpy as np
 from .rules import RuleBase, RuleBaseError
 from .sets import gmir
 
-__all__ = ["sparsify", "fill_gaps", "missing_cells", "is_complete",
-           "filled_cells", "PATTERNS"]
+__all__ = ["sparsify", "fill_gaps", "fill_table", "missing_cells",
+           "is_complete", "filled_cells", "PATTERNS"]
 
 #: Sparsity patterns of :func:`sparsify`.
 PATTERNS = ("random", "rows", "columns", "checkerboard")
@@ -193,7 +193,8 @@ def fill_gaps(rule_base, *, reliability=None):
     Examples
     --------
     >>> from zfl_analysis.fuzzy import load_rule_base
-    >>> rb = fill_gaps(sparsify(load_rule_base(scales={"omega_max": 6.0}), keep=0.5, seed=1))
+    >>> table1 = load_rule_base(scales={"omega_max": 6.0})
+    >>> rb = fill_gaps(sparsify(table1, keep=0.5, seed=1))
     >>> sorted(set(rb.consequent_reliability.ravel()))
     ['S', 'U']
     """
@@ -207,32 +208,12 @@ def fill_gaps(rule_base, *, reliability=None):
         raise ValueError(f"fill_gaps: reliability {rel!r} is not a term of "
                          f"{rb.source}; known: " + ", ".join(rb.reliability))
     p = len(rb.outputs)
-    term_values = [gmir(o.triangles) for o in rb.outputs]
     cons = np.full((n0, n1, p), -1, dtype=int)
     a = np.asarray(rb.antecedents)
     cons[a[:, 0], a[:, 1]] = rb.consequents
-    value = np.full((n0, n1, p), np.nan)
-    value[a[:, 0], a[:, 1]] = rb.consequent_values()
     source = np.full((n0, n1), -1, dtype=int)
     source[a[:, 0], a[:, 1]] = np.arange(rb.n_rules)
-    n_from = np.zeros((n0, n1), dtype=int)
-    known = have.copy()
-    while not known.all():
-        new = []
-        for k0, k1 in zip(*np.nonzero(~known)):
-            around = [(k0 + d0, k1 + d1) for d0, d1 in _NEIGHBOURS
-                      if 0 <= k0 + d0 < n0 and 0 <= k1 + d1 < n1
-                      and known[k0 + d0, k1 + d1]]
-            if around:
-                mean = np.mean([value[c] for c in around], axis=0)
-                terms = [int(np.argmin(np.abs(tv - m)))
-                         for tv, m in zip(term_values, mean)]
-                new.append((k0, k1, terms, len(around)))
-        for k0, k1, terms, count in new:
-            cons[k0, k1] = terms
-            value[k0, k1] = [tv[t] for tv, t in zip(term_values, terms)]
-            known[k0, k1] = True
-            n_from[k0, k1] = count
+    cons, n_from = fill_table(cons, [gmir(o.triangles) for o in rb.outputs])
     in0, in1 = rb.inputs
     ante, cons_out, ante_rel, cons_rel, labels = [], [], [], [], []
     for k1 in range(n1):
@@ -249,12 +230,60 @@ def fill_gaps(rule_base, *, reliability=None):
                 cons_rel.append([rel] * p)
                 labels.append(f"rule ({in0.name}={in0.term_names[k0]}, "
                               f"{in1.name}={in1.term_names[k1]}) filled from "
-                              f"{n_from[k0, k1]} neighbours")
+                              f"{n_from[k0, k1].max()} neighbours")
     return RuleBase(
         rb.inputs, rb.outputs, np.array(ante), np.array(cons_out),
         rb.reliability, np.array(ante_rel, dtype=object),
         np.array(cons_rel, dtype=object), name=rb.name,
         source=f"{rb.source} [gaps filled]", labels=tuple(labels))
+
+
+def fill_table(terms, term_values):
+    """Fill the absent cells of a table of term indices from neighbours.
+
+    The passes of :func:`fill_gaps` (shared with the Mamdani loader,
+    :func:`~.mamdani_file.load_mamdani`).
+
+    Parameters
+    ----------
+    terms : ndarray of int, shape (n0, n1, p)
+        Term index of each output in each cell, -1 in an absent cell (all
+        outputs of a cell absent together, or only some).
+    term_values : sequence of ndarray
+        The value (GMIR) of each term, one array per output.
+
+    Returns
+    -------
+    terms : ndarray of int, shape (n0, n1, p)
+        Every cell filled.
+    n_from : ndarray of int, shape (n0, n1, p)
+        Neighbours each filled entry was computed from (0: present).
+    """
+    terms = np.array(terms, dtype=int)
+    n0, n1, p = terms.shape
+    if (terms < 0).all(axis=(0, 1)).any():
+        raise ValueError("fill: an output has no cell to fill from")
+    n_from = np.zeros_like(terms)
+    for o in range(p):
+        known = terms[:, :, o] >= 0
+        value = np.where(known, np.asarray(term_values[o])[
+            np.maximum(terms[:, :, o], 0)], np.nan)
+        while not known.all():
+            new = []
+            for k0, k1 in zip(*np.nonzero(~known)):
+                around = [value[k0 + d0, k1 + d1] for d0, d1 in _NEIGHBOURS
+                          if 0 <= k0 + d0 < n0 and 0 <= k1 + d1 < n1
+                          and known[k0 + d0, k1 + d1]]
+                if around:
+                    mean = sum(around) / len(around)
+                    t = int(np.argmin(np.abs(term_values[o] - mean)))
+                    new.append((k0, k1, t, len(around)))
+            for k0, k1, t, count in new:
+                terms[k0, k1, o] = t
+                value[k0, k1] = term_values[o][t]
+                known[k0, k1] = True
+                n_from[k0, k1, o] = count
+    return terms, n_from
 
 
 def filled_cells(rule_base):
