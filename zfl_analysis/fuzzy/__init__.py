@@ -12,6 +12,7 @@ from .sugeno import SugenoInference
 from .type2 import IntervalType2Inference
 from .mamdani import MamdaniInference
 from .mamdani_file import load_mamdani
+from .sparse import sparsify, fill_gaps, is_complete, missing_cells
 
 __all__ = [
     "membership", "alpha_cuts", "gmir", "check_triangles", "ALPHA_LEVELS",
@@ -19,4 +20,5 @@ __all__ = [
     "RuleBase", "RuleBaseError", "load_rule_base", "default_rule_base_path",
     "ZFLInference", "SugenoInference", "IntervalType2Inference",
     "MamdaniInference", "load_mamdani",
+    "sparsify", "fill_gaps", "is_complete", "missing_cells",
 ]
