@@ -16,6 +16,8 @@ What each engine does on a gap (``docs/method.md`` §5b):
   by :func:`fill_gaps`: each absent cell gets the output term nearest to
   the mean consequent of its present neighbours in the table, and the
   least reliable reliability term of the base.
+- FL-PID's Mamdani tables (:func:`~.mamdani_file.load_mamdani`) are
+  filled the same way when loaded (:func:`fill_table`).
 
 Examples
 --------
@@ -34,7 +36,7 @@ from .rules import RuleBase, RuleBaseError
 from .sets import gmir
 
 __all__ = ["sparsify", "fill_gaps", "fill_table", "missing_cells",
-           "is_complete", "filled_cells", "PATTERNS"]
+           "is_complete", "PATTERNS"]
 
 #: Sparsity patterns of :func:`sparsify`.
 PATTERNS = ("random", "rows", "columns", "checkerboard")
@@ -285,8 +287,3 @@ def fill_table(terms, term_values):
                 n_from[k0, k1, o] = count
     return terms, n_from
 
-
-def filled_cells(rule_base):
-    """Indices of the rules :func:`fill_gaps` made (by their labels)."""
-    return np.array([i for i, label in enumerate(rule_base.labels)
-                     if label.endswith(" neighbours")], dtype=int)
