@@ -203,6 +203,8 @@ def test_every_engine_finite_on_sparse_bases(table1, pattern):
         m = fuzzy_map(name, rule_base=rb, **kw)
         Y = m(X)
         assert np.isfinite(Y).all()
+        assert ((Y >= m._lo) & (Y <= m._hi)).all()
+        np.testing.assert_allclose(m.rows(X), Y, rtol=1e-12, atol=1e-12)
         assert np.array_equal(m.rows(X[:20]),
                               np.array([m.evaluate(*x) for x in X[:20]]))
 
