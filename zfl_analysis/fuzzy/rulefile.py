@@ -56,7 +56,10 @@ def load_rule_base(path=None, *, scales=None):
     bounds ``low < high``, each consequent's value (GMIR) inside its
     output's bound unless the output declares ``clip = true``,
     reliabilities in [0, 1] and not identically 0, a term with
-    ``a1 == a3`` only if listed in its variable's ``singletons``.
+    ``a1 == a3`` only if listed in its variable's ``singletons``. A
+    table cell ``-`` (no rule) is an error naming the line and the rule
+    unless ``[rules]`` declares ``missing = "allow"``; the rule base is
+    then sparse (:mod:`.sparse`, ``docs/method.md`` §5b).
 
     Limits: a file of at most 256 KiB and keys of at most 8 dotted parts
     (both checked before parsing), at most 64 terms per variable, 1024
