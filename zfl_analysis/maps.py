@@ -21,6 +21,7 @@ from ._checks import (YAW_RATE_LIMIT, as_finite_array, as_real, check_choice,
                       check_positive)
 from ._params import ParamCheck, RuntimeParams
 from .fuzzy import SugenoInference, ZFLInference, load_rule_base
+from .fuzzy.firing import rule_firing
 from .fuzzy.reshape import core_warp_key, with_warped_cores
 from .fuzzy.type2 import IntervalType2Inference, check_fou
 from .fuzzy.type_reduction import TYPE_REDUCERS
@@ -234,6 +235,13 @@ class FuzzyMap:
         return self._batch(X, wrap=False)
 
     def _batch(self, X, wrap, rows=False):
+        X, Xr = self._prepared(X, wrap)
+        engine = (getattr(self.engine, "evaluate_rows", self.engine) if rows
+                  else self.engine)
+        return self._checked(engine(Xr), X)
+
+    def _prepared(self, X, wrap):
+        """Checked observations in signal units and in the rule base's."""
         # the small batches of a root search (2-12 rows, thousands of
         # calls) pay these checks on every call: the common case (a finite
         # float64 (N, m) array, no negative distance, angles in range) is
@@ -260,9 +268,45 @@ class FuzzyMap:
         # engine clips it to the universe edge, which is its meaning
         with np.errstate(over="ignore"):
             Xr = X if self._identity_scale else X * self._scale
-        engine = (getattr(self.engine, "evaluate_rows", self.engine) if rows
-                  else self.engine)
-        return self._checked(engine(Xr), X)
+        return X, Xr
+
+    def firing(self, X):
+        """Rule activations for observations in signal units.
+
+        Parameters
+        ----------
+        X : array_like, shape (m,) or (N, m)
+            Observations as :meth:`__call__` takes them (``D`` in m, >= 0;
+            ``phi_e`` in rad, wrapped into ``(-pi, pi]``).
+
+        Returns
+        -------
+        RuleFiring
+            :class:`~zfl_analysis.fuzzy.firing.RuleFiring`, ``values`` of
+            shape ``(n_rules,)`` or ``(N, n_rules)``: Z-FL's normalised
+            weights, Sugeno's firing strengths, or the type-2 firing
+            intervals (``.lower``, ``.upper``), the rules named by their
+            antecedent terms (``("VN", "SP")``); docs/method.md §19.
+
+        Raises
+        ------
+        ValueError, TypeError
+            For observations :meth:`__call__` refuses (same messages).
+
+        Examples
+        --------
+        >>> import zfl_analysis as zfl
+        >>> f = zfl.fuzzy_map("zfl").firing([[0.3, 0.4], [1.0, -0.1]])
+        >>> f.values.shape, round(float(f.values[0].sum()), 12)
+        ((2, 153), 1.0)
+        """
+        one = np.ndim(X) == 1
+        # one observation as a batch of one, keeping its type for the
+        # checks (a masked array stays masked and is refused)
+        Xa = (X[None] if isinstance(X, np.ndarray) else [X]) if one else X
+        _, Xr = self._prepared(Xa, wrap=True)
+        result = rule_firing(self.engine, Xr)
+        return result.take(0) if one else result
 
     def evaluate(self, *x):
         """Commands for one observation, e.g. ``evaluate(D, phi_e)``.

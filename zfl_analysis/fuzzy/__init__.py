@@ -12,11 +12,12 @@ from .sugeno import SugenoInference
 from .type2 import IntervalType2Inference
 from .mamdani import MamdaniInference
 from .mamdani_file import load_mamdani
+from .firing import RuleFiring, rule_firing
 
 __all__ = [
     "membership", "alpha_cuts", "gmir", "check_triangles", "ALPHA_LEVELS",
     "ZNumber", "LinguisticVariable", "OutputVariable",
     "RuleBase", "RuleBaseError", "load_rule_base", "default_rule_base_path",
     "ZFLInference", "SugenoInference", "IntervalType2Inference",
-    "MamdaniInference", "load_mamdani",
+    "MamdaniInference", "load_mamdani", "RuleFiring", "rule_firing",
 ]
