@@ -209,3 +209,138 @@ def test_firing_takes_signal_units_and_refuses_bad_input(maps):
         fmap.firing([0.1, 0.0]).rule_index(("VN", "XX"))
     with pytest.raises(TypeError, match="engine"):
         rule_firing(object(), [[0.0, 0.0]])
+
+
+# ------------------------------------------------------------ over a run
+@pytest.fixture(scope="module")
+def runs():
+    """Short runs (the line: 141 samples) with and without the record."""
+    return {name: zfl.run(name, "line", noise="high", seed=2,
+                          record_firing=True) for name in ("zfl", "fl1",
+                                                           "fl2")}
+
+
+def test_recording_does_not_change_the_run(runs):
+    plain = zfl.run("zfl", "line", noise="high", seed=2)
+    assert plain.firing is None
+    np.testing.assert_array_equal(plain.response.outputs,
+                                  runs["zfl"].response.outputs)
+    assert plain.metrics == runs["zfl"].metrics
+
+
+def test_recorded_activations_give_the_recorded_commands(runs):
+    for name, res in runs.items():
+        f = res.firing
+        T = len(res.response.time)
+        assert f.values.shape == (T, 153)
+        np.testing.assert_array_equal(f.time, res.response.time)
+        cmd = np.column_stack([res.signal("v"), res.signal("omega")])
+        if name == "zfl":
+            y = (f.values @ f.consequents) * (f.values
+                                              @ f.consequent_reliability)
+        elif name == "fl1":
+            y = _recomputed(f)
+        else:       # type 2: checked against the switch points above;
+            # here: the map's own output at the recorded (D, phi_e)
+            X = np.column_stack([res.signal("D"), res.signal("phi_e")])
+            y = zfl.fuzzy_map("fl2")(X)
+        bounds = zfl.fuzzy_map(name).bounds
+        np.testing.assert_allclose(np.clip(y, bounds[:, 0], bounds[:, 1]),
+                                   cmd, rtol=0, atol=ATOL, err_msg=name)
+
+
+def test_run_params_select_the_map_and_batch_matches_runs():
+    options = [{"p": 2.0}, {"p": 4.0}]
+    batch = zfl.run_batch("zfl", "line", seeds=[1, 2], noise="high",
+                          options=options, record_firing=True)
+    assert len(batch.firing) == 2
+    for i, opts in enumerate(options):
+        one = zfl.run("zfl", "line", noise="high", seed=i + 1,
+                      record_firing=True, **opts)
+        np.testing.assert_allclose(batch[i].firing.values, one.firing.values,
+                                   rtol=0, atol=ATOL)
+        X = np.column_stack([one.signal("D"), one.signal("phi_e")])
+        np.testing.assert_allclose(
+            one.firing.values, zfl.fuzzy_map("zfl", **opts).firing(X).values,
+            rtol=0, atol=0)
+    # a run-time param (not a build option) selects the map too
+    viap = zfl.run("zfl", "line", noise="high", seed=1, params={"p": 2.0},
+                   record_firing=True)
+    np.testing.assert_allclose(viap.firing.values, batch[0].firing.values,
+                               rtol=0, atol=ATOL)
+    table = zfl.analysis.firing_table(batch)
+    assert table.index.names == ["run", "t"]
+    assert table.shape == (2 * len(batch.time), 153)
+    plain = zfl.run_batch("zfl", "line", seeds=[1, 2], noise="high",
+                          options=options)
+    assert plain.firing is None and plain[0].firing is None
+    np.testing.assert_array_equal(plain.outputs, batch.outputs)
+
+
+def test_record_firing_refuses_controllers_without_rules():
+    for name in ("kanayama", "flpid"):
+        with pytest.raises(ValueError, match="record_firing needs"):
+            zfl.run(name, "line", record_firing=True)
+        with pytest.raises(ValueError, match="record_firing needs"):
+            zfl.run_batch(name, "line", record_firing=True)
+    with pytest.raises(TypeError, match="record_firing"):
+        zfl.run("zfl", "line", record_firing="yes")
+    with pytest.raises(ValueError, match="record_firing=True"):
+        zfl.analysis.firing_table(zfl.run("fl1", "line"))
+
+
+def test_firing_table_is_time_by_rule(runs):
+    res = runs["fl2"]
+    table = zfl.analysis.firing_table(res)
+    assert table.index.name == "t"
+    np.testing.assert_array_equal(table.index.to_numpy(), res.response.time)
+    assert table.columns.names == ["bound", "D", "phi_e"]
+    np.testing.assert_array_equal(table["upper"]["VN"]["SP"].to_numpy(),
+                                  res.firing.upper[:, res.firing.rule_index(
+                                      ("VN", "SP"))])
+    t1 = zfl.analysis.firing_table(runs["zfl"])
+    np.testing.assert_allclose(t1.sum(axis=1), 1.0, atol=ATOL)
+
+
+def test_activation_grid_and_heatmap(runs):
+    res = runs["zfl"]
+    v = res.firing.values
+    g = zfl.analysis.activation_grid(res, "mean")
+    a, b = D_TERMS.index("VVN"), PHI_TERMS.index("OFF")
+    assert g.values[a, b] == pytest.approx(
+        v[:, res.firing.rule_index(("VVN", "OFF"))].mean(), abs=ATOL)
+    share = zfl.analysis.activation_grid(res, "share")
+    assert np.nansum(share.values) == pytest.approx(1.0, abs=ATOL)
+    top = np.bincount(v.argmax(axis=1), minlength=153).argmax()
+    d, phi = res.firing.rules[top]
+    assert np.nanargmax(share.values) == \
+        D_TERMS.index(d) * 17 + PHI_TERMS.index(phi)
+    fig = zfl.analysis.plot_firing_heatmap(g, annotate=False)
+    image = fig.axes[0].images[0].get_array()
+    np.testing.assert_array_equal(np.ma.filled(image, np.nan), g.values)
+    with pytest.raises(ValueError, match="statistic"):
+        zfl.analysis.activation_grid(res, "median")
+
+
+def test_ruleview(maps):
+    from matplotlib.figure import Figure
+    x = [0.2, math.radians(-2.0)]
+    view = zfl.analysis.rule_view(maps["fl1"], x, top=6)
+    # two rules fire (the hand-worked observation): only they are shown
+    assert [view.firing.rules[i] for i in view.rules] == [("VN", "OFF"),
+                                                          ("VN", "TVSN")]
+    np.testing.assert_allclose(view.grades, [[1.0, 0.6], [1.0, 0.4]],
+                               atol=ATOL)
+    np.testing.assert_allclose(view.observation_rb, [0.2, -2.0], atol=ATOL)
+    np.testing.assert_allclose(view.output, (0.3, -1.2), atol=ATOL)
+    fig = Figure()
+    assert zfl.analysis.ruleview_figure(None, view=view, fig=fig) is fig
+    assert len(fig.axes) == 3 * 4
+    view = zfl.analysis.rule_view(maps["zfl"], [0.3, 0.4], top=5)
+    assert len(view.rules) == 5
+    assert list(view.rules) == list(np.argsort(-view.firing.values,
+                                               kind="stable")[:5])
+    y = maps["zfl"].evaluate(0.3, 0.4)
+    assert view.output == pytest.approx(y, abs=0)
+    with pytest.raises(ValueError, match="top"):
+        zfl.analysis.rule_view(maps["zfl"], [0.3, 0.4], top=0)

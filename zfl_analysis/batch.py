@@ -24,6 +24,7 @@ from .simulation import _check_params, closed_loop
 from .simulation_batch import FusedBatchLoop
 from .systems.batch import in_run
 from .systems.controllers import controller_spec, needs_scenario
+from .systems.fuzzy_map import firing_map, recorded_firing
 from .systems.plants import named_plant
 from .systems.unicycle import WheelGeometry, unicycle
 
@@ -143,6 +144,10 @@ class BatchResult:
         (``x, y, theta, v, omega, D, phi_e, xr_out, yr_out``); None with
         ``keep="metrics"``.
     output_labels : list of str
+    firing : list of RuleFiring or None
+        With ``record_firing=True``: run i's rule activations at every
+        step (``values`` ``(T, n_rules)``; also ``result[i].firing``);
+        else None.
 
     Notes
     -----
@@ -155,7 +160,7 @@ class BatchResult:
 
     def __init__(self, controller, scenario, time, metrics, outputs,
                  output_labels, runs, groups, noise_inputs, reference,
-                 statistics, infos):
+                 statistics, infos, firing=None):
         self.controller, self.scenario, self.time = controller, scenario, time
         self.metrics = metrics
         self.outputs = outputs
@@ -166,6 +171,7 @@ class BatchResult:
         self._reference = reference
         self._statistics = statistics
         self._infos = infos
+        self.firing = firing
 
     def __len__(self):
         return len(self._runs)
@@ -207,7 +213,8 @@ class BatchResult:
         return RunResult(self.controller, run["scenario"], run["noise"],
                          run["seed"], resp, dict(run["metrics"]),
                          self._infos[i],
-                         self._statistics[i])
+                         self._statistics[i],
+                         None if self.firing is None else self.firing[i])
 
     def __repr__(self):
         return (f"<BatchResult {self.controller!r} on "
@@ -239,7 +246,7 @@ def _build_plant(plant, sc, geometry):
 def run_batch(controller="zfl", scenario="circle", *, seeds=None,
               noise="none", initial_poses=None, options=None, params=None,
               plant="unicycle", real_robot=False, h=None, geometry=None,
-              keep="all"):
+              keep="all", record_firing=False):
     """Simulate N closed-loop tracking runs in lock-step.
 
     Parameters
@@ -277,6 +284,13 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
     keep : {"all", "metrics"}, default "all"
         ``"metrics"`` keeps only the metrics table (no trajectories: for
         large batches; ``result[i]`` is then unavailable).
+    record_firing : bool, default False
+        Keep each run's rule activations (:attr:`BatchResult.firing`;
+        static fuzzy controllers), recomputed from its recorded ``D,
+        phi_e`` as :func:`zfl_analysis.run` does: the simulation is the
+        same with or without them. Memory: 8 bytes per run, sample and
+        rule (1,000 runs of Table 1 over 501 samples: 0.6 GB; twice that
+        for ``fl2``'s intervals).
 
     Returns
     -------
@@ -312,6 +326,9 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
     import pandas as pd
 
     check_choice(keep, "keep", KEEP)
+    if not isinstance(record_firing, bool):
+        raise TypeError(f"record_firing must be True or False, got "
+                        f"{record_firing!r}")
     if not isinstance(scenario, (str, Scenario)):
         raise TypeError(f"scenario must be a scenario name or a "
                         f"zfl_analysis.Scenario, got {scenario!r}")
@@ -365,6 +382,8 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
         except (TypeError, ValueError) as exc:
             raise in_run(first, exc) from None
         p_sys = plant_sys or _build_plant(plant, sc, geometry)
+        if record_firing:
+            firing_map(ctrl)        # refuse a controller without rules now
         groups.append(_Group(closed_loop(ctrl, p_sys), ctrl, p_sys,
                              np.array(rows, dtype=int)))
 
@@ -386,6 +405,7 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
     statistics = [{} for _ in range(n)]
     row_infos = [None] * n          # the evaluator's record of each loop
     out_labels = groups[0].loop.system.output_labels
+    firing = [None] * n if record_firing else None
     for group in groups:
         hook = getattr(group.controller, "run_statistics", None)
         group_states = []
@@ -402,6 +422,9 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
             xr, yr = (sig[s] for s in REFERENCE_OUTPUT)
             table = tracking_metrics_rows(t, sig["x"], sig["y"], xr, yr,
                                           sig["v"], sig["omega"])
+            if record_firing:
+                _record_firing(firing, group.controller, rows, outs,
+                               out_labels, t, run_params)
             row_info = getattr(ev, "row_info", None)
             for j, i in enumerate(rows):
                 if callable(row_info):
@@ -463,4 +486,23 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
         rows_table.append(row)
     table = pd.DataFrame(rows_table).set_index("run")
     return BatchResult(name, sc, t, table, outputs, out_labels, runs,
-                       groups, noise_inputs, reference, statistics, infos)
+                       groups, noise_inputs, reference, statistics, infos,
+                       firing)
+
+
+def _record_firing(firing, controller, rows, outs, labels, t, run_params):
+    """Each run's rule activations from its recorded D, phi_e
+    (:func:`~zfl_analysis.systems.fuzzy_map.recorded_firing`), one map
+    call for the runs of equal settings."""
+    D, phi = outs[:, labels.index("D")], outs[:, labels.index("phi_e")]
+    fmap = firing_map(controller)
+    same = {}
+    for j, i in enumerate(rows):
+        key = _key({k: v for k, v in run_params[i].items()
+                    if k in fmap.settings})
+        same.setdefault(key, []).append(j)
+    for js in same.values():
+        batch = recorded_firing(controller, D[js], phi[js], t,
+                                run_params[rows[js[0]]])
+        for k, j in enumerate(js):
+            firing[rows[j]] = batch.take(k)

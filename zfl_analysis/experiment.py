@@ -11,6 +11,7 @@ from .scenarios import Scenario, scenario as make_scenario
 from .signals import REFERENCE_OUTPUT
 from .simulation import closed_loop, simulate
 from .systems.controllers import controller as make_controller, needs_scenario
+from .systems.fuzzy_map import firing_map, recorded_firing
 from .systems.plants import named_plant
 from .systems.unicycle import WheelGeometry, unicycle
 
@@ -45,6 +46,11 @@ class RunResult:
         Everything the controller's ``run_statistics(response)`` reported
         (e.g. an NMPC's per-step solver statuses); its numbers are also in
         :attr:`metrics`. Empty for a controller without the hook.
+    firing : RuleFiring or None
+        With ``record_firing=True``: the fuzzy map's rule activations at
+        every step (:class:`~zfl_analysis.fuzzy.firing.RuleFiring`,
+        ``values`` of shape ``(T, n_rules)``, ``time`` in s; a table:
+        :func:`zfl_analysis.analysis.firing_table`); else None.
     """
 
     controller: str
@@ -55,6 +61,7 @@ class RunResult:
     metrics: dict
     info: dict = field(default_factory=dict)
     statistics: dict = field(default_factory=dict)
+    firing: object = None
 
     def signal(self, name):
         """One output signal of the response as a 1-D array."""
@@ -63,7 +70,8 @@ class RunResult:
 
 def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         real_robot=False, h=None, plant=None, geometry=None,
-        method="fused", params=None, **controller_options):
+        method="fused", params=None, record_firing=False,
+        **controller_options):
     """Simulate one closed-loop tracking run.
 
     Parameters
@@ -96,6 +104,12 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         1.0}`` (rad/s) or ``{"p": 2}``: the controller's and the plant's
         ``params`` (:func:`zfl_analysis.simulation.simulate`). The same
         numbers as a controller built with those options.
+    record_firing : bool, default False
+        Keep the fuzzy map's rule activations at every step in
+        :attr:`RunResult.firing` (static fuzzy controllers: ``zfl``,
+        ``fl1``, ``fl2``). They are recomputed after the run from the
+        recorded ``D, phi_e`` (what the map saw), so the simulation is the
+        same with or without them (docs/method.md §19).
     **controller_options
         Passed to the controller factory when `controller` is a name
         (e.g. ``omega_max="rpm"``, ``p=1``, ``rule_base="my_rules.toml"``).
@@ -148,6 +162,11 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         ctrl = make_controller(controller, **extra, **controller_options)
     else:
         ctrl, name = controller, controller.name
+    if not isinstance(record_firing, bool):
+        raise TypeError(f"record_firing must be True or False, got "
+                        f"{record_firing!r}")
+    if record_firing:
+        firing_map(ctrl)            # refuse a controller without rules now
     if isinstance(plant, str):
         plant = named_plant(plant, dt=sc.h, geometry=geometry)
     if plant is None:
@@ -183,7 +202,10 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
                if isinstance(v, (str, int, float))},
             **{k: v for k, v in (params or {}).items()
                if isinstance(v, (str, int, float))}}
-    return RunResult(name, sc, noise, seed, resp, metrics, info, statistics)
+    firing = (recorded_firing(ctrl, out["D"], out["phi_e"], t, params)
+              if record_firing else None)
+    return RunResult(name, sc, noise, seed, resp, metrics, info, statistics,
+                     firing)
 
 
 __all__ = ["RunResult", "run", "DEFAULT_SEED", "NOISE_LEVELS"]

@@ -270,6 +270,13 @@ class FuzzyMap:
             Xr = X if self._identity_scale else X * self._scale
         return X, Xr
 
+    def in_rule_units(self, X):
+        """Observations (N, m) in signal units, checked and wrapped as
+        :meth:`__call__` does, in the rule base's units (``phi_e`` in deg
+        for Table 1): what the engine sees, e.g. for plots on the terms'
+        axes."""
+        return self._prepared(X, wrap=True)[1].copy()
+
     def firing(self, X):
         """Rule activations for observations in signal units.
 

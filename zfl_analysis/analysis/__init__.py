@@ -1,8 +1,9 @@
-"""Inspect fuzzy controllers: control surfaces and describing functions.
+"""Inspect fuzzy controllers: control surfaces, describing functions, rules.
 
-Computation lives in :mod:`.surfaces` (control surfaces and their features)
-and :mod:`.describing` (describing-function analysis of the heading loop,
-checked against its simulation); drawing in :mod:`.plots` (functions taking
+Computation lives in :mod:`.surfaces` (control surfaces and their features),
+:mod:`.describing` (describing-function analysis of the heading loop,
+checked against its simulation) and :mod:`.firing` (rule activations of a
+run as tables and on the rule grid); drawing in :mod:`.plots` (functions taking
 ``ax=`` and returning the matplotlib Figure).
 
 >>> import zfl_analysis as zfl
@@ -15,7 +16,10 @@ from .surfaces import __all__ as _surfaces_all
 from .describing import *  # noqa: F401,F403
 from .describing import __all__ as _describing_all
 
-__all__ = list(_surfaces_all) + list(_describing_all)
+from .firing import *  # noqa: F401,F403
+from .firing import __all__ as _firing_all
+
+__all__ = list(_surfaces_all) + list(_describing_all) + list(_firing_all)
 from . import plots  # noqa: E402
 from .plots import *  # noqa: F401,F403,E402
 from .plots import __all__ as _plots_all  # noqa: E402

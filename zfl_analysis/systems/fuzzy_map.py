@@ -20,7 +20,7 @@ from .batch import dh_rows, group_rows, resolve_rows
 from .tracking_error import tracking_error_in_block
 
 __all__ = ["FuzzyController", "FuzzyBatch", "fuzzy_map_system",
-           "fuzzy_controller"]
+           "fuzzy_controller", "firing_map", "recorded_firing"]
 
 
 def _variants(fmap):
@@ -221,3 +221,83 @@ def fuzzy_controller(fmap="zfl", name=None, dt=None, composed=False,
                      for s in TRACKING_ERROR],
         inplist=[f"{name}_dh.{s}" for s in CONTROLLER_INPUTS],
         outlist=[f"{name}_map.{s}" for s in COMMAND], name=name, dt=dt)
+
+
+def firing_map(controller):
+    """The fuzzy map whose rule activations a run of `controller` records.
+
+    Parameters
+    ----------
+    controller : control.InputOutputSystem
+        A static fuzzy controller (:class:`FuzzyController`: ``zfl``,
+        ``fl1``, ``fl2`` or :func:`fuzzy_controller`).
+
+    Returns
+    -------
+    FuzzyMap
+
+    Raises
+    ------
+    ValueError
+        Naming the controller, for one without a fuzzy map (FL-PID's
+        Mamdani scheduler sees normalised errors through its state: its
+        activations are ``zfl.fuzzy.rule_firing(ctrl.engine, X)`` for
+        ``X = (e_hat, de_hat)``; the classic trackers and NMPC have no
+        rules).
+    """
+    fmap = getattr(controller, "fuzzy_map", None)
+    if not isinstance(controller, FuzzyController) or not callable(
+            getattr(fmap, "firing", None)):
+        raise ValueError(
+            f"record_firing needs a static fuzzy controller (zfl, fl1, fl2 "
+            f"or zfl.fuzzy_controller(...)); controller "
+            f"{getattr(controller, 'name', controller)!r} has no fuzzy map "
+            "whose rules see (D, phi_e) (FL-PID: its Mamdani scheduler's "
+            "activations are zfl.fuzzy.rule_firing(ctrl.engine, X) for "
+            "normalised (e_hat, de_hat))")
+    return fmap
+
+
+def recorded_firing(controller, D, phi_e, time, params=None):
+    """The rule activations of a fuzzy controller over a recorded run.
+
+    The controller is static: its map sees ``(D, phi_e)`` of each step,
+    the same numbers the loop's monitor records (the same DH function on
+    the same inputs), so the activations are recomputed after the run
+    from the response, with the map of the run's ``params``
+    (docs/method.md §19). The simulation itself is not touched.
+
+    Parameters
+    ----------
+    controller : FuzzyController
+    D, phi_e : array_like, shape (T,) or (N, T)
+        The recorded distance (m) and heading error (rad).
+    time : array_like, shape (T,)
+        Sample times, s.
+    params : dict, optional
+        The run's params (keys that are not the map's settings, e.g. the
+        plant's, are ignored).
+
+    Returns
+    -------
+    RuleFiring
+        ``values`` of shape ``(T, n_rules)`` (``(N, T, n_rules)`` for
+        ``(N, T)`` inputs), ``time`` set.
+    """
+    import dataclasses
+
+    fmap = firing_map(controller)
+    settings = {k: v for k, v in (params or {}).items()
+                if k in fmap.settings}
+    if settings:
+        fmap = fmap.variant(**settings)
+    D, phi_e = np.asarray(D, dtype=float), np.asarray(phi_e, dtype=float)
+    shape = D.shape
+    firing = fmap.firing(np.column_stack([D.ravel(), phi_e.ravel()]))
+    n = firing.n_rules
+
+    def back(a):
+        return None if a is None else a.reshape(shape + (n,))
+    return dataclasses.replace(
+        firing, values=back(firing.values), lower=back(firing.lower),
+        upper=back(firing.upper), time=np.asarray(time, dtype=float))
