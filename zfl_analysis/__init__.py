@@ -33,6 +33,7 @@ from .fuzzy import load_rule_base, default_rule_base_path, RuleBaseError
 from . import analysis  # noqa: E402  (control surfaces, describing functions)
 from . import tuning  # noqa: E402  (equal-budget tuning)
 from .tuning import TuneResult, tune  # noqa: E402
+from .metric_tables import metrics_table  # noqa: E402
 
 try:
     __version__ = _version("zfl_analysis")
@@ -49,5 +50,5 @@ __all__ = [
     "RunResult", "run_batch", "BatchResult", "tracking_metrics", "wheel_noise", "NOISE_LEVELS",
     "load_rule_base", "default_rule_base_path", "RuleBaseError",
     "fuzzy", "metrics", "noise", "scenarios", "signals", "systems",
-    "analysis", "tuning", "tune", "TuneResult",
+    "analysis", "tuning", "tune", "TuneResult", "metrics_table",
 ]

@@ -50,7 +50,8 @@ from .interruption import Interrupted
 from .runner import (Progress, RunFailed, SchedulerError, dask_executor,
                      rows_of, run_grid, run_task)
 from .staging import StagedOutput
-from .tables import (STATISTICS_HEADER, read_metrics_csv, write_metrics_csv,
+from .tables import (STATISTICS_HEADER, read_metrics_csv, read_metrics_table,
+                     write_metrics_csv,
                      write_run_statistics, write_statistics,
                      write_summary_md)
 from .transient import (GROUND_UNITS, INITIAL_WINDOW, STEADY_WINDOW,

@@ -4,6 +4,7 @@ import math
 from pathlib import Path
 
 from ..._numbers import format_number, format_value
+from ...metric_tables import metrics_table
 from ...metrics import PAPER_METRICS
 from ...noise import NOISE_LEVELS
 from ..catalog import marked_name, table_digits
@@ -19,25 +20,44 @@ TIMINGS_FILE = "timings.csv"
 def write_metrics_csv(path, rows):
     """Long-form table; values with the controller's significant digits
     (:func:`~zfl_analysis.paper.catalog.table_digits`: 6, NMPC 4;
-    :func:`~zfl_analysis._numbers.format_value`)."""
-    digits = {}
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh, lineterminator="\n")
-        w.writerow(CSV_HEADER)
-        for r in rows:
-            c = r["controller"]
-            if c not in digits:
-                digits[c] = table_digits(c)
-            w.writerow([r["scenario"], c, r["noise"], r["seed"],
-                        r["metric"], format_value(r["value"], digits[c])])
+    :func:`~zfl_analysis._numbers.format_value`).
+
+    `rows` (long-form dicts, :func:`~.runner.rows_of`) go through
+    :func:`zfl_analysis.metrics_table`; the file is the table's
+    :data:`~.grid.CSV_HEADER` columns, values formatted, written by
+    :meth:`pandas.DataFrame.to_csv` (the same bytes as the ``csv`` module
+    wrote before: ``tests/test_outputs.py``)."""
+    import pandas as pd
+
+    table = metrics_table(rows, units=UNITS)
+    if table.empty:
+        table = pd.DataFrame(columns=CSV_HEADER)
+    digits = {c: table_digits(c) for c in dict.fromkeys(table["controller"])}
+    out = table.loc[:, list(CSV_HEADER)].copy()
+    out["value"] = [format_value(v, digits[c]) for v, c in
+                    zip(table["value"], table["controller"])]
+    out.to_csv(path, index=False, lineterminator="\n")
     return Path(path)
+
+
+def read_metrics_table(path):
+    """A table written by :func:`write_metrics_csv` as a long-form
+    :class:`pandas.DataFrame` (``seed`` int, ``value`` float, read back
+    exactly as written; ``noise`` ``"none"`` stays a string)."""
+    import pandas as pd
+
+    table = pd.read_csv(
+        path, dtype={"scenario": str, "controller": str, "noise": str,
+                     "seed": int, "metric": str, "value": str},
+        keep_default_na=False, encoding="utf-8")
+    # Python's float() of the text: exact whatever pandas' float parser
+    table["value"] = [float(v) for v in table["value"]]
+    return table
 
 
 def read_metrics_csv(path):
     """Rows of a table written by :func:`write_metrics_csv` (values float)."""
-    with open(path, newline="", encoding="utf-8") as fh:
-        return [{**r, "seed": int(r["seed"]), "value": float(r["value"])}
-                for r in csv.DictReader(fh)]
+    return read_metrics_table(path).to_dict("records")
 
 
 def is_timing(key):
