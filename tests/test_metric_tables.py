@@ -82,3 +82,21 @@ def test_reproduce_tables_round_trip_byte_for_byte(tmp_path):
     assert set(table["noise"]) <= {"none", "low", "high"}
     out = write_metrics_csv(tmp_path / "m.csv", read_metrics_csv(committed))
     assert filecmp.cmp(committed, out, shallow=False)
+
+
+def test_cli_json_reports_carry_units(capsys):
+    import json
+
+    from zfl_analysis.cli import main
+
+    assert main(["run", "--controller", "fl1", "--scenario", "line",
+                 "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert {m: report["units"][m] for m in report["metrics"]} == {
+        m: METRIC_UNITS[m] for m in report["metrics"]}
+    assert report["units"]["h"] == "s"
+    # describe's cycles name their numbers; each has a unit (the
+    # analysis itself is exercised by tests/test_analysis_cli.py)
+    from zfl_analysis.cli.common import FIELD_UNITS
+    assert {"amplitude", "frequency", "period", "peak", "mean",
+            "sampled_amplitude", "samples", "multiplier"} <= set(FIELD_UNITS)

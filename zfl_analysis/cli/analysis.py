@@ -21,8 +21,8 @@ from ..fuzzy import RuleBaseError
 from ..maps import FUZZY_MAPS, fuzzy_map
 from ..systems.controllers import available_controllers
 from .common import (UserError, add_map_options, controller_options,
-                     diverging_as_user_error, given_options, print_json,
-                     run_error, save_figure)
+                     diverging_as_user_error, field_units, given_options,
+                     print_json, run_error, save_figure)
 
 __all__ = ["add_parsers", "cmd_surface", "cmd_describe"]
 
@@ -145,7 +145,9 @@ def cmd_surface(args):
         print_json({
             "controller": args.controller, "vs": args.vs,
             "output": args.output, "figure": args.out,
-            "features": [f.as_dict() for f in feats]})
+            "features": [f.as_dict() for f in feats],
+            "units": {**field_units("D", "local_gain", "max_slope",
+                                    "max_slope_at", "dead_band")}})
         return 0
     for f in feats:
         print(f.summary(h=args.h))
@@ -224,7 +226,12 @@ def cmd_describe(args):
                                                              "simulated")
                                     else v) for k, v in r.items()}
                                for r in a.comparison()]}
-                for a in analyses]})
+                for a in analyses],
+            "units": field_units("h", "delay", "lag", "phi0_deg", "D",
+                                 "amplitude", "frequency", "period", "peak",
+                                 "mean", "sampled_amplitude", "samples",
+                                 "exact_orbit.samples", "multiplier",
+                                 "spectral_radius")})
         return 0
     for a in analyses:
         print(a.summary())

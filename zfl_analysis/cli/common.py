@@ -18,6 +18,7 @@ from ..paper.reproduce import RunFailed, SchedulerError
 from ..metrics import METRIC_UNITS, PAPER_METRICS
 from ..scenarios import scenario as make_scenario
 from ..systems.controllers import available_controllers
+from ..systems.controllers.nmpc_stats import STATISTICS_UNITS
 
 __all__ = ["PROG", "UserError", "Parser", "number_or_name", "positive_int",
            "name_list", "check_controller", "check_scenario",
@@ -254,6 +255,31 @@ def json_safe(value):
     if hasattr(value, "item"):               # NumPy scalar
         return value.item()
     return str(value)
+
+
+#: Units of the numeric fields of the ``--json`` reports that are not
+#: metrics, by field name (a nested field by its dotted path where the
+#: name alone is ambiguous): each report's ``units`` mapping takes its
+#: fields' units from here and the metrics' from METRIC_UNITS.
+FIELD_UNITS = {"h": "s", "T": "s", "omega_max": "rad/s", "D": "m",
+               "lag": "s", "phi0_deg": "deg", "delay": "samples",
+               "amplitude": "rad", "frequency": "rad/s", "period": "s",
+               "peak": "rad", "mean": "rad", "sampled_amplitude": "rad",
+               "samples": "samples", "exact_orbit.samples": "rad", "multiplier": "1", "spectral_radius": "1",
+               "local_gain": "1/s", "max_slope": "1/s",
+               "max_slope_at": "rad", "dead_band": "rad"}
+
+
+def metric_units(metrics):
+    """``{metric: unit}`` for a run's metrics (None for a number of a
+    controller's own that declares no unit)."""
+    known = {**METRIC_UNITS, **STATISTICS_UNITS}
+    return {m: known.get(m) for m in metrics}
+
+
+def field_units(*names):
+    """``{field: unit}`` of :data:`FIELD_UNITS` for the names given."""
+    return {n: FIELD_UNITS[n] for n in names}
 
 
 def print_json(value):

@@ -7,8 +7,8 @@ from ..scenarios import available_scenarios
 from ..systems.controllers import available_controllers
 from .common import (add_map_options, check_controller, check_scenario,
                      controller_options, diverging_as_user_error,
-                     format_metrics, given_options, print_json, run_error,
-                     save_figure)
+                     field_units, format_metrics, given_options,
+                     metric_units, print_json, run_error, save_figure)
 
 __all__ = ["add_parser", "command"]
 
@@ -66,7 +66,10 @@ def _report(args, sc, options, res):
             "noise": args.noise, "seed": args.seed,
             "options": {**options, "real_robot": args.real_robot,
                         "method": args.method},
-            "info": res.info, "metrics": res.metrics})
+            "info": res.info, "metrics": res.metrics,
+            "units": {**field_units("h", "T", *(
+                ["omega_max"] if "omega_max" in res.info else [])),
+                **metric_units(res.metrics)}})
     else:
         robot = ", real-robot settings" if sc.real_robot else ""
         print(format_metrics(res.metrics, header=(

@@ -19,7 +19,13 @@ import numpy as np
 from ...signals import CONTROLLER_INPUTS
 
 __all__ = ["SolveRecord", "solve_log", "run_statistics",
-           "WARN_FAILURE_SHARE"]
+           "WARN_FAILURE_SHARE", "STATISTICS_UNITS"]
+
+#: Units of the numbers :func:`run_statistics` reports (``"1"``: a count
+#: or a ratio).
+STATISTICS_UNITS = {"solver_failures": "1", "solver_failure_share": "1",
+                    "solve_time_median_ms": "ms", "solve_time_p99_ms": "ms",
+                    "solve_time_max_ms": "ms"}
 
 #: Default share of failed solves above which a run warns (5 %).
 WARN_FAILURE_SHARE = 0.05
