@@ -278,15 +278,47 @@ def test_run_params_select_the_map_and_batch_matches_runs():
 
 
 def test_record_firing_refuses_controllers_without_rules():
-    for name in ("kanayama", "flpid"):
-        with pytest.raises(ValueError, match="record_firing needs"):
-            zfl.run(name, "line", record_firing=True)
-        with pytest.raises(ValueError, match="record_firing needs"):
-            zfl.run_batch(name, "line", record_firing=True)
+    with pytest.raises(ValueError, match="record_firing needs"):
+        zfl.run("kanayama", "line", record_firing=True)
+    with pytest.raises(ValueError, match="record_firing needs"):
+        zfl.run_batch("kanayama", "line", record_firing=True)
     with pytest.raises(TypeError, match="record_firing"):
         zfl.run("zfl", "line", record_firing="yes")
     with pytest.raises(ValueError, match="record_firing=True"):
         zfl.analysis.firing_table(zfl.run("fl1", "line"))
+
+
+def test_flpid_records_its_schedulers_at_the_normalised_errors():
+    """The loops' normalised errors worked from the module docstring's
+    formulas on the recorded D, phi_e: e_v = D cos(phi_e), E_v = 1 m,
+    Edot_v = 1 m/s; e_omega = phi_e, its change wrapped, E = pi rad,
+    Edot = 2 rad/s; de_0 = 0; e_hat = clip(e / E), de_hat = clip(de /
+    (Edot h))."""
+    res = zfl.run("flpid", "line", noise="high", seed=2, record_firing=True)
+    h = res.scenario.h
+    D, phi = res.signal("D"), res.signal("phi_e")
+    engine = load_mamdani(default_fuzzy_pid_tables_path())
+    for loop, e, E, Edot, wrap in (("v", D * np.cos(phi), 1.0, 1.0, False),
+                                   ("omega", phi, math.pi, 2.0, True)):
+        de = np.concatenate([[0.0], np.diff(e)])
+        if wrap:
+            de = (de + math.pi) % (2 * math.pi) - math.pi
+        X = np.column_stack([np.clip(e / E, -1, 1),
+                             np.clip(de / (Edot * h), -1, 1)])
+        f = res.firing[loop]
+        assert f.values.shape == (len(D), 49) and f.engine == "mamdani"
+        np.testing.assert_allclose(f.values, rule_firing(engine, X).values,
+                                   rtol=0, atol=ATOL, err_msg=loop)
+    batch = zfl.run_batch("flpid", "line", seeds=[2], noise="high",
+                          record_firing=True)
+    np.testing.assert_array_equal(batch[0].firing["omega"].values,
+                                  res.firing["omega"].values)
+    table = zfl.analysis.firing_table(res)
+    assert table.columns.names == ["loop", "e", "de"]
+    grid = zfl.analysis.activation_grid(res, "share", loop="omega")
+    assert np.nansum(grid.values) == pytest.approx(1.0, abs=ATOL)
+    with pytest.raises(ValueError, match="loop="):
+        zfl.analysis.activation_grid(res)
 
 
 def test_firing_table_is_time_by_rule(runs):

@@ -24,7 +24,8 @@ from .simulation import _check_params, closed_loop
 from .simulation_batch import FusedBatchLoop
 from .systems.batch import in_run
 from .systems.controllers import controller_spec, needs_scenario
-from .systems.fuzzy_map import firing_map, recorded_firing
+from .systems.fuzzy_map import FuzzyController, firing_map, recorded_firing
+from .systems.protocols import check_records_firing
 from .systems.plants import named_plant
 from .systems.unicycle import WheelGeometry, unicycle
 
@@ -144,10 +145,10 @@ class BatchResult:
         (``x, y, theta, v, omega, D, phi_e, xr_out, yr_out``); None with
         ``keep="metrics"``.
     output_labels : list of str
-    firing : list of RuleFiring or None
+    firing : list or None
         With ``record_firing=True``: run i's rule activations at every
-        step (``values`` ``(T, n_rules)``; also ``result[i].firing``);
-        else None.
+        step (a RuleFiring, ``values`` ``(T, n_rules)``; FL-PID a dict of
+        them per loop; also ``result[i].firing``); else None.
 
     Notes
     -----
@@ -286,9 +287,9 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
         large batches; ``result[i]`` is then unavailable).
     record_firing : bool, default False
         Keep each run's rule activations (:attr:`BatchResult.firing`;
-        static fuzzy controllers), recomputed from its recorded ``D,
-        phi_e`` as :func:`zfl_analysis.run` does: the simulation is the
-        same with or without them. Memory: 8 bytes per run, sample and
+        controllers with rules), recomputed from its recorded ``D,
+        phi_e`` (FL-PID: from its states) as :func:`zfl_analysis.run`
+        does: the simulation is the same with or without them. Memory: 8 bytes per run, sample and
         rule (1,000 runs of Table 1 over 501 samples: 0.6 GB; twice that
         for ``fl2``'s intervals).
 
@@ -383,7 +384,7 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
             raise in_run(first, exc) from None
         p_sys = plant_sys or _build_plant(plant, sc, geometry)
         if record_firing:
-            firing_map(ctrl)        # refuse a controller without rules now
+            check_records_firing(ctrl)  # refuse one without rules now
         groups.append(_Group(closed_loop(ctrl, p_sys), ctrl, p_sys,
                              np.array(rows, dtype=int)))
 
@@ -422,9 +423,21 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
             xr, yr = (sig[s] for s in REFERENCE_OUTPUT)
             table = tracking_metrics_rows(t, sig["x"], sig["y"], xr, yr,
                                           sig["v"], sig["omega"])
-            if record_firing:
+            if record_firing and isinstance(group.controller,
+                                            FuzzyController):
                 _record_firing(firing, group.controller, rows, outs,
                                out_labels, t, run_params)
+            elif record_firing:         # the controller's hook, per run
+                sys = group.loop.system
+                for j, i in enumerate(rows):
+                    firing[i] = group.controller.recorded_firing(
+                        ct.TimeResponseData(
+                            t, outs[j], states[j], U[j], issiso=False,
+                            output_labels=sys.output_labels,
+                            input_labels=sys.input_labels,
+                            state_labels=sys.state_labels,
+                            sysname=sys.name, success=True),
+                        run_params[i])
             row_info = getattr(ev, "row_info", None)
             for j, i in enumerate(rows):
                 if callable(row_info):

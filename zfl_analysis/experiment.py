@@ -11,7 +11,7 @@ from .scenarios import Scenario, scenario as make_scenario
 from .signals import REFERENCE_OUTPUT
 from .simulation import closed_loop, simulate
 from .systems.controllers import controller as make_controller, needs_scenario
-from .systems.fuzzy_map import firing_map, recorded_firing
+from .systems.protocols import check_records_firing
 from .systems.plants import named_plant
 from .systems.unicycle import WheelGeometry, unicycle
 
@@ -46,10 +46,11 @@ class RunResult:
         Everything the controller's ``run_statistics(response)`` reported
         (e.g. an NMPC's per-step solver statuses); its numbers are also in
         :attr:`metrics`. Empty for a controller without the hook.
-    firing : RuleFiring or None
-        With ``record_firing=True``: the fuzzy map's rule activations at
-        every step (:class:`~zfl_analysis.fuzzy.firing.RuleFiring`,
-        ``values`` of shape ``(T, n_rules)``, ``time`` in s; a table:
+    firing : RuleFiring, dict of str -> RuleFiring, or None
+        With ``record_firing=True``: the rule activations at every step
+        (:class:`~zfl_analysis.fuzzy.firing.RuleFiring`, ``values`` of
+        shape ``(T, n_rules)``, ``time`` in s; FL-PID: one per loop,
+        ``{"v": ..., "omega": ...}``; a table:
         :func:`zfl_analysis.analysis.firing_table`); else None.
     """
 
@@ -106,10 +107,12 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         numbers as a controller built with those options.
     record_firing : bool, default False
         Keep the fuzzy map's rule activations at every step in
-        :attr:`RunResult.firing` (static fuzzy controllers: ``zfl``,
-        ``fl1``, ``fl2``). They are recomputed after the run from the
-        recorded ``D, phi_e`` (what the map saw), so the simulation is the
-        same with or without them (docs/method.md §19).
+        :attr:`RunResult.firing` (controllers with rules: ``zfl``,
+        ``fl1``, ``fl2``, ``flpid``; the hook
+        :class:`~zfl_analysis.systems.protocols.HasRecordedFiring`). They
+        are recomputed after the run from the response (a map's recorded
+        ``D, phi_e``; FL-PID's states and inputs), so the simulation is
+        the same with or without them (docs/method.md §19).
     **controller_options
         Passed to the controller factory when `controller` is a name
         (e.g. ``omega_max="rpm"``, ``p=1``, ``rule_base="my_rules.toml"``).
@@ -166,7 +169,7 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         raise TypeError(f"record_firing must be True or False, got "
                         f"{record_firing!r}")
     if record_firing:
-        firing_map(ctrl)            # refuse a controller without rules now
+        check_records_firing(ctrl)  # refuse a controller without rules now
     if isinstance(plant, str):
         plant = named_plant(plant, dt=sc.h, geometry=geometry)
     if plant is None:
@@ -202,8 +205,7 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
                if isinstance(v, (str, int, float))},
             **{k: v for k, v in (params or {}).items()
                if isinstance(v, (str, int, float))}}
-    firing = (recorded_firing(ctrl, out["D"], out["phi_e"], t, params)
-              if record_firing else None)
+    firing = ctrl.recorded_firing(resp, params) if record_firing else None
     return RunResult(name, sc, noise, seed, resp, metrics, info, statistics,
                      firing)
 

@@ -25,21 +25,41 @@ __all__ = ["firing_table", "activation_grid", "ActivationGrid",
 GRID_STATISTICS = ("mean", "max", "share")
 
 
-def _firing_of(result):
+def _firing_of(result, loop=None):
     """The :class:`~zfl_analysis.fuzzy.firing.RuleFiring` of a run result
-    (or the RuleFiring itself), refusing a run recorded without it."""
+    (or the RuleFiring itself; FL-PID's of one `loop`), refusing a run
+    recorded without it."""
     firing = getattr(result, "firing", result)
     if firing is None:
         raise ValueError(
             "this run has no rule activations: run it with "
             "record_firing=True (zfl.run or zfl.run_batch)")
     if isinstance(firing, list):
-        raise TypeError("a BatchResult has one RuleFiring per run: pass "
+        raise TypeError("a BatchResult has one record per run: pass "
                         "result[i] or result.firing[i]")
+    if isinstance(firing, dict):            # one RuleFiring per loop
+        if loop not in firing:
+            raise ValueError(f"this run recorded the activations of loops "
+                             f"{sorted(firing)}: pass loop= one of them, "
+                             f"got {loop!r}")
+        firing = firing[loop]
+    elif loop is not None:
+        raise ValueError(f"loop={loop!r}: this run's controller has one "
+                         "rule base (no loops)")
     if not hasattr(firing, "rules") or not hasattr(firing, "values"):
         raise TypeError(f"expected a RunResult or a RuleFiring, got "
                         f"{type(result).__name__}")
     return firing
+
+
+def _frame(firing):
+    """One run's record (a RuleFiring, or a dict per loop) as a table."""
+    import pandas as pd
+
+    if isinstance(firing, dict):
+        return pd.concat({k: f.to_frame() for k, f in firing.items()},
+                         axis=1, names=["loop"])
+    return firing.to_frame()
 
 
 def firing_table(result):
@@ -57,7 +77,8 @@ def firing_table(result):
         Index ``t`` (s; for a batch ``(run, t)``), one column per rule,
         a :class:`pandas.MultiIndex` of the inputs' terms (``("VN",
         "SP")`` is ``D = VN, phi_e = SP``). Type-2 maps have a first
-        column level ``bound`` (``"lower"``, ``"upper"``). Values: Z-FL's
+        column level ``bound`` (``"lower"``, ``"upper"``); FL-PID one
+        ``loop`` (``"v"``, ``"omega"``), its rules ``(e, de)`` terms. Values: Z-FL's
         normalised weights (each row sums to 1), Sugeno's firing
         strengths, the type-2 firing intervals.
 
@@ -73,8 +94,11 @@ def firing_table(result):
         if any(f is None for f in per_run):
             raise ValueError("this batch has no rule activations: run it "
                              "with record_firing=True")
-        return pd.concat({i: f.to_frame() for i, f in enumerate(per_run)},
+        return pd.concat({i: _frame(f) for i, f in enumerate(per_run)},
                          names=["run"])
+    firing = getattr(result, "firing", result)
+    if isinstance(firing, dict):
+        return _frame(firing)
     return _firing_of(result).to_frame()
 
 
@@ -106,7 +130,7 @@ class ActivationGrid:
     kind: str
 
 
-def activation_grid(result, statistic="mean"):
+def activation_grid(result, statistic="mean", loop=None):
     """Reduce a run's activations over time onto the rule table.
 
     Parameters
@@ -117,6 +141,8 @@ def activation_grid(result, statistic="mean"):
     statistic : {"mean", "max", "share"}, default "mean"
         Mean or maximum activation over the run, or the share of steps at
         which the rule is the most active one (ties: the first rule).
+    loop : {"v", "omega"}, optional
+        FL-PID: the loop whose scheduler's activations to take.
 
     Returns
     -------
@@ -130,7 +156,7 @@ def activation_grid(result, statistic="mean"):
     >>> g.values.shape, round(float(np.nansum(g.values)), 12)
     ((9, 17), 1.0)
     """
-    firing = _firing_of(result)
+    firing = _firing_of(result, loop)
     if statistic not in GRID_STATISTICS:
         raise ValueError(f"unknown statistic {statistic!r}; choose one of "
                          + ", ".join(map(repr, GRID_STATISTICS)))

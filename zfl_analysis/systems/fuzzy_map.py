@@ -77,6 +77,34 @@ class FuzzyController(ct.NonlinearIOSystem):
         return FuzzyBatch(self.name, resolve_rows(
             lambda p: variants(_hashable(p)), params))
 
+    def recorded_firing(self, response, params=None):
+        """The map's rule activations at every step of a run.
+
+        Parameters
+        ----------
+        response : control.TimeResponseData
+            A closed loop's response with outputs ``D, phi_e`` (every loop
+            of :func:`zfl_analysis.closed_loop` records them).
+        params : dict, optional
+            The run's params (those of the map select its variant).
+
+        Returns
+        -------
+        RuleFiring
+            ``values`` of shape ``(T, n_rules)`` (:func:`recorded_firing`).
+        """
+        labels = list(response.output_labels)
+        missing = [s for s in TRACKING_ERROR if s not in labels]
+        if missing:
+            raise ValueError(
+                f"{self.name}: the response has no output(s) {missing} to "
+                "recompute the rule activations from (outputs: "
+                f"{labels})")
+        out = response.outputs
+        return recorded_firing(self, out[labels.index("D")],
+                               out[labels.index("phi_e")], response.time,
+                               params)
+
     def __str__(self):
         return super().__str__() + f"\nFuzzy map: {self.fuzzy_map!r}"
 
@@ -226,35 +254,19 @@ def fuzzy_controller(fmap="zfl", name=None, dt=None, composed=False,
 def firing_map(controller):
     """The fuzzy map whose rule activations a run of `controller` records.
 
-    Parameters
-    ----------
-    controller : control.InputOutputSystem
-        A static fuzzy controller (:class:`FuzzyController`: ``zfl``,
-        ``fl1``, ``fl2`` or :func:`fuzzy_controller`).
-
-    Returns
-    -------
-    FuzzyMap
-
     Raises
     ------
     ValueError
-        Naming the controller, for one without a fuzzy map (FL-PID's
-        Mamdani scheduler sees normalised errors through its state: its
-        activations are ``zfl.fuzzy.rule_firing(ctrl.engine, X)`` for
-        ``X = (e_hat, de_hat)``; the classic trackers and NMPC have no
-        rules).
+        Naming the controller, for one that is not a static fuzzy
+        controller (:class:`FuzzyController`).
     """
     fmap = getattr(controller, "fuzzy_map", None)
     if not isinstance(controller, FuzzyController) or not callable(
             getattr(fmap, "firing", None)):
         raise ValueError(
-            f"record_firing needs a static fuzzy controller (zfl, fl1, fl2 "
-            f"or zfl.fuzzy_controller(...)); controller "
-            f"{getattr(controller, 'name', controller)!r} has no fuzzy map "
-            "whose rules see (D, phi_e) (FL-PID: its Mamdani scheduler's "
-            "activations are zfl.fuzzy.rule_firing(ctrl.engine, X) for "
-            "normalised (e_hat, de_hat))")
+            f"controller {getattr(controller, 'name', controller)!r} is not "
+            "a static fuzzy controller (zfl, fl1, fl2 or "
+            "zfl.fuzzy_controller(...)): it has no fuzzy map of (D, phi_e)")
     return fmap
 
 

@@ -17,7 +17,8 @@ False
 from typing import Protocol, runtime_checkable
 
 __all__ = ["HasInitialState", "HasRunStatistics", "HasFuzzyMap",
-           "HasStateFromPose", "HasBatch"]
+           "HasStateFromPose", "HasBatch", "HasRecordedFiring",
+           "check_records_firing"]
 
 
 @runtime_checkable
@@ -91,3 +92,35 @@ class HasBatch(Protocol):
 
     def batch(self, n, params):
         """The lock-step evaluator of this block for `n` loops."""
+
+
+@runtime_checkable
+class HasRecordedFiring(Protocol):
+    """A controller whose rule activations a run can record.
+
+    ``zfl.run(..., record_firing=True)`` (and ``zfl.run_batch``) calls
+    ``recorded_firing(response, params)`` after the run: the activations
+    at every step, recomputed from the run's ``TimeResponseData`` (the
+    simulation is not touched; docs/method.md §19). The static fuzzy
+    controllers return a :class:`~zfl_analysis.fuzzy.firing.RuleFiring`,
+    FL-PID a dict of them, one per loop.
+    """
+
+    def recorded_firing(self, response, params=None):
+        """The run's activations (``values`` of shape ``(T, n_rules)``)."""
+
+
+def check_records_firing(controller):
+    """Refuse, before a run, a controller that cannot record activations.
+
+    Raises
+    ------
+    ValueError
+        Naming the controller.
+    """
+    if not callable(getattr(controller, "recorded_firing", None)):
+        raise ValueError(
+            "record_firing needs a controller with rules (zfl, fl1, fl2, "
+            "flpid or zfl.fuzzy_controller(...)); controller "
+            f"{getattr(controller, 'name', controller)!r} has none "
+            "(no recorded_firing(response, params) method)")

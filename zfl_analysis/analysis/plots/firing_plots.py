@@ -20,7 +20,7 @@ _KIND_LABELS = {"weights": "normalised weight", "strengths":
 
 
 def plot_firing_heatmap(result, statistic="mean", ax=None, cmap="magma_r",
-                        annotate=True, colorbar=True, title=True):
+                        annotate=True, colorbar=True, title=True, loop=None):
     """A run's rule activations on the rule table (Table 1's grid).
 
     Parameters
@@ -37,6 +37,8 @@ def plot_firing_heatmap(result, statistic="mean", ax=None, cmap="magma_r",
     annotate : bool, default True
         Write the value in every cell of at least 0.005.
     colorbar, title : bool (title: or str), default True
+    loop : {"v", "omega"}, optional
+        FL-PID: which loop's gain scheduler.
 
     Returns
     -------
@@ -52,7 +54,7 @@ def plot_firing_heatmap(result, statistic="mean", ax=None, cmap="magma_r",
     >>> fig.savefig("rules.png")                          # doctest: +SKIP
     """
     grid = (result if hasattr(result, "statistic")
-            else activation_grid(result, statistic))
+            else activation_grid(result, statistic, loop=loop))
     ax = _new_axes(ax, size=(9.0, 4.4))
     v = grid.values
     mesh = ax.imshow(v, origin="lower", aspect="auto", cmap=cmap,
@@ -76,7 +78,8 @@ def plot_firing_heatmap(result, statistic="mean", ax=None, cmap="magma_r",
             else f"{grid.statistic} {_KIND_LABELS[grid.kind]}"))
     if title:
         ax.set_title(title if isinstance(title, str) else
-                     f"rule activations: {_STATISTIC_LABELS[grid.statistic]}",
+                     "rule activations" + (f" ({loop} loop)" if loop else "")
+                     + f": {_STATISTIC_LABELS[grid.statistic]}",
                      fontsize="medium")
     return ax.figure
 

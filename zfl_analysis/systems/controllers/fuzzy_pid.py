@@ -356,6 +356,62 @@ class FuzzyPIDController(ct.NonlinearIOSystem):
         return {"v": v, "omega": w, "loop_v": dict(zip(keys, tv)),
                 "loop_omega": dict(zip(keys, tw))}
 
+    def recorded_firing(self, response, params=None):
+        """The gain scheduler's rule activations at every step of a run.
+
+        Each loop evaluates the Mamdani engine at its normalised ``(e_hat,
+        de_hat)``; these are recomputed from the run's states and inputs
+        by :meth:`step_terms` (the output function's own arithmetic), then
+        the engine's rule strengths
+        (:func:`~zfl_analysis.fuzzy.firing.rule_firing`).
+
+        Parameters
+        ----------
+        response : control.TimeResponseData
+            A closed loop's response: inputs ``xr, yr``, outputs ``x, y,
+            theta``, and this controller's states (``<name>_I_v``, ...).
+        params : dict, optional
+            The run's params.
+
+        Returns
+        -------
+        dict of str -> RuleFiring
+            ``{"v": ..., "omega": ...}``, each with ``values`` of shape
+            ``(T, 49)`` (min of the antecedent grades) and ``time`` set.
+        """
+        import dataclasses
+
+        from ...fuzzy.firing import rule_firing
+
+        def rows(labels, names, what):
+            labels = list(labels)
+            missing = [n for n in names if n not in labels]
+            if missing:
+                raise ValueError(
+                    f"{self.name}: the response has no {what} {missing} to "
+                    f"recompute the rule activations from ({what}: "
+                    f"{labels})")
+            return [labels.index(n) for n in names]
+
+        X = response.states[rows(response.state_labels,
+                                 [f"{self.name}_{s}" for s in
+                                  FUZZY_PID_STATES], "states")]
+        U = np.vstack([
+            response.inputs[rows(response.input_labels, ("xr", "yr"),
+                                 "inputs")],
+            response.outputs[rows(response.output_labels,
+                                  ("x", "y", "theta"), "outputs")]])
+        time = np.asarray(response.time, dtype=float)
+        loops = self._loops(params)
+        obs = {"v": [], "omega": []}
+        for k, t in enumerate(time.tolist()):
+            _, _, tv, tw = self._step_terms(t, X[:, k], U[:, k], loops)
+            obs["v"].append(tv[2:4])            # (e_hat, de_hat)
+            obs["omega"].append(tw[2:4])
+        return {loop: dataclasses.replace(
+            rule_firing(self.engine, np.array(o, dtype=float).reshape(
+                -1, 2)), time=time) for loop, o in obs.items()}
+
     def __str__(self):
         return (super().__str__() + f"\nGain scheduler: Mamdani "
                 f"({self.engine.defuzzification} centroid) from "
