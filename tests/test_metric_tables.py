@@ -100,3 +100,21 @@ def test_cli_json_reports_carry_units(capsys):
     from zfl_analysis.cli.common import FIELD_UNITS
     assert {"amplitude", "frequency", "period", "peak", "mean",
             "sampled_amplitude", "samples", "multiplier"} <= set(FIELD_UNITS)
+
+
+def test_grid_task_results_and_metrics_only_batches():
+    from zfl_analysis.paper.reproduce.grid import Task, TaskResult
+
+    results = [TaskResult(Task("sim", "zfl", "line", "low", s),
+                          {"IAE_D": 1.0 + s, "MAE_xy": 2.0}, {})
+               for s in (0, 1)]
+    wide = zfl.metrics_table(results, form="wide")
+    assert wide.index.names == ["config", "scenario", "controller", "noise",
+                                "seed"]
+    assert wide["IAE_D"].tolist() == [1.0, 2.0]
+    assert list(wide.columns) == ["IAE_D", "MAE_xy"]      # paper order
+    batch = zfl.run_batch("fl1", "line", seeds=[0, 1], keep="metrics")
+    long = zfl.metrics_table(batch)
+    assert set(long["run"]) == {0, 1}
+    assert long[long.metric == "IAE_D"]["value"].tolist() == \
+        batch.metrics["IAE_D"].tolist()

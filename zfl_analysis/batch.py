@@ -217,6 +217,24 @@ class BatchResult:
                          self._statistics[i],
                          None if self.firing is None else self.firing[i])
 
+    def run_records(self):
+        """Each run's identity and metrics, as :func:`zfl_analysis.metrics_table`
+        reads them.
+
+        Returns
+        -------
+        list of dict
+            Per run: ``scenario`` (name), ``controller``, ``noise``,
+            ``seed``, ``run`` (its index) and ``metrics`` (a dict, as
+            :attr:`RunResult.metrics <zfl_analysis.RunResult.metrics>`).
+            Available with ``keep="metrics"`` too.
+        """
+        return [{"scenario": run["scenario"].name,
+                 "controller": self.controller, "noise": run["noise"],
+                 "seed": run["seed"], "run": i,
+                 "metrics": dict(run["metrics"])}
+                for i, run in enumerate(self._runs)]
+
     def __repr__(self):
         return (f"<BatchResult {self.controller!r} on "
                 f"{self.scenario.name!r}: {len(self)} runs of "

@@ -48,13 +48,10 @@ def _records(item):
                 "controller": task.controller, "noise": task.noise,
                 "seed": task.seed}, item.metrics)
         return
-    if hasattr(item, "_runs") and hasattr(item, "metrics") and not \
-            isinstance(item.metrics, Mapping):          # a BatchResult
-        for i in range(len(item)):
-            run = item._runs[i]
-            yield ({"scenario": run["scenario"].name,
-                    "controller": item.controller, "noise": run["noise"],
-                    "seed": run["seed"], "run": i}, run["metrics"])
+    if callable(getattr(item, "run_records", None)):    # a BatchResult
+        for rec in item.run_records():
+            rec = dict(rec)
+            yield rec, rec.pop("metrics")
         return
     if hasattr(item, "metrics") and hasattr(item, "scenario"):   # RunResult
         yield ({"scenario": item.scenario.name,
@@ -69,7 +66,7 @@ def _records(item):
 
 def _long_rows(results):
     if isinstance(results, Mapping) or not hasattr(results, "__iter__") \
-            or hasattr(results, "_runs"):
+            or callable(getattr(results, "run_records", None)):
         results = [results]
     for item in results:
         if isinstance(item, Mapping):
