@@ -376,3 +376,17 @@ def test_ruleview(maps):
     assert view.output == pytest.approx(y, abs=0)
     with pytest.raises(ValueError, match="top"):
         zfl.analysis.rule_view(maps["zfl"], [0.3, 0.4], top=0)
+
+
+def test_chunked_batches_equal_one_call(maps, monkeypatch):
+    import zfl_analysis.fuzzy.firing as firing_module
+    rng = np.random.default_rng(7)
+    X = np.column_stack([rng.uniform(0, 3, 50), rng.uniform(-3, 3, 50)])
+    whole = {n: m.firing(X) for n, m in maps.items()}
+    monkeypatch.setattr(firing_module, "CHUNK", 16)
+    for name, fmap in maps.items():
+        f = fmap.firing(X)
+        np.testing.assert_array_equal(f.values, whole[name].values)
+        if f.kind == "intervals":
+            np.testing.assert_array_equal(f.lower, whole[name].lower)
+            assert f.values is f.upper

@@ -39,6 +39,10 @@ __all__ = ["RuleFiring", "rule_firing", "FIRING_KINDS"]
 
 #: What :attr:`RuleFiring.kind` can be.
 FIRING_KINDS = ("weights", "strengths", "intervals")
+#: Observations per engine call of :func:`rule_firing`: bounds the
+#: temporaries (an engine's distance and weight tables, a few (N, n)
+#: arrays) while the result is filled in place.
+CHUNK = 8192
 
 
 @dataclass(frozen=True, eq=False)
@@ -254,6 +258,25 @@ def rule_firing(engine, X):
         For an engine of another type.
     """
     X = np.asarray(X, dtype=float)
+    if len(X) <= CHUNK:
+        return _rule_firing(engine, X)
+    first = _rule_firing(engine, X[:CHUNK])
+    # type 2: values is the upper array itself, filled once
+    fields = (("lower", "upper") if first.kind == "intervals"
+              else ("values",))
+    out = {k: np.empty((len(X), first.n_rules)) for k in fields}
+    for start in range(0, len(X), CHUNK):
+        part = first if start == 0 else _rule_firing(
+            engine, X[start:start + CHUNK])
+        for k in fields:
+            out[k][start:start + CHUNK] = getattr(part, k)
+    if first.kind == "intervals":
+        out["values"] = out["upper"]
+    return dataclasses.replace(first, **out)
+
+
+def _rule_firing(engine, X):
+    """:func:`rule_firing` on one chunk."""
     if isinstance(engine, ZFLInference):
         rb = engine.rule_base
         return _from_rule_base(
