@@ -24,6 +24,8 @@ from .simulation import _check_params, closed_loop
 from .simulation_batch import FusedBatchLoop
 from .systems.batch import in_run
 from .systems.controllers import controller_spec, needs_scenario
+from .systems.fuzzy_map import FuzzyController, firing_map, recorded_firing
+from .systems.protocols import check_records_firing
 from .systems.plants import named_plant
 from .systems.unicycle import WheelGeometry, unicycle
 
@@ -143,6 +145,10 @@ class BatchResult:
         (``x, y, theta, v, omega, D, phi_e, xr_out, yr_out``); None with
         ``keep="metrics"``.
     output_labels : list of str
+    firing : list or None
+        With ``record_firing=True``: run i's rule activations at every
+        step (a RuleFiring, ``values`` ``(T, n_rules)``; FL-PID a dict of
+        them per loop; also ``result[i].firing``); else None.
 
     Notes
     -----
@@ -155,7 +161,7 @@ class BatchResult:
 
     def __init__(self, controller, scenario, time, metrics, outputs,
                  output_labels, runs, groups, noise_inputs, reference,
-                 statistics, infos):
+                 statistics, infos, firing=None):
         self.controller, self.scenario, self.time = controller, scenario, time
         self.metrics = metrics
         self.outputs = outputs
@@ -166,6 +172,7 @@ class BatchResult:
         self._reference = reference
         self._statistics = statistics
         self._infos = infos
+        self.firing = firing
 
     def __len__(self):
         return len(self._runs)
@@ -207,7 +214,26 @@ class BatchResult:
         return RunResult(self.controller, run["scenario"], run["noise"],
                          run["seed"], resp, dict(run["metrics"]),
                          self._infos[i],
-                         self._statistics[i])
+                         self._statistics[i],
+                         None if self.firing is None else self.firing[i])
+
+    def run_records(self):
+        """Each run's identity and metrics, as :func:`zfl_analysis.metrics_table`
+        reads them.
+
+        Returns
+        -------
+        list of dict
+            Per run: ``scenario`` (name), ``controller``, ``noise``,
+            ``seed``, ``run`` (its index) and ``metrics`` (a dict, as
+            :attr:`RunResult.metrics <zfl_analysis.RunResult.metrics>`).
+            Available with ``keep="metrics"`` too.
+        """
+        return [{"scenario": run["scenario"].name,
+                 "controller": self.controller, "noise": run["noise"],
+                 "seed": run["seed"], "run": i,
+                 "metrics": dict(run["metrics"])}
+                for i, run in enumerate(self._runs)]
 
     def __repr__(self):
         return (f"<BatchResult {self.controller!r} on "
@@ -239,7 +265,7 @@ def _build_plant(plant, sc, geometry):
 def run_batch(controller="zfl", scenario="circle", *, seeds=None,
               noise="none", initial_poses=None, options=None, params=None,
               plant="unicycle", real_robot=False, h=None, geometry=None,
-              keep="all"):
+              keep="all", record_firing=False):
     """Simulate N closed-loop tracking runs in lock-step.
 
     Parameters
@@ -277,6 +303,13 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
     keep : {"all", "metrics"}, default "all"
         ``"metrics"`` keeps only the metrics table (no trajectories: for
         large batches; ``result[i]`` is then unavailable).
+    record_firing : bool, default False
+        Keep each run's rule activations (:attr:`BatchResult.firing`;
+        controllers with rules), recomputed from its recorded ``D,
+        phi_e`` (FL-PID: from its states) as :func:`zfl_analysis.run`
+        does: the simulation is the same with or without them. Memory: 8 bytes per run, sample and
+        rule (1,000 runs of Table 1 over 501 samples: 0.6 GB; twice that
+        for ``fl2``'s intervals).
 
     Returns
     -------
@@ -312,6 +345,9 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
     import pandas as pd
 
     check_choice(keep, "keep", KEEP)
+    if not isinstance(record_firing, bool):
+        raise TypeError(f"record_firing must be True or False, got "
+                        f"{record_firing!r}")
     if not isinstance(scenario, (str, Scenario)):
         raise TypeError(f"scenario must be a scenario name or a "
                         f"zfl_analysis.Scenario, got {scenario!r}")
@@ -365,6 +401,8 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
         except (TypeError, ValueError) as exc:
             raise in_run(first, exc) from None
         p_sys = plant_sys or _build_plant(plant, sc, geometry)
+        if record_firing:
+            check_records_firing(ctrl)  # refuse one without rules now
         groups.append(_Group(closed_loop(ctrl, p_sys), ctrl, p_sys,
                              np.array(rows, dtype=int)))
 
@@ -386,6 +424,7 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
     statistics = [{} for _ in range(n)]
     row_infos = [None] * n          # the evaluator's record of each loop
     out_labels = groups[0].loop.system.output_labels
+    firing = [None] * n if record_firing else None
     for group in groups:
         hook = getattr(group.controller, "run_statistics", None)
         group_states = []
@@ -402,6 +441,21 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
             xr, yr = (sig[s] for s in REFERENCE_OUTPUT)
             table = tracking_metrics_rows(t, sig["x"], sig["y"], xr, yr,
                                           sig["v"], sig["omega"])
+            if record_firing and isinstance(group.controller,
+                                            FuzzyController):
+                _record_firing(firing, group.controller, rows, outs,
+                               out_labels, t, run_params)
+            elif record_firing:         # the controller's hook, per run
+                sys = group.loop.system
+                for j, i in enumerate(rows):
+                    firing[i] = group.controller.recorded_firing(
+                        ct.TimeResponseData(
+                            t, outs[j], states[j], U[j], issiso=False,
+                            output_labels=sys.output_labels,
+                            input_labels=sys.input_labels,
+                            state_labels=sys.state_labels,
+                            sysname=sys.name, success=True),
+                        run_params[i])
             row_info = getattr(ev, "row_info", None)
             for j, i in enumerate(rows):
                 if callable(row_info):
@@ -463,4 +517,23 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
         rows_table.append(row)
     table = pd.DataFrame(rows_table).set_index("run")
     return BatchResult(name, sc, t, table, outputs, out_labels, runs,
-                       groups, noise_inputs, reference, statistics, infos)
+                       groups, noise_inputs, reference, statistics, infos,
+                       firing)
+
+
+def _record_firing(firing, controller, rows, outs, labels, t, run_params):
+    """Each run's rule activations from its recorded D, phi_e
+    (:func:`~zfl_analysis.systems.fuzzy_map.recorded_firing`), one map
+    call for the runs of equal settings."""
+    D, phi = outs[:, labels.index("D")], outs[:, labels.index("phi_e")]
+    fmap = firing_map(controller)
+    same = {}
+    for j, i in enumerate(rows):
+        key = _key({k: v for k, v in run_params[i].items()
+                    if k in fmap.settings})
+        same.setdefault(key, []).append(j)
+    for js in same.values():
+        batch = recorded_firing(controller, D[js], phi[js], t,
+                                run_params[rows[js[0]]])
+        for k, j in enumerate(js):
+            firing[rows[j]] = batch.take(k)

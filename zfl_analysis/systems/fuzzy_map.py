@@ -21,7 +21,7 @@ from .batch import dh_rows, group_rows, resolve_rows
 from .tracking_error import tracking_error_in_block
 
 __all__ = ["FuzzyController", "FuzzyBatch", "fuzzy_map_system",
-           "fuzzy_controller"]
+           "fuzzy_controller", "firing_map", "recorded_firing"]
 
 
 def check_reliability_by_age(by_age, fmap):
@@ -135,6 +135,34 @@ class FuzzyController(ct.NonlinearIOSystem):
         return FuzzyBatch(self.name, resolve_rows(
             lambda p: variants(_hashable(p)), params),
             reliability_by_age=self.reliability_by_age)
+
+    def recorded_firing(self, response, params=None):
+        """The map's rule activations at every step of a run.
+
+        Parameters
+        ----------
+        response : control.TimeResponseData
+            A closed loop's response with outputs ``D, phi_e`` (every loop
+            of :func:`zfl_analysis.closed_loop` records them).
+        params : dict, optional
+            The run's params (those of the map select its variant).
+
+        Returns
+        -------
+        RuleFiring
+            ``values`` of shape ``(T, n_rules)`` (:func:`recorded_firing`).
+        """
+        labels = list(response.output_labels)
+        missing = [s for s in TRACKING_ERROR if s not in labels]
+        if missing:
+            raise ValueError(
+                f"{self.name}: the response has no output(s) {missing} to "
+                "recompute the rule activations from (outputs: "
+                f"{labels})")
+        out = response.outputs
+        return recorded_firing(self, out[labels.index("D")],
+                               out[labels.index("phi_e")], response.time,
+                               params)
 
     def __str__(self):
         return super().__str__() + f"\nFuzzy map: {self.fuzzy_map!r}"
@@ -318,3 +346,67 @@ def fuzzy_controller(fmap="zfl", name=None, dt=None, composed=False,
                      for s in TRACKING_ERROR],
         inplist=[f"{name}_dh.{s}" for s in CONTROLLER_INPUTS],
         outlist=[f"{name}_map.{s}" for s in COMMAND], name=name, dt=dt)
+
+
+def firing_map(controller):
+    """The fuzzy map whose rule activations a run of `controller` records.
+
+    Raises
+    ------
+    ValueError
+        Naming the controller, for one that is not a static fuzzy
+        controller (:class:`FuzzyController`).
+    """
+    fmap = getattr(controller, "fuzzy_map", None)
+    if not isinstance(controller, FuzzyController) or not callable(
+            getattr(fmap, "firing", None)):
+        raise ValueError(
+            f"controller {getattr(controller, 'name', controller)!r} is not "
+            "a static fuzzy controller (zfl, fl1, fl2 or "
+            "zfl.fuzzy_controller(...)): it has no fuzzy map of (D, phi_e)")
+    return fmap
+
+
+def recorded_firing(controller, D, phi_e, time, params=None):
+    """The rule activations of a fuzzy controller over a recorded run.
+
+    The controller is static: its map sees ``(D, phi_e)`` of each step,
+    the same numbers the loop's monitor records (the same DH function on
+    the same inputs), so the activations are recomputed after the run
+    from the response, with the map of the run's ``params``
+    (docs/method.md §19). The simulation itself is not touched.
+
+    Parameters
+    ----------
+    controller : FuzzyController
+    D, phi_e : array_like, shape (T,) or (N, T)
+        The recorded distance (m) and heading error (rad).
+    time : array_like, shape (T,)
+        Sample times, s.
+    params : dict, optional
+        The run's params (keys that are not the map's settings, e.g. the
+        plant's, are ignored).
+
+    Returns
+    -------
+    RuleFiring
+        ``values`` of shape ``(T, n_rules)`` (``(N, T, n_rules)`` for
+        ``(N, T)`` inputs), ``time`` set.
+    """
+    import dataclasses
+
+    fmap = firing_map(controller)
+    settings = {k: v for k, v in (params or {}).items()
+                if k in fmap.settings}
+    if settings:
+        fmap = fmap.variant(**settings)
+    D, phi_e = np.asarray(D, dtype=float), np.asarray(phi_e, dtype=float)
+    shape = D.shape
+    firing = fmap.firing(np.column_stack([D.ravel(), phi_e.ravel()]))
+    n = firing.n_rules
+
+    def back(a):
+        return None if a is None else a.reshape(shape + (n,))
+    return dataclasses.replace(
+        firing, values=back(firing.values), lower=back(firing.lower),
+        upper=back(firing.upper), time=np.asarray(time, dtype=float))
