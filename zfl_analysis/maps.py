@@ -21,6 +21,9 @@ from ._checks import (YAW_RATE_LIMIT, as_finite_array, as_real, check_choice,
                       check_positive)
 from ._params import ParamCheck, RuntimeParams
 from .fuzzy import SugenoInference, ZFLInference, load_rule_base
+from .fuzzy.fis_engine import DEFAULT_POINTS, FisInference
+from .fuzzy.fis_file import read_fis
+from .fuzzy.fis_model import FIS
 from .fuzzy.reshape import core_warp_key, with_warped_cores
 from .fuzzy.type2 import IntervalType2Inference, check_fou
 from .fuzzy.type_reduction import TYPE_REDUCERS
@@ -144,6 +147,66 @@ class FuzzyMap:
         self.bounds = np.array([o.bound for o in rule_base.outputs])  # (p, 2)
         self._lo, self._hi = self.bounds[:, 0], self.bounds[:, 1]
         self._bounds_list = self.bounds.tolist()
+
+    @classmethod
+    def from_fis(cls, fis, *, units=None, rename=None, name=None,
+                 points=DEFAULT_POINTS, clip=True):
+        """A map of a MATLAB FIS (a ``.fis`` path or a read
+        :class:`~zfl_analysis.fuzzy.FIS`), in signal units.
+
+        Parameters
+        ----------
+        fis : str, Path or FIS
+        units : dict of str -> str, optional
+            Unit of each input the FIS works in (``"m"``, ``"deg"``,
+            ``"rad"`` or ``""``): a ``.fis`` file has no units. Default:
+            ``D`` in m, ``phi_e`` in deg if its Range reaches beyond
+            [-pi, pi], else rad (docs/method.md §19); an angle input is
+            wrapped into (-pi, pi] and converted from the rad of the signal.
+        rename : dict of str -> str, optional
+            FIS variable name -> signal name, e.g. ``{"distance": "D"}``.
+        name : str, optional
+            The map's name (default the FIS's).
+        points : int, default 101
+            Samples of a Mamdani output (MATLAB's ``NumSamplePoints``).
+        clip : bool, default True
+            Clip inputs to their Range before evaluation.
+
+        Returns
+        -------
+        FuzzyMap
+            Inputs and outputs the FIS's variables; each command inside
+            its output's Range.
+
+        Examples
+        --------
+        >>> import zfl_analysis as zfl, tempfile, os
+        >>> path = os.path.join(tempfile.mkdtemp(), "fl1.fis")
+        >>> _ = zfl.fuzzy.write_fis(zfl.fuzzy_map("fl1"), path)
+        >>> fmap = zfl.FuzzyMap.from_fis(path)
+        >>> [round(c, 6) for c in fmap.evaluate(0.6, 0.2)]
+        [0.361502, 2.651537]
+        """
+        if not isinstance(fis, FIS):
+            fis = read_fis(fis)
+        if rename:
+            fis = fis.renamed(dict(rename))
+        default = {}
+        for v in fis.inputs:
+            if v.name == _DISTANCE:
+                default[v.name] = "m"
+            elif v.name == "phi_e":
+                default[v.name] = ("deg" if max(abs(r) for r in v.range)
+                                   > math.pi + 1e-9 else "rad")
+        units = dict(default, **(units or {}))
+        bad = {k: u for k, u in units.items() if u not in _UNIT_FACTORS}
+        if bad:
+            raise ValueError(f"{fis.source}: units {bad} are not among "
+                             f"{sorted(_UNIT_FACTORS)}")
+        fis = fis.with_units(units)
+        engine = FisInference(fis, points=points, clip=clip)
+        return cls(name or fis.name, engine, fis,
+                   {"rule_base": fis.source, "fis_type": fis.type})
 
     def variant(self, **settings):
         """The same map with some :attr:`settings` changed.

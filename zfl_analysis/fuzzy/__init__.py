@@ -12,6 +12,10 @@ from .sugeno import SugenoInference
 from .type2 import IntervalType2Inference
 from .mamdani import MamdaniInference
 from .mamdani_file import load_mamdani
+from .fis_model import FIS, FisError, FisMF, FisRule, FisVariable
+from .fis_file import parse_fis, read_fis
+from .fis_engine import FisInference
+from .fis_convert import to_fis, write_fis
 
 __all__ = [
     "membership", "alpha_cuts", "gmir", "check_triangles", "ALPHA_LEVELS",
@@ -19,4 +23,6 @@ __all__ = [
     "RuleBase", "RuleBaseError", "load_rule_base", "default_rule_base_path",
     "ZFLInference", "SugenoInference", "IntervalType2Inference",
     "MamdaniInference", "load_mamdani",
+    "FIS", "FisError", "FisMF", "FisRule", "FisVariable", "FisInference",
+    "parse_fis", "read_fis", "to_fis", "write_fis",
 ]

@@ -1,0 +1,217 @@
+"""Evaluating a type-1 :class:`~.fis_model.FIS` as MATLAB's ``evalfis`` does.
+
+For observations ``X`` (N, m), vectorised over N (docs/method.md §19):
+
+1. inputs are clipped to each input's ``Range`` (``clip=True``, default;
+   MATLAB warns and evaluates the MFs where the value is);
+2. each rule's antecedent grades (NOT: ``1 - mu``; index 0: the input is
+   not used) are combined by ``AndMethod`` (min, prod) or ``OrMethod``
+   (max, probor) by the rule's connective, then multiplied by its weight:
+   the firing strength ``w_i``;
+3. Sugeno: rule output ``z_i`` is the constant or ``p . x + r`` (x the
+   clipped inputs); ``wtaver`` gives ``sum w z / sum w``, ``wtsum``
+   ``sum w z`` (rules with consequent 0 for an output are left out);
+4. Mamdani: each output is sampled on ``points`` equally spaced values of
+   its Range (MATLAB's ``NumSamplePoints``, default 101); rule i's
+   consequent ``mu_B(y)`` (NOT: ``1 - mu``) is implied by ``ImpMethod``
+   (min: ``min(w_i, mu_B)``, prod: ``w_i mu_B``), aggregated over the rules
+   by ``AggMethod`` (max, sum, probor) and defuzzified: ``centroid`` is
+   ``sum y mu / sum mu`` on the samples, ``mom`` the mean of the samples
+   where ``mu`` is largest.
+
+An observation that fires no rule (``sum w = 0``; a Mamdani aggregate of
+zero area) has no output; MATLAB returns the middle of the range with a
+warning, this engine raises naming the observation.
+
+>>> from zfl_analysis.fuzzy.fis_file import parse_fis, _EXAMPLE
+>>> FisInference(parse_fis(_EXAMPLE))(np.array([[0.3]])).tolist()
+[[0.5]]
+"""
+import numpy as np
+
+from .fis_model import FisError
+
+__all__ = ["FisInference", "DEFAULT_POINTS"]
+
+#: MATLAB's default number of samples of a Mamdani output.
+DEFAULT_POINTS = 101
+_CHUNK = 2048
+
+
+def _probor(a, b):
+    return a + b - a * b
+
+
+def _reduce(values, method, axis):
+    """AND/OR/aggregation of `values` along `axis` by MATLAB's name."""
+    if method in ("min",):
+        return values.min(axis=axis)
+    if method in ("max",):
+        return values.max(axis=axis)
+    if method == "prod":
+        return values.prod(axis=axis)
+    if method == "sum":
+        return values.sum(axis=axis)
+    if method == "probor":
+        values = np.moveaxis(values, axis, 0)
+        out = values[0]
+        for v in values[1:]:
+            out = _probor(out, v)
+        return out
+    raise FisError(f"unknown method {method!r}")
+
+
+class FisInference:
+    """A type-1 FIS as an engine: ``__call__(X)`` (N, m) -> (N, p).
+
+    Parameters
+    ----------
+    fis : FIS
+    points : int or sequence of int, default 101
+        Samples of each Mamdani output's range (MATLAB's
+        ``NumSamplePoints``); per output if a sequence.
+    clip : bool, default True
+        Clip inputs to their ranges first (see the module docstring).
+
+    Notes
+    -----
+    Observations are in the FIS's own units. :meth:`evaluate_one` is the
+    same computation on one row.
+    """
+
+    def __init__(self, fis, points=DEFAULT_POINTS, clip=True):
+        self.fis = fis
+        self.rule_base = fis
+        self.clip = bool(clip)
+        m, p = len(fis.inputs), len(fis.outputs)
+        self._lo = np.array([v.range[0] for v in fis.inputs], dtype=float)
+        self._hi = np.array([v.range[1] for v in fis.inputs], dtype=float)
+        R = len(fis.rules)
+        if R == 0:
+            raise FisError(f"{fis.source}: the FIS has no rules")
+        ante = np.array([r.antecedent for r in fis.rules], dtype=int)
+        cons = np.array([r.consequent for r in fis.rules], dtype=int)
+        self._ante, self._cons = ante.reshape(R, m), cons.reshape(R, p)
+        self._weight = np.array([r.weight for r in fis.rules], dtype=float)
+        self._or = np.array([r.connective == 2 for r in fis.rules])
+        self._methods = dict(fis.methods)
+        if fis.type == "mamdani":
+            if np.ndim(points) == 0:
+                points = [points] * p
+            if len(points) != p or any(int(g) != g or g < 2 for g in points):
+                raise FisError(f"{fis.source}: points must be an integer >= 2"
+                               f" (or one per output), got {points!r}")
+            self._grids = [np.linspace(v.range[0], v.range[1], int(g))
+                           for v, g in zip(fis.outputs, points)]
+            # (T_o + 1, G): row 0 is "no consequent" (all zero)
+            self._out_mu = [np.vstack([np.zeros_like(y)]
+                                      + [mf(y) for mf in v.mfs])
+                            for v, y in zip(fis.outputs, self._grids)]
+        else:
+            self._sugeno = []
+            for o, v in enumerate(fis.outputs):
+                coef = np.zeros((len(v.mfs) + 1, m + 1))
+                for k, mf in enumerate(v.mfs, start=1):
+                    if mf.kind == "constant":
+                        coef[k, m] = mf.params[0]
+                    else:
+                        coef[k] = mf.params
+                self._sugeno.append(coef[self._cons[:, o]])   # (R, m + 1)
+
+    def firing(self, X):
+        """Rule firing strengths ``w`` (N, n_rules), weights included,
+        for observations in the FIS's units (clipped if ``clip``)."""
+        X = self._prepare(X)
+        return self._firing(X)
+
+    def _prepare(self, X):
+        X = np.asarray(X, dtype=float)
+        m = len(self.fis.inputs)
+        if X.ndim != 2 or X.shape[1] != m:
+            raise FisError(f"{self.fis.source}: observations must have shape"
+                           f" (N, {m}), got {X.shape}")
+        return np.clip(X, self._lo, self._hi) if self.clip else X
+
+    def _firing(self, X):
+        N, (R, m) = X.shape[0], self._ante.shape
+        grades = np.empty((N, R, m))
+        for j, var in enumerate(self.fis.inputs):
+            mu = np.stack([mf(X[:, j]) for mf in var.mfs], axis=1)  # (N, T)
+            idx = np.abs(self._ante[:, j]) - 1
+            g = mu[:, np.maximum(idx, 0)]
+            g = np.where(self._ante[:, j] < 0, 1.0 - g, g)
+            # an unused input is the identity of the rule's connective
+            unused = self._ante[:, j] == 0
+            grades[:, :, j] = np.where(unused, np.where(self._or, 0.0, 1.0), g)
+        w = np.empty((N, R))
+        if (~self._or).any():
+            w[:, ~self._or] = _reduce(grades[:, ~self._or],
+                                      self._methods["AndMethod"], 2)
+        if self._or.any():
+            w[:, self._or] = _reduce(grades[:, self._or],
+                                     self._methods["OrMethod"], 2)
+        return w * self._weight
+
+    def _no_rule(self, X, rows, output):
+        i = int(np.flatnonzero(rows)[0])
+        raise FloatingPointError(
+            f"{self.fis.source}: no rule fires output {output!r} for "
+            f"observation {X[i].tolist()} (MATLAB would return the middle of"
+            " its range)")
+
+    def _sugeno_out(self, X, w):
+        out = np.empty((X.shape[0], len(self.fis.outputs)))
+        Xa = np.column_stack([X, np.ones(len(X))])
+        for o, coef in enumerate(self._sugeno):
+            used = self._cons[:, o] != 0
+            wo = w[:, used]
+            z = Xa @ coef[used].T                                    # (N, R)
+            num = (wo * z).sum(axis=1)
+            if self._methods["DefuzzMethod"] == "wtsum":
+                out[:, o] = num
+                continue
+            den = wo.sum(axis=1)
+            if (den <= 0).any():
+                self._no_rule(X, den <= 0, self.fis.outputs[o].name)
+            out[:, o] = num / den
+        return out
+
+    def _mamdani_out(self, X, w):
+        out = np.empty((X.shape[0], len(self.fis.outputs)))
+        imp, agg = self._methods["ImpMethod"], self._methods["AggMethod"]
+        for o, (y, table) in enumerate(zip(self._grids, self._out_mu)):
+            c = self._cons[:, o]
+            used = c != 0
+            mu_b = table[np.abs(c[used])]                            # (R, G)
+            mu_b = np.where((c[used] < 0)[:, None], 1.0 - mu_b, mu_b)
+            wo = w[:, used, None]
+            implied = (np.minimum(wo, mu_b[None]) if imp == "min"
+                       else wo * mu_b[None])                         # (N, R, G)
+            mu = _reduce(implied, agg, 1)                            # (N, G)
+            if self._methods["DefuzzMethod"] == "centroid":
+                area = mu.sum(axis=1)
+                if (area <= 0).any():
+                    self._no_rule(X, area <= 0, self.fis.outputs[o].name)
+                out[:, o] = (mu @ y) / area
+            else:                                                    # mom
+                top = mu.max(axis=1, keepdims=True)
+                if (top <= 0).any():
+                    self._no_rule(X, top[:, 0] <= 0, self.fis.outputs[o].name)
+                at = mu == top
+                out[:, o] = (at @ y) / at.sum(axis=1)
+        return out
+
+    def __call__(self, X):
+        """Outputs (N, p) for observations X (N, m) in the FIS's units."""
+        X = self._prepare(X)
+        parts = []
+        for i in range(0, max(len(X), 1), _CHUNK):
+            Xi = X[i:i + _CHUNK]
+            w = self._firing(Xi)
+            parts.append(self._sugeno_out(Xi, w) if self.fis.type == "sugeno"
+                         else self._mamdani_out(Xi, w))
+        return np.concatenate(parts)
+
+    def evaluate_one(self, x):
+        """Outputs (list) for one observation (sequence of m floats)."""
+        return self(np.asarray(x, dtype=float)[None])[0].tolist()
