@@ -28,6 +28,8 @@ from .systems.controllers import (ControllerSpec, available_controllers,
                                   controller, controller_spec,
                                   register_controller)
 from .systems.fuzzy_map import fuzzy_controller, fuzzy_map_system
+from .systems.adapters import (fis_controller, from_fuzzylite, from_simpful,
+                               from_skfuzzy)
 from .fuzzy import load_rule_base, default_rule_base_path, RuleBaseError
 
 from . import analysis  # noqa: E402  (control surfaces, describing functions)
@@ -50,4 +52,5 @@ __all__ = [
     "load_rule_base", "default_rule_base_path", "RuleBaseError",
     "fuzzy", "metrics", "noise", "scenarios", "signals", "systems",
     "analysis", "tuning", "tune", "TuneResult",
+    "fis_controller", "from_skfuzzy", "from_simpful", "from_fuzzylite",
 ]

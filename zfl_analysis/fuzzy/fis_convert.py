@@ -12,7 +12,7 @@ map exactly (to rounding), the Mamdani map as the engine's ``"grid"``
 centroid with the same number of samples.
 
 >>> from zfl_analysis.fuzzy import load_rule_base
->>> fis = to_fis(load_rule_base())
+>>> fis = to_fis(load_rule_base(scales={"omega_max": 6.0}))
 >>> fis.type, fis.n_rules, fis.methods["AndMethod"]
 ('sugeno', 153, 'prod')
 """
