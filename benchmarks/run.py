@@ -312,6 +312,43 @@ def bench_batch(cfg, maps, maps_reason, anchors, checks, use_anchor_venv, log):
     return out
 
 
+# ----------------------------------------- pyfuzzylite reads our .fis
+FIS_SCRIPT = HERE / "fuzzylite_fis.py"
+
+
+def check_fis_import(cfg, anchors, checks, use_anchor_venv, log):
+    """pyfuzzylite's FisImporter on ``write_fis(fuzzy_map("fl1"))``: the
+    largest difference of its outputs from our fl1 map's on random
+    observations (a check, not a timing; docs/method.md §19)."""
+    if not use_anchor_venv or not _venv_python(ANCHOR_VENV).exists():
+        anchors["pyfuzzylite_fis"] = {"available": False,
+                                      "reason": "no benchmarks/.venv-fuzzylite"}
+        return
+    try:
+        import zfl_analysis as zfl
+        # inside the FIS's ranges: beyond them fuzzylite (as MATLAB)
+        # evaluates the MFs where the value is, our FIS engine clips
+        X = random_observations(200 if cfg.quick else 2000, seed=5)
+        X[:, 0] = np.minimum(X[:, 0], 2.5)
+        with tempfile.TemporaryDirectory() as tmp:
+            fis, xin, yout = (Path(tmp) / n for n in ("t1.fis", "X.npy", "Y.npy"))
+            zfl.fuzzy.write_fis(zfl.fuzzy_map("fl1"), fis)
+            np.save(xin, np.column_stack([X[:, 0], np.degrees(X[:, 1])]))
+            done = subprocess.run([str(_venv_python(ANCHOR_VENV)), str(FIS_SCRIPT),
+                                   "--fis", str(fis), "--batch", str(xin),
+                                   "--out", str(yout)], capture_output=True,
+                                  text=True, timeout=600, check=True)
+            info = json.loads(done.stdout.strip().splitlines()[-1])
+            Yf = np.load(yout)
+        d = np.abs(zfl.fuzzy_map("fl1")(X) - Yf)
+        anchors["pyfuzzylite_fis"] = {"available": True, **info}
+        checks["fl1_fis_vs_pyfuzzylite_max_abs_diff"] = float(np.nanmax(d))
+    except Exception as exc:  # noqa: BLE001 - an optional check must not sink the run
+        log(f"pyfuzzylite .fis check: unavailable ({type(exc).__name__}: {exc})")
+        anchors["pyfuzzylite_fis"] = {"available": False,
+                                      "reason": f"{type(exc).__name__}: {exc}"}
+
+
 # ------------------------------------------------------------ closed loop
 def baseline_loop(n_steps=N_STEPS, dt=DT):
     """python-control's own interconnect: one-line controller, discrete unicycle."""
@@ -554,6 +591,8 @@ def run_all(quick=False, use_anchor_venv=True, log=print, parts=PARTS):
                                "pyit2fls_version": _dist_version("pyit2fls")}
         log("batch throughput ...")
         results += bench_batch(cfg, maps, reason, anchors, checks, use_anchor_venv, log)
+        log("pyfuzzylite reads our .fis ...")
+        check_fis_import(cfg, anchors, checks, use_anchor_venv, log)
         log("closed loop ...")
         results += bench_loop(cfg, log)
     for part in EXTRA_PARTS:
