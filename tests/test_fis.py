@@ -205,3 +205,17 @@ def test_no_rule_fires_is_an_error(tmp_path):
     one = parse_fis(format_fis(fis).replace("Range=[0 2.5]", "Range=[0 9]"))
     with pytest.raises(FloatingPointError, match="no rule fires output 'v'"):
         FisInference(one)(np.array([[5.0, 0.0]]))
+
+
+def test_units_and_renames(fl1_fis, tmp_path):
+    rad = fl1_fis.read_text().replace("Range=[-180 180]",
+                                      "Range=[-3.1415 3.1415]")
+    (tmp_path / "rad.fis").write_text(rad)
+    assert [v.unit for v in zfl.FuzzyMap.from_fis(
+        tmp_path / "rad.fis").rule_base.inputs] == ["m", "rad"]
+    with pytest.raises(ValueError, match=r"units \{'phi_e': 'furlong'\}"):
+        zfl.FuzzyMap.from_fis(fl1_fis, units={"phi_e": "furlong"})
+    with pytest.raises(FisError, match=r"rename unknown variable\(s\) \['x'\]"):
+        zfl.FuzzyMap.from_fis(fl1_fis, rename={"x": "D"})
+    fmap = zfl.FuzzyMap.from_fis(DATA / "tippersg.fis", rename={"food": "f"})
+    assert fmap.input_names == ("service", "f")

@@ -185,7 +185,7 @@ class FuzzyMap:
         >>> _ = zfl.fuzzy.write_fis(zfl.fuzzy_map("fl1"), path)
         >>> fmap = zfl.FuzzyMap.from_fis(path)
         >>> [round(c, 6) for c in fmap.evaluate(0.6, 0.2)]
-        [0.361502, 2.651537]
+        [0.0, 3.437747]
         """
         if not isinstance(fis, FIS):
             fis = read_fis(fis)

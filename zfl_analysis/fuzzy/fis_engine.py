@@ -35,7 +35,9 @@ __all__ = ["FisInference", "DEFAULT_POINTS"]
 
 #: MATLAB's default number of samples of a Mamdani output.
 DEFAULT_POINTS = 101
-_CHUNK = 2048
+#: Largest temporary of one chunk, elements: the Mamdani (rows, rules,
+#: samples) array stays near 32 MB.
+_CHUNK_ELEMENTS = 1 << 22
 
 
 def _probor(a, b):
@@ -204,9 +206,13 @@ class FisInference:
     def __call__(self, X):
         """Outputs (N, p) for observations X (N, m) in the FIS's units."""
         X = self._prepare(X)
+        width = len(self.fis.rules) * (
+            max(len(y) for y in self._grids) if self.fis.type == "mamdani"
+            else len(self.fis.inputs) + 1)
+        chunk = max(1, _CHUNK_ELEMENTS // width)
         parts = []
-        for i in range(0, max(len(X), 1), _CHUNK):
-            Xi = X[i:i + _CHUNK]
+        for i in range(0, max(len(X), 1), chunk):
+            Xi = X[i:i + chunk]
             w = self._firing(Xi)
             parts.append(self._sugeno_out(Xi, w) if self.fis.type == "sugeno"
                          else self._mamdani_out(Xi, w))
