@@ -321,8 +321,9 @@ def check_fis_import(cfg, anchors, checks, use_anchor_venv, log):
     largest difference of its outputs from our fl1 map's on random
     observations (a check, not a timing; docs/method.md §19)."""
     if not use_anchor_venv or not _venv_python(ANCHOR_VENV).exists():
-        anchors["pyfuzzylite_fis"] = {"available": False,
-                                      "reason": "no benchmarks/.venv-fuzzylite"}
+        anchors["pyfuzzylite_fis"] = {"available": False, "reason": (
+            "no benchmarks/.venv-fuzzylite" if use_anchor_venv
+            else "disabled (--no-anchor-venv)")}
         return
     try:
         import zfl_analysis as zfl

@@ -47,9 +47,11 @@ def test_table1_as_fl1_round_trip(fl1_fis, grid):
     for x in grid[::97]:
         np.testing.assert_allclose(fmap.evaluate(*x), ref.evaluate(*x),
                                    rtol=0, atol=1e-12)
-    # text -> FIS -> text is the identity (numbers written exactly)
+    # text -> FIS -> text is the identity (numbers written exactly), also
+    # through a map read from the file
     text = fl1_fis.read_text()
     assert format_fis(parse_fis(text)) == text
+    assert format_fis(to_fis(fmap)) == text
 
 
 def test_table1_rpm_round_trip(tmp_path, grid):

@@ -85,7 +85,7 @@ def to_fis(obj, name=None):
 
     Parameters
     ----------
-    obj : RuleBase, SugenoInference, MamdaniInference, FIS or FuzzyMap
+    obj : RuleBase, SugenoInference, MamdaniInference, FIS, FisInference or FuzzyMap
         A :class:`~.rules.RuleBase` or a Sugeno engine becomes a Sugeno
         FIS (crisp consequents: the engine's, or the GMIR of each
         consequent triangle); a Mamdani engine a Mamdani FIS; a map
@@ -104,6 +104,8 @@ def to_fis(obj, name=None):
 
     if isinstance(obj, FIS):
         return obj
+    if isinstance(getattr(obj, "fis", None), FIS):      # a FisInference
+        return obj.fis
     engine = getattr(obj, "engine", None)
     if engine is not None and hasattr(obj, "rule_base"):
         return to_fis(engine, name=name)
