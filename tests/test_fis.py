@@ -167,6 +167,7 @@ def _broken(line_no, new):
 
 @pytest.mark.parametrize("line_no, new, message", [
     (6, "NumOutputs=1x", "NumOutputs: '1x' is not a number"),
+    (5, "NumInputs=1e300", "NumInputs: expected an integer in [1, 64]"),
     (8, "Colour='red'", "unknown key 'Colour'"),
     (8, "AndMethod='einstein'", "AndMethod='einstein' is not supported"),
     (12, "DefuzzMethod='bisector'", "DefuzzMethod='bisector' is not supported"),
@@ -221,3 +222,39 @@ def test_units_and_renames(fl1_fis, tmp_path):
         zfl.FuzzyMap.from_fis(fl1_fis, rename={"x": "D"})
     fmap = zfl.FuzzyMap.from_fis(DATA / "tippersg.fis", rename={"food": "f"})
     assert fmap.input_names == ("service", "f")
+
+
+def test_any_mutated_file_is_a_fis_or_a_fis_error():
+    """tippersg.fis with a few lines replaced, deleted or duplicated: a FIS
+    that builds an engine, or a FisError naming the file, never another
+    exception."""
+    hypothesis = pytest.importorskip("hypothesis")
+    st = hypothesis.strategies
+    spare = _GOOD + ["[Input01]", "[Input3]", "NumMFs=1e9", "NumRules=2",
+                     "MF1='a':'trimf',[1 0 2]", "1 1, 1 () : 1", "[Rules]",
+                     "Range=[0 nan]", "Name=", "=", "0 0, 1 (1) : 1",
+                     "MF4='x':'gaussmf',[1 2]", "-1 1, 1 (1) : 1"]
+    edit = st.tuples(st.integers(0, len(_GOOD) - 1),
+                     st.sampled_from(("replace", "delete", "duplicate")),
+                     st.sampled_from(spare))
+
+    @hypothesis.settings(max_examples=80, deadline=None, database=None,
+                         derandomize=True)
+    @hypothesis.given(st.lists(edit, min_size=1, max_size=3))
+    def check(edits):
+        lines = list(_GOOD)
+        for i, kind, new in edits:
+            i = min(i, len(lines) - 1)
+            if kind == "replace":
+                lines[i] = new
+            elif kind == "delete":
+                del lines[i]
+            else:
+                lines.insert(i, lines[i])
+        try:
+            fis = parse_fis("\n".join(lines), "m.fis")
+        except FisError as exc:
+            assert str(exc).startswith("m.fis"), str(exc)
+        else:
+            FisInference(fis)(np.array([[5.0, 5.0]]))
+    check()

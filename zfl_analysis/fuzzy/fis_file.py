@@ -24,6 +24,9 @@ __all__ = ["read_fis", "parse_fis", "format_fis", "write_fis_text"]
 
 #: Largest .fis file read, bytes (a FIS of a few thousand rules).
 MAX_FIS_BYTES = 1 << 20
+#: Largest counts accepted (sanity bounds far above any toolbox example).
+MAX_COUNTS = {"NumInputs": 64, "NumOutputs": 64, "NumRules": 100_000,
+              "NumMFs": 1000}
 _SYSTEM_KEYS = ("Name", "Type", "Version", "NumInputs", "NumOutputs",
                 "NumRules", "AndMethod", "OrMethod", "ImpMethod", "AggMethod",
                 "DefuzzMethod")
@@ -95,11 +98,12 @@ class _Reader:
                                f"got {text!r}")
         return text[1:-1]
 
-    def integer(self, text, line_no, what, low=0):
+    def integer(self, text, line_no, what, low=0, high=None):
         value = self.number(text, line_no, what)
-        if value != int(value) or value < low:
-            self.fail(line_no, f"{what}: expected an integer >= {low}, got "
-                               f"{text!r}")
+        if value != int(value) or value < low or (high is not None
+                                                  and value > high):
+            self.fail(line_no, f"{what}: expected an integer in [{low}, "
+                               f"{high}], got {text!r}")
         return int(value)
 
 
@@ -176,7 +180,7 @@ def _system(rd, header, lines):
                              f"FIS; supported: {', '.join(allowed)}")
         methods[key] = value
     counts = {k: rd.integer(values[k][1], values[k][0], k, low=0 if k ==
-                            "NumRules" else 1)
+                            "NumRules" else 1, high=MAX_COUNTS[k])
               for k in ("NumInputs", "NumOutputs", "NumRules")}
     version = values["Version"][1].strip("'") if "Version" in values else "2.0"
     name = rd.string(values["Name"][1], values["Name"][0], "Name")
@@ -195,7 +199,7 @@ def _variable(rd, label, header, lines, kind, output, n_inputs):
         rd.fail(line_no, f"[{label}] Range must be [low high] with low < "
                          f"high, got {text}")
     n_mfs = rd.integer(values["NumMFs"][1], values["NumMFs"][0],
-                       f"[{label}] NumMFs", low=1)
+                       f"[{label}] NumMFs", low=1, high=MAX_COUNTS["NumMFs"])
     if len(mfs) != n_mfs:
         rd.fail(header, f"[{label}] declares NumMFs={n_mfs} but lists "
                         f"{len(mfs)} MF lines")
@@ -312,11 +316,11 @@ def parse_fis(text, source="<text>"):
     name, kind, version, methods, counts = _system(rd, *by_name["System"][1:])
     variables = {}
     for prefix, key in (("Input", "NumInputs"), ("Output", "NumOutputs")):
-        found = sorted(int(s[0][len(prefix):]) for s in sections
-                       if re.fullmatch(prefix + r"\d+", s[0]))
-        if found != list(range(1, counts[key] + 1)):
+        found = [s[0] for s in sections if s[0].startswith(prefix)]
+        want = [f"{prefix}{k}" for k in range(1, counts[key] + 1)]
+        if sorted(found) != sorted(want):
             rd.fail(by_name["System"][1], f"{key}={counts[key]} but the file "
-                    f"has sections {[f'[{prefix}{k}]' for k in found]}")
+                    f"has sections {[f'[{n}]' for n in found]}")
         variables[prefix] = [
             _variable(rd, f"{prefix}{k}", *by_name[f"{prefix}{k}"][1:], kind,
                       prefix == "Output", counts["NumInputs"])
