@@ -31,7 +31,15 @@ def main():
     args = ap.parse_args()
     import fuzzylite as fl
 
-    engine = fl.FisImporter().from_string(Path(args.fis).read_text())
+    importer = getattr(fl, "FisImporter", None)
+    if importer is None:
+        # pyfuzzylite 8 ships only its own FLL importer (the FIS importer
+        # is in the C++ fuzzylite and jfuzzylite)
+        raise SystemExit(
+            f"pyfuzzylite {getattr(fl, '__version__', '?')} has no FisImporter"
+            " (importers: " + ", ".join(n for n in dir(fl) if n.endswith("Importer"))
+            + ")")
+    engine = importer().from_string(Path(args.fis).read_text())
     X = np.load(args.batch)
     names_in = [v.name for v in engine.input_variables]
     names_out = [v.name for v in engine.output_variables]

@@ -338,7 +338,11 @@ def check_fis_import(cfg, anchors, checks, use_anchor_venv, log):
             done = subprocess.run([str(_venv_python(ANCHOR_VENV)), str(FIS_SCRIPT),
                                    "--fis", str(fis), "--batch", str(xin),
                                    "--out", str(yout)], capture_output=True,
-                                  text=True, timeout=600, check=True)
+                                  text=True, timeout=600)
+            if done.returncode != 0:
+                tail = (done.stderr.strip().splitlines() or ["no message"])[-1]
+                anchors["pyfuzzylite_fis"] = {"available": False, "reason": tail}
+                return
             info = json.loads(done.stdout.strip().splitlines()[-1])
             Yf = np.load(yout)
         d = np.abs(zfl.fuzzy_map("fl1")(X) - Yf)
