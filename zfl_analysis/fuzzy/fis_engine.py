@@ -29,7 +29,8 @@ warning, this engine raises naming the observation.
 """
 import numpy as np
 
-from .fis_model import FisError
+from .fis_model import MF_PARAMETERS, FisError
+from .sets import membership
 
 __all__ = ["FisInference", "DEFAULT_POINTS"]
 
@@ -42,6 +43,17 @@ _CHUNK_ELEMENTS = 1 << 22
 
 def _probor(a, b):
     return a + b - a * b
+
+
+def _grades_function(kind, params):
+    """``f(x)`` -> grades (N, T) of the MFs of one `kind` with `params`
+    (one tuple per MF), parameters stacked once here."""
+    p = np.array(params, dtype=float)                         # (T, n)
+    if kind == "trimf":
+        return lambda x: membership(p, x)
+    f = MF_PARAMETERS[kind][1]
+    cols = tuple(p[:, i] for i in range(p.shape[1]))
+    return lambda x: f(x, *cols)
 
 
 def _reduce(values, method, axis):
@@ -97,6 +109,23 @@ class FisInference:
         self._weight = np.array([r.weight for r in fis.rules], dtype=float)
         self._or = np.array([r.connective == 2 for r in fis.rules])
         self._methods = dict(fis.methods)
+        # per input: the MFs grouped by type, evaluated in one call each
+        self._mf_groups = []
+        for var in fis.inputs:
+            groups = {}
+            for k, mf in enumerate(var.mfs):
+                groups.setdefault(mf.kind, []).append(k)
+            self._mf_groups.append([
+                (_grades_function(kind, [var.mfs[k].params for k in idx]),
+                 np.array(idx)) for kind, idx in groups.items()])
+        # per input: gather index, NOT mask and unused mask (None if none)
+        self._gather = [np.maximum(np.abs(self._ante[:, j]) - 1, 0)
+                        for j in range(m)]
+        self._negated = [(self._ante[:, j] < 0) if (self._ante[:, j] < 0).any()
+                         else None for j in range(m)]
+        self._unused = [(self._ante[:, j] == 0) if (self._ante[:, j] == 0).any()
+                        else None for j in range(m)]
+        self._unit_weights = bool(np.all(self._weight == 1.0))
         if fis.type == "mamdani":
             if np.ndim(points) == 0:
                 points = [points] * p
@@ -119,6 +148,12 @@ class FisInference:
                     else:
                         coef[k] = mf.params
                 self._sugeno.append(coef[self._cons[:, o]])   # (R, m + 1)
+            self._sugeno_constant = self._sugeno_used = None
+            if all(not c[:, :m].any() for c in self._sugeno):
+                used = (self._cons != 0).astype(float)           # (R, p)
+                self._sugeno_used = used
+                self._sugeno_constant = np.column_stack(
+                    [c[:, m] for c in self._sugeno]) * used
 
     def firing(self, X):
         """Rule firing strengths ``w`` (N, n_rules), weights included,
@@ -132,27 +167,49 @@ class FisInference:
         if X.ndim != 2 or X.shape[1] != m:
             raise FisError(f"{self.fis.source}: observations must have shape"
                            f" (N, {m}), got {X.shape}")
-        return np.clip(X, self._lo, self._hi) if self.clip else X
+        return X.clip(self._lo, self._hi) if self.clip else X
+
+    def _grades(self, j, x):
+        """Grades (N, T_j) of column `x` in input j's MFs."""
+        var_groups = self._mf_groups[j]
+        if len(var_groups) == 1:
+            return var_groups[0][0](x[:, None])
+        mu = np.empty((len(x), len(self.fis.inputs[j].mfs)))
+        for f, idx in var_groups:
+            mu[:, idx] = f(x[:, None])
+        return mu
+
+    def _combine(self, parts, method):
+        out = parts[0]
+        for g in parts[1:]:
+            if method == "min":
+                out = np.minimum(out, g)
+            elif method == "max":
+                out = np.maximum(out, g)
+            elif method == "prod":
+                out = out * g
+            else:                                            # probor
+                out = _probor(out, g)
+        return out
 
     def _firing(self, X):
-        N, (R, m) = X.shape[0], self._ante.shape
-        grades = np.empty((N, R, m))
-        for j, var in enumerate(self.fis.inputs):
-            mu = np.stack([mf(X[:, j]) for mf in var.mfs], axis=1)  # (N, T)
-            idx = np.abs(self._ante[:, j]) - 1
-            g = mu[:, np.maximum(idx, 0)]
-            g = np.where(self._ante[:, j] < 0, 1.0 - g, g)
+        ands, ors = [], []
+        for j in range(X.shape[1]):
+            g = self._grades(j, X[:, j])[:, self._gather[j]]      # (N, R)
+            if self._negated[j] is not None:
+                g = np.where(self._negated[j], 1.0 - g, g)
+            unused = self._unused[j]
             # an unused input is the identity of the rule's connective
-            unused = self._ante[:, j] == 0
-            grades[:, :, j] = np.where(unused, np.where(self._or, 0.0, 1.0), g)
-        w = np.empty((N, R))
-        if (~self._or).any():
-            w[:, ~self._or] = _reduce(grades[:, ~self._or],
-                                      self._methods["AndMethod"], 2)
-        if self._or.any():
-            w[:, self._or] = _reduce(grades[:, self._or],
-                                     self._methods["OrMethod"], 2)
-        return w * self._weight
+            ands.append(g if unused is None else np.where(unused, 1.0, g))
+            ors.append(g if unused is None else np.where(unused, 0.0, g))
+        if not self._or.any():
+            w = self._combine(ands, self._methods["AndMethod"])
+        elif self._or.all():
+            w = self._combine(ors, self._methods["OrMethod"])
+        else:
+            w = np.where(self._or, self._combine(ors, self._methods["OrMethod"]),
+                         self._combine(ands, self._methods["AndMethod"]))
+        return w if self._unit_weights else w * self._weight
 
     def _no_rule(self, X, rows, output):
         i = int(np.flatnonzero(rows)[0])
@@ -162,6 +219,17 @@ class FisInference:
             " its range)")
 
     def _sugeno_out(self, X, w):
+        if self._sugeno_constant is not None:
+            # every consequent a constant: one product for all outputs
+            # (rules without an output have weight 0 in its column)
+            num = w @ self._sugeno_constant                     # (N, p)
+            if self._methods["DefuzzMethod"] == "wtsum":
+                return num
+            den = w @ self._sugeno_used                         # (N, p)
+            if (den <= 0).any():
+                o = int(np.flatnonzero((den <= 0).any(axis=0))[0])
+                self._no_rule(X, den[:, o] <= 0, self.fis.outputs[o].name)
+            return num / den
         out = np.empty((X.shape[0], len(self.fis.outputs)))
         Xa = np.column_stack([X, np.ones(len(X))])
         for o, coef in enumerate(self._sugeno):

@@ -27,12 +27,12 @@ class FisError(ValueError):
 
 
 def _trapmf(x, a, b, c, d):
-    # MATLAB trapmf: min of the rising and falling sides, each 1 where flat
+    # MATLAB trapmf: min of the rising and falling sides, each 1 where flat;
+    # a vertical side (a == b, c == d) is a step. Broadcasts over arrays
+    # of parameters (one term per column).
     with np.errstate(divide="ignore", invalid="ignore"):
-        up = np.where(x < a, 0.0, np.where(x >= b, 1.0, (x - a) / (b - a)
-                                           if b > a else 1.0))
-        down = np.where(x > d, 0.0, np.where(x <= c, 1.0, (d - x) / (d - c)
-                                             if d > c else 1.0))
+        up = np.where(x >= b, 1.0, np.where(x < a, 0.0, (x - a) / (b - a)))
+        down = np.where(x <= c, 1.0, np.where(x > d, 0.0, (d - x) / (d - c)))
     return np.minimum(up, down)
 
 
@@ -44,7 +44,7 @@ def _gauss2mf(x, s1, c1, s2, c2):
 
 #: Membership functions: name -> (number of parameters, f(x, *params)).
 MF_PARAMETERS = {
-    "trimf": (3, lambda x, a, b, c: membership((a, b, c), x)),
+    "trimf": (3, lambda x, a, b, c: membership(np.stack([a, b, c], -1), x)),
     "trapmf": (4, _trapmf),
     "gaussmf": (2, lambda x, s, c: np.exp(-(x - c) ** 2 / (2 * s ** 2))),
     "gauss2mf": (4, _gauss2mf),
@@ -91,6 +91,15 @@ class FisMF:
         return MF_PARAMETERS[self.kind][1](np.asarray(x, dtype=float),
                                            *self.params)
 
+    @property
+    def centre(self):
+        """Where the MF peaks (trimf b, trapmf (b + c)/2, gauss c, ...)."""
+        p = self.params
+        return {"trimf": lambda: p[1], "trapmf": lambda: (p[1] + p[2]) / 2,
+                "gaussmf": lambda: p[1], "gauss2mf": lambda: (p[1] + p[3]) / 2,
+                "gbellmf": lambda: p[2], "sigmf": lambda: p[1]}.get(
+                    self.kind, lambda: p[-1])()
+
 
 @dataclass(frozen=True)
 class FisVariable:
@@ -118,6 +127,19 @@ class FisVariable:
     def term_names(self):
         """Names of the terms, in file order."""
         return tuple(mf.name for mf in self.mfs)
+
+    @property
+    def cores(self):
+        """The Range's ends and the MFs' centres inside it, ascending (the
+        grid points of a control surface)."""
+        lo, hi = self.range
+        inside = [mf.centre for mf in self.mfs if lo < mf.centre < hi]
+        return np.unique(np.array([lo, hi] + inside, dtype=float))
+
+    @property
+    def universe(self):
+        """The Range, ``(low, high)``."""
+        return tuple(self.range)
 
     @property
     def bound(self):
