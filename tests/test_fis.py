@@ -258,3 +258,16 @@ def test_any_mutated_file_is_a_fis_or_a_fis_error():
         else:
             FisInference(fis)(np.array([[5.0, 5.0]]))
     check()
+
+
+def test_control_surface_of_a_fis_map(fl1_fis):
+    from zfl_analysis.analysis.surfaces.grid import default_grid
+    fmap = zfl.FuzzyMap.from_fis(fl1_fis)
+    D, phi = default_grid(fmap, 9, 19)         # the cores merged in
+    for got, want in zip((D, phi), default_grid(zfl.fuzzy_map("fl1"), 9, 19)):
+        np.testing.assert_array_equal(got, want)
+    got = zfl.analysis.control_surface(fmap, D=D, phi_e=phi, output="omega")
+    want = zfl.analysis.control_surface("fl1", D=D, phi_e=phi, output="omega")
+    np.testing.assert_array_equal(got.D, want.D)
+    np.testing.assert_array_equal(got.phi_e, want.phi_e)
+    np.testing.assert_allclose(got.values, want.values, rtol=0, atol=1e-12)
