@@ -271,3 +271,23 @@ def test_control_surface_of_a_fis_map(fl1_fis):
     np.testing.assert_array_equal(got.D, want.D)
     np.testing.assert_array_equal(got.phi_e, want.phi_e)
     np.testing.assert_allclose(got.values, want.values, rtol=0, atol=1e-12)
+
+
+def test_cli_run_fis(fl1_fis, capsys):
+    import json
+    from zfl_analysis import cli
+
+    def call(*argv):
+        status = cli.main([str(a) for a in argv])
+        return status, capsys.readouterr()
+
+    status, out = call("run", "--fis", fl1_fis, "--scenario", "line", "--json")
+    assert status == 0
+    got = json.loads(out.out)
+    assert got["controller"] == str(fl1_fis)
+    want = zfl.run("fl1", "line").metrics
+    assert got["metrics"] == pytest.approx(want, rel=1e-9, abs=1e-12)
+    status, out = call("run", "--fis", DATA / "tipper.fis")
+    assert status != 0 and "inputs are ('D', 'phi_e')" in out.err
+    status, out = call("run", "--fis", DATA / "missing.fis")
+    assert status != 0 and "cannot read .fis file" in out.err

@@ -1,14 +1,15 @@
 """``zfl-analysis run``: simulate one run and print its metrics."""
 from ..experiment import run as run_experiment
 from ..figures import tracking_figure
-from ..fuzzy import RuleBaseError
+from ..fuzzy import FisError, RuleBaseError
 from ..noise import NOISE_LEVELS
 from ..scenarios import available_scenarios
+from ..systems.adapters import fis_controller
 from ..systems.controllers import available_controllers
-from .common import (add_map_options, check_controller, check_scenario,
-                     controller_options, diverging_as_user_error,
-                     format_metrics, given_options, print_json, run_error,
-                     save_figure)
+from .common import (UserError, add_map_options, check_controller,
+                     check_scenario, controller_options,
+                     diverging_as_user_error, format_metrics, given_options,
+                     print_json, run_error, save_figure)
 
 __all__ = ["add_parser", "command"]
 
@@ -19,6 +20,9 @@ def add_parser(sub):
     r.add_argument("--controller", default="zfl",
                    help="controller name: " + ", ".join(available_controllers())
                    + " (default zfl)")
+    r.add_argument("--fis", metavar="FILE.fis",
+                   help="run the controller of a MATLAB .fis file instead "
+                   "(inputs D [m], phi_e [deg or rad]; outputs v, omega)")
     r.add_argument("--scenario", default="circle",
                    help="scenario: " + ", ".join(available_scenarios())
                    + " (default circle)")
@@ -37,16 +41,37 @@ def add_parser(sub):
     r.set_defaults(command=command)
 
 
+def _fis(args):
+    """The controller of ``--fis``, or a UserError naming the file."""
+    if any(v is not None for v in (args.omega_max, args.p, args.rule_base)):
+        raise UserError("--omega-max, --p and --rule-base are options of the "
+                        "built-in controllers, not of --fis")
+    try:
+        return fis_controller(args.fis)
+    except FisError as exc:
+        raise UserError(f"bad .fis file: {exc}") from None
+    except OSError as exc:
+        raise UserError(f"cannot read .fis file {args.fis!r}: "
+                        f"{exc.strerror or exc}") from None
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+
+
 def command(args):
     """Run it; returns the exit status."""
-    check_controller(args.controller)
+    if args.fis is not None:
+        controller = _fis(args)
+        args.controller = args.fis
+    else:
+        check_controller(args.controller)
+        controller = args.controller
     sc = check_scenario(args.scenario, args.real_robot)
     options = controller_options(args)
     with diverging_as_user_error(
             f"run {args.controller} {sc.name} noise {args.noise} seed "
             f"{args.seed}{given_options(options)}"):
         try:
-            res = run_experiment(args.controller, sc.name, noise=args.noise,
+            res = run_experiment(controller, sc.name, noise=args.noise,
                                  seed=args.seed, real_robot=args.real_robot,
                                  method=args.method, **options)
         except (RuleBaseError, OSError, TypeError, ValueError) as exc:
