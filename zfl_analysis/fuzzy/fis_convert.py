@@ -116,8 +116,10 @@ def to_fis(obj, name=None):
     if hasattr(obj, "consequent_values") and hasattr(obj, "antecedents"):
         return _sugeno_from_rule_base(obj, None, name)
     kind = type(obj).__name__
+    source = getattr(obj, "source", None) or getattr(
+        getattr(obj, "rule_base", None), "source", kind)
     raise FisError(
-        f"{getattr(obj, 'source', kind)}: a {kind} has no MATLAB .fis form "
+        f"{source}: {kind} has no MATLAB .fis form "
         "(type-1 Sugeno rule bases and engines, Mamdani engines and FIS "
         "objects do; Z-FL's Z-number interpolation and the interval type-2 "
         "engine are not written yet)")
