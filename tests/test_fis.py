@@ -15,7 +15,7 @@ import pytest
 import zfl_analysis as zfl
 from zfl_analysis.fuzzy import (FisError, FisInference, load_mamdani,
                                 parse_fis, read_fis, to_fis, write_fis)
-from zfl_analysis.fuzzy.fis_file import format_fis
+from zfl_analysis.fuzzy.fis_write import format_fis
 from zfl_analysis.systems.controllers.fuzzy_pid import (
     default_fuzzy_pid_tables_path)
 

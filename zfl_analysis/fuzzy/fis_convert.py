@@ -18,7 +18,7 @@ centroid with the same number of samples.
 """
 import numpy as np
 
-from .fis_file import write_fis_text
+from .fis_write import write_fis_text
 from .fis_model import FIS, FisError, FisMF, FisRule, FisVariable
 
 __all__ = ["to_fis", "write_fis"]

@@ -9,7 +9,9 @@ indices, weight, connective 1 = AND, 2 = OR); ``%`` starts a comment line.
 Anything else — an unknown key, a missing one, a malformed line, an
 unsupported membership function or method, the interval type-2 types — is
 refused with a :class:`~.fis_model.FisError` naming the file and the line.
+The writer is :mod:`.fis_write`.
 
+>>> from zfl_analysis.fuzzy.fis_write import format_fis
 >>> fis = parse_fis(format_fis(parse_fis(_EXAMPLE)))
 >>> fis.name, fis.input_names, fis.rules[0].antecedent
 ('one', ('x',), (1,))
@@ -20,7 +22,7 @@ import re
 from .fis_model import (FIS, MF_PARAMETERS, SUGENO_OUTPUTS, SYSTEM_METHODS,
                         FisError, FisMF, FisRule, FisVariable)
 
-__all__ = ["read_fis", "parse_fis", "format_fis", "write_fis_text"]
+__all__ = ["read_fis", "parse_fis"]
 
 #: Largest .fis file read, bytes (a FIS of a few thousand rules).
 MAX_FIS_BYTES = 1 << 20
@@ -215,8 +217,8 @@ def _variable(rd, label, header, lines, kind, output, n_inputs):
             want = {"constant": 1, "linear": n_inputs + 1}.get(mf_type)
             if want is None:
                 rd.fail(line_no, f"[{label}] MF{k} {term!r}: a Sugeno output"
-                                 f" is 'constant' or 'linear', got "
-                                 f"{mf_type!r}")
+                                 " is one of " + ", ".join(SUGENO_OUTPUTS)
+                                 + f", got {mf_type!r}")
         else:
             if mf_type not in MF_PARAMETERS:
                 rd.fail(line_no, f"[{label}] MF{k} {term!r}: membership "
@@ -372,41 +374,3 @@ def read_fis(path):
         raise FisError(f"{path}: not UTF-8 text ({exc.reason} at byte "
                        f"{exc.start})") from None
     return parse_fis(text, str(path))
-
-
-def _num(x):
-    return repr(float(x)) if x != int(x) or abs(x) >= 1e15 else str(int(x))
-
-
-def format_fis(fis):
-    """The ``.fis`` text of a :class:`FIS` (numbers written exactly:
-    ``repr`` of each float, so a read-back is bit-identical)."""
-    lines = ["[System]", f"Name='{fis.name}'", f"Type='{fis.type}'",
-             f"Version={fis.version}", f"NumInputs={len(fis.inputs)}",
-             f"NumOutputs={len(fis.outputs)}", f"NumRules={len(fis.rules)}"]
-    lines += [f"{k}='{fis.methods[k]}'" for k in SYSTEM_METHODS]
-    for prefix, variables in (("Input", fis.inputs), ("Output", fis.outputs)):
-        for k, var in enumerate(variables, start=1):
-            lines += ["", f"[{prefix}{k}]", f"Name='{var.name}'",
-                      f"Range=[{_num(var.range[0])} {_num(var.range[1])}]",
-                      f"NumMFs={len(var.mfs)}"]
-            lines += [f"MF{i}='{mf.name}':'{mf.kind}',["
-                      + " ".join(_num(p) for p in mf.params) + "]"
-                      for i, mf in enumerate(var.mfs, start=1)]
-    lines += ["", "[Rules]"]
-    lines += [" ".join(str(a) for a in r.antecedent) + ", "
-              + " ".join(str(c) for c in r.consequent)
-              + f" ({_num(r.weight)}) : {r.connective}" for r in fis.rules]
-    return "\n".join(lines) + "\n"
-
-
-def write_fis_text(fis, path):
-    """Write `fis` to `path` as a ``.fis`` file; returns the Path."""
-    for var in fis.inputs + fis.outputs:
-        for text in (var.name,) + var.term_names:
-            if "'" in text or "\n" in text:
-                raise FisError(f"{fis.source}: name {text!r} cannot be "
-                               "written to a .fis file (a quote or newline)")
-    path = Path(path)
-    path.write_text(format_fis(fis), encoding="utf-8")
-    return path
