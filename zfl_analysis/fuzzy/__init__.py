@@ -14,6 +14,10 @@ from .mamdani import MamdaniInference
 from .mamdani_file import load_mamdani
 from .sparse import sparsify, fill_gaps, is_complete, missing_cells
 from .firing import RuleFiring, rule_firing
+from .fis_model import FIS, FisError, FisMF, FisRule, FisVariable
+from .fis_file import parse_fis, read_fis
+from .fis_engine import FisInference
+from .fis_convert import to_fis, write_fis
 
 __all__ = [
     "membership", "alpha_cuts", "gmir", "check_triangles", "ALPHA_LEVELS",
@@ -22,4 +26,7 @@ __all__ = [
     "ZFLInference", "SugenoInference", "IntervalType2Inference",
     "MamdaniInference", "load_mamdani", "RuleFiring", "rule_firing",
     "sparsify", "fill_gaps", "is_complete", "missing_cells",
+    "MamdaniInference", "load_mamdani",
+    "FIS", "FisError", "FisMF", "FisRule", "FisVariable", "FisInference",
+    "parse_fis", "read_fis", "to_fis", "write_fis",
 ]
