@@ -344,3 +344,29 @@ def test_installed_command(capsys):
     assert bad.returncode == 2
     assert bad.stderr.startswith("zfl-analysis: error: ")
     assert "hexagon" in bad.stderr and "Traceback" not in bad.stderr
+
+
+# ----------------------------------------------------------------- metadata
+def test_version_is_the_one_pyproject_declares(capsys):
+    """``--version`` prints the installed package's version, which is the
+    one ``pyproject.toml`` declares (read here with a TOML parser)."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:            # Python 3.10
+        import tomli as tomllib
+    root = Path(__file__).resolve().parents[1]
+    declared = tomllib.loads((root / "pyproject.toml").read_text(
+        encoding="utf-8"))["project"]["version"]
+    status, out, err = call(capsys, "--version")
+    assert status == 0, err
+    assert out.strip() == f"zfl-analysis {declared}"
+    # CHANGELOG.md and CITATION.cff name the same release
+    assert f"## [{declared}]" in (root / "CHANGELOG.md").read_text(
+        encoding="utf-8")
+    assert f'version: "{declared}"' in (root / "CITATION.cff").read_text(
+        encoding="utf-8")
+
+
+def test_reproduce_json_refused_where_it_does_not_apply(capsys):
+    status, out, err = call(capsys, "reproduce", "--plant", "p3dx", "--json")
+    assert status == 2 and "--json applies to the kinematic grid" in err

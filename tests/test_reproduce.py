@@ -7,6 +7,7 @@ same numbers (a stale committed table fails here: re-run
 ``zfl-analysis reproduce``).
 """
 import csv
+import json
 import math
 import random
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
@@ -299,7 +300,7 @@ def quick_run(tmp_path_factory):
     with contextlib.redirect_stderr(err), \
             contextlib.redirect_stdout(io.StringIO()) as stdout:
         status = cli.main(["reproduce", "--quick", "--out", str(out),
-                           "--jobs", "2"])
+                           "--jobs", "2", "--json"])
     return out, status, stdout.getvalue(), err.getvalue()
 
 
@@ -317,7 +318,16 @@ def test_quick_reproduce_writes_every_file(quick_run):
         if name.endswith(".svg"):
             assert path.read_text(encoding="utf-8").lstrip().startswith(
                 "<?xml"), name
-    assert "runs" in stdout and "claims:" in stdout
+    summary = json.loads(stdout)           # --json: one object
+    assert summary["runs_total"] == sum(summary["runs"].values())
+    assert summary["runs"]["sim"] == len({
+        (r["scenario"], r["controller"], r["noise"], r["seed"])
+        for r in rp.read_metrics_csv(out / "metrics.csv")})
+    # every file it names was written, and every file in the folder named
+    listed = {Path(f).relative_to(out).as_posix() for f in summary["files"]}
+    on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*")
+               if p.is_file() and p.parent.name != "sensitivity"}
+    assert listed == on_disk
     assert [l for l in stderr.splitlines() if l.startswith("[")][-1] \
         .startswith("[")
     text = (out / "claims.md").read_text(encoding="utf-8")
@@ -334,6 +344,9 @@ def test_quick_reproduce_writes_every_file(quick_run):
         if line.startswith("| [") and "**" in line:
             v = line.split("**")[1]
             counts[v] = counts.get(v, 0) + 1
+    # the JSON's verdict counts are the ones claims.md shows
+    assert summary["verdicts"] == dict(sorted(counts.items()))
+    assert sum(summary["verdicts"].values()) == len(claims.CLAIMS)
     assert "Verdicts with the shipped settings: " + "; ".join(
         f"{v} {n}" for v, n in sorted(counts.items())) + "." in index
     assert "`sensitivity/` (`zfl-analysis sensitivity`)" in index

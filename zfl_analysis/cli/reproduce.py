@@ -2,10 +2,10 @@
 from ..paper.reproduce import QUICK, SchedulerError, reproduce
 from ..paper.reproduce.chunks import MAX_RUNS
 from .common import (UserError, check_controllers, check_scenario,
-                     grid_errors, name_list, positive_int)
+                     grid_errors, name_list, positive_int, print_json)
 from . import reproduce_p3dx, reproduce_tuned
 
-__all__ = ["add_parser", "command"]
+__all__ = ["add_parser", "command", "verdict_counts", "json_summary"]
 
 #: Seeds of every noisy level unless ``--seeds`` says otherwise.
 DEFAULT_SEEDS = 10
@@ -40,6 +40,10 @@ def add_parser(sub):
                    f"(default {MAX_RUNS}; results do not depend on it)")
     p.add_argument("--quick", action="store_true",
                    help="a small grid, for smoke tests and CI")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object (files written, runs per "
+                   "grid, verdict counts, wall and CPU seconds) instead of "
+                   "the text summary")
     p.add_argument("--plant", default="unicycle", choices=("unicycle", "p3dx"),
                    help="p3dx: the paper's Sec. V on the MuJoCo Pioneer 3DX "
                    "and a kinematic-vs-physics table, files p3dx_* "
@@ -50,6 +54,11 @@ def add_parser(sub):
 
 def command(args):
     """Run the grids and print where the time went; returns the exit status."""
+    if args.json and (args.tuned or args.budget is not None
+                      or args.train_draws is not None
+                      or args.plant == "p3dx"):
+        raise UserError("--json applies to the kinematic grid; --tuned and "
+                        "--plant p3dx print their text summary")
     if args.tuned or args.budget is not None \
             or args.train_draws is not None:
         return reproduce_tuned.command(args)
@@ -74,6 +83,9 @@ def command(args):
         raise UserError(str(exc)) from None
     except SchedulerError as exc:
         raise UserError(str(exc)) from None
+    if args.json:
+        print_json(json_summary(summary))
+        return 0
     t = summary["seconds"]
     runs = summary["runs"]
     grids = ", ".join(f"{k} {v}" for k, v in runs.items())
@@ -91,12 +103,70 @@ def command(args):
     print("run time by controller (summed over workers, wall / CPU): "
           + ", ".join(f"{c} {sec:.1f} / {cpu_by.get(c, 0.0):.1f} s"
                       for c, sec in by))
-    verdicts = {}
-    for v in summary["claims"].values():
-        verdicts[v] = verdicts.get(v, 0) + 1
+    verdicts = verdict_counts(summary["claims"])
     if verdicts:
         print("claims: " + ", ".join(f"{n} {v}" for v, n in
                                      sorted(verdicts.items())))
     for path in summary["files"]:
         print(path)
     return 0
+
+
+def verdict_counts(claims):
+    """Number of claims per verdict, sorted by verdict.
+
+    Parameters
+    ----------
+    claims : dict
+        Claim id -> verdict (``reproduce``'s ``summary["claims"]``).
+
+    Returns
+    -------
+    dict
+        Verdict -> count, keys in alphabetical order.
+
+    Examples
+    --------
+    >>> verdict_counts({"IV-C.1": "reproduced", "IV-C.2": "untestable",
+    ...                 "V.1": "reproduced"})
+    {'reproduced': 2, 'untestable': 1}
+    """
+    counts = {}
+    for v in claims.values():
+        counts[v] = counts.get(v, 0) + 1
+    return dict(sorted(counts.items()))
+
+
+def json_summary(summary):
+    """The ``reproduce --json`` object of a :func:`reproduce` summary.
+
+    Parameters
+    ----------
+    summary : dict
+        What :func:`zfl_analysis.paper.reproduce.reproduce` returns.
+
+    Returns
+    -------
+    dict
+        ``files`` (paths written, as strings, in order), ``runs`` (per
+        grid), ``runs_total``, ``verdicts`` (verdict -> count),
+        ``claims`` (claim id -> verdict), ``executor``, ``jobs``,
+        ``seconds`` and ``cpu_seconds`` (grid, statistics, figures, total;
+        s). The times are measurements and change from run to run.
+
+    Examples
+    --------
+    >>> s = {"files": ["out/a.csv"], "runs": {"sim": 3}, "jobs": 1,
+    ...      "executor": "this process", "claims": {"V.1": "reproduced"},
+    ...      "seconds": {"total": 1.5}, "cpu_seconds": {"total": 1.2}}
+    >>> json_summary(s)["verdicts"], json_summary(s)["runs_total"]
+    ({'reproduced': 1}, 3)
+    """
+    return {"files": [str(f) for f in summary["files"]],
+            "runs": dict(summary["runs"]),
+            "runs_total": sum(summary["runs"].values()),
+            "verdicts": verdict_counts(summary["claims"]),
+            "claims": dict(summary["claims"]),
+            "executor": summary["executor"], "jobs": summary["jobs"],
+            "seconds": dict(summary["seconds"]),
+            "cpu_seconds": dict(summary["cpu_seconds"])}
