@@ -1,8 +1,11 @@
 """Scenarios against truths that do not come from the package.
 
-Oracles: the paper's formulas (eqs. 23-25) typed out here,
-``scipy.interpolate.BSpline`` for eqs. 26-30, finite differences for the
-derivatives, and the paper's table of T, h and initial poses (design note
+Oracles: the paper's formulas (eqs. 23-25) typed out here; for the
+B-splines (which the package evaluates with ``scipy.interpolate.BSpline``)
+the paper's eqs. 26-30 worked by hand in plain Python below, the
+derivatives by differentiating eq. 27's recursion (product rule, not the
+textbook derivative formula SciPy uses); finite differences for the
+derivatives of the closed forms, and the paper's table of T, h and initial poses (design note
 zfl-method.md Sec. 6.2).
 """
 import dataclasses
@@ -12,7 +15,6 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.interpolate import BSpline
 
 from zfl_analysis.scenarios import (SCENARIOS, BSplineReference, Scenario,
                                     scenario)
@@ -53,13 +55,60 @@ CLOSED_FORMS = {
 }
 
 
-def scipy_spline(name):
+def paper_basis(knots, order, u):
+    """Eqs. 27-29 at one parameter value `u`, by hand: the B-spline basis
+    of order `order` and its first and second derivatives in u.
+
+    The derivatives come from differentiating eq. 27 with the product rule
+    (``dw_{c,k}/du = 1 / (u_{c+k-1} - u_c)``, zero where eq. 29 gives 0).
+    Eq. 28's intervals are half-open; at ``u = u_L`` the last non-empty
+    interval is taken closed, the left limit the package documents.
+    """
+    L = len(knots)
+    last = max(c for c in range(L - 1) if knots[c] < knots[c + 1])
+    B = [1.0 if knots[c] <= u < knots[c + 1]
+         or (u == knots[-1] and c == last) else 0.0
+         for c in range(L - 1)]                                # eq. 28
+    dB, d2B = [0.0] * (L - 1), [0.0] * (L - 1)
+
+    def w(c, k):                                               # eq. 29
+        den = knots[c + k - 1] - knots[c]
+        return ((u - knots[c]) / den, 1.0 / den) if den != 0 else (0.0, 0.0)
+
+    for k in range(2, order + 1):                              # eq. 27
+        nB, ndB, nd2B = [], [], []
+        for c in range(L - k):
+            w0, w0u = w(c, k)
+            w1, w1u = w(c + 1, k)
+            nB.append(w0 * B[c] + (1 - w1) * B[c + 1])
+            ndB.append(w0u * B[c] + w0 * dB[c]
+                       - w1u * B[c + 1] + (1 - w1) * dB[c + 1])
+            nd2B.append(2 * w0u * dB[c] + w0 * d2B[c]
+                        - 2 * w1u * dB[c + 1] + (1 - w1) * d2B[c + 1])
+        B, dB, d2B = nB, ndB, nd2B
+    return B, dB, d2B
+
+
+def paper_path(knots, x, y, T, t):
+    """Eqs. 26 and 30 at times `t` (s): position, velocity, acceleration,
+    each an array of shape (2, len(t)), in m, m/s, m/s^2."""
+    knots = [float(v) for v in knots]
+    order = len(knots) - len(x)
+    du_dt = (knots[-1] - knots[0]) / T
+    out = np.zeros((3, 2, len(t)))
+    for j, tj in enumerate(np.atleast_1d(t)):
+        u = knots[0] + tj / T * (knots[-1] - knots[0])         # eq. 30
+        for d, basis in enumerate(paper_basis(knots, order, u)):
+            out[d, 0, j] = sum(b * p for b, p in zip(basis, x))  # eq. 26
+            out[d, 1, j] = sum(b * p for b, p in zip(basis, y))
+            out[d, :, j] *= du_dt ** d
+    return out
+
+
+def paper_spline(name, t):
     spec = PAPER_BSPLINES[name]
-    knots = np.array(spec["knots"], dtype=float)
-    points = np.column_stack([spec["x"], spec["y"]])
-    order = len(knots) - len(points)
-    assert order == 4
-    return BSpline(knots, points, order - 1), spec["T"], knots[-1]
+    assert len(spec["knots"]) - len(spec["x"]) == 4        # k = L - NC
+    return paper_path(spec["knots"], spec["x"], spec["y"], spec["T"], t)
 
 
 def central_difference(fun, t, step=1e-5):
@@ -201,35 +250,35 @@ def test_heading_range_is_half_open():
 # -- B-splines (eqs. 26-30) ------------------------------------------------
 
 @pytest.mark.parametrize("name", ["bspline1", "bspline2"])
-def test_bspline_matches_scipy_on_the_time_grid(name):
-    oracle, T, u_end = scipy_spline(name)
+def test_bspline_is_eqs_26_30_on_the_time_grid(name):
     sc = scenario(name)
     t = sc.timepts
-    u = t / T * u_end
-    np.testing.assert_allclose(np.vstack(sc.reference(t)), oracle(u).T,
+    pos, vel, acc = paper_spline(name, t)
+    np.testing.assert_allclose(np.vstack(sc.reference(t)), pos,
                                rtol=0, atol=1e-12)
-    du_dt = u_end / T
-    np.testing.assert_allclose(np.vstack(sc.reference_velocity(t)),
-                               oracle.derivative(1)(u).T * du_dt,
+    np.testing.assert_allclose(np.vstack(sc.reference_velocity(t)), vel,
                                rtol=0, atol=1e-12)
-    np.testing.assert_allclose(np.vstack(sc.reference_acceleration(t)),
-                               oracle.derivative(2)(u).T * du_dt ** 2,
+    np.testing.assert_allclose(np.vstack(sc.reference_acceleration(t)), acc,
                                rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("name", ["bspline1", "bspline2"])
 def test_bspline_end_is_left_limit(name):
-    oracle, T, u_end = scipy_spline(name)
     sc = scenario(name)
     spec = PAPER_BSPLINES[name]
+    T = spec["T"]
     xr, yr = sc.reference(T)
     assert (xr, yr) == pytest.approx((spec["x"][-1], spec["y"][-1]),
                                      abs=1e-12)
-    assert (xr, yr) == pytest.approx(tuple(oracle(u_end)), abs=1e-12)
-    # First derivative at the end equals scipy's (left) value, not zero.
+    # First derivative at the end is the left limit, not zero: for clamped
+    # knots (k-1)(P_NC - P_NC-1)/(u_L - u_{L-k+1}) du/dt, worked by hand.
+    k, u = 4, spec["knots"]
+    hand = [(k - 1) * (p[-1] - p[-2]) / (u[-1] - u[-k - 1]) * u[-1] / T
+            for p in (spec["x"], spec["y"])]
     vel = np.array(sc.reference_velocity(T))
-    np.testing.assert_allclose(vel, oracle.derivative()(u_end) * u_end / T,
-                               atol=1e-12)
+    np.testing.assert_allclose(vel, hand, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(vel, paper_spline(name, [T])[1][:, 0],
+                               rtol=0, atol=1e-12)
     assert np.hypot(*vel) > 0.01
     # And at the start, the first control point.
     assert sc.reference(0.0) == pytest.approx((spec["x"][0], spec["y"][0]),
@@ -237,26 +286,39 @@ def test_bspline_end_is_left_limit(name):
 
 
 @pytest.mark.parametrize("name", ["bspline1", "bspline2"])
-def test_bspline_at_interior_knots_matches_scipy(name):
-    oracle, T, u_end = scipy_spline(name)
+def test_bspline_at_interior_knots_is_eqs_26_30(name):
     sc = scenario(name)
-    u = np.arange(0, u_end + 1)
-    np.testing.assert_allclose(np.vstack(sc.reference(u / u_end * T)),
-                               oracle(u).T, atol=1e-12)
+    spec = PAPER_BSPLINES[name]
+    u_end = spec["knots"][-1]
+    t = np.arange(0, u_end + 1) / u_end * spec["T"]
+    np.testing.assert_allclose(np.vstack(sc.reference(t)),
+                               paper_spline(name, t)[0], atol=1e-12)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(name=st.sampled_from(["bspline1", "bspline2"]),
        fraction=st.floats(0.0, 1.0))
-def test_bspline_matches_scipy_anywhere(name, fraction):
-    oracle, T, u_end = scipy_spline(name)
+def test_bspline_is_eqs_26_30_anywhere(name, fraction):
     sc = scenario(name)
-    t = fraction * T
-    u = np.clip(t / T * u_end, 0.0, u_end)
-    np.testing.assert_allclose(sc.reference(t), oracle(u), atol=1e-12)
-    np.testing.assert_allclose(sc.reference_velocity(t),
-                               oracle.derivative()(u) * u_end / T,
+    t = fraction * PAPER_BSPLINES[name]["T"]
+    pos, vel, acc = paper_spline(name, [t])
+    np.testing.assert_allclose(sc.reference(t), pos[:, 0], atol=1e-12)
+    np.testing.assert_allclose(sc.reference_velocity(t), vel[:, 0],
                                atol=1e-12)
+    np.testing.assert_allclose(sc.reference_acceleration(t), acc[:, 0],
+                               atol=1e-12)
+
+
+def test_hand_basis_is_a_partition_of_unity():
+    # The oracle itself, against a truth of B-splines: on clamped knots the
+    # basis sums to 1 (and its derivatives to 0) everywhere in [u_1, u_L].
+    knots = PAPER_BSPLINES["bspline1"]["knots"]
+    for u in np.linspace(0, 10, 41):
+        B, dB, d2B = paper_basis([float(v) for v in knots], 4, u)
+        assert sum(B) == pytest.approx(1, abs=1e-14)
+        assert min(B) >= 0
+        assert sum(dB) == pytest.approx(0, abs=1e-12)
+        assert sum(d2B) == pytest.approx(0, abs=1e-12)
 
 
 @pytest.mark.parametrize("name", ["bspline1", "bspline2"])
@@ -280,10 +342,10 @@ def test_bspline_is_held_outside_the_run(name):
 def test_bspline_last_sample_moves_despite_rounding():
     sc = scenario("bspline2", T=0.3, h=0.1)
     assert sc.timepts[-1] > 0.3            # 3 * 0.1 rounds up
-    oracle, _, u_end = scipy_spline("bspline2")
+    spec = PAPER_BSPLINES["bspline2"]
+    end = paper_path(spec["knots"], spec["x"], spec["y"], 0.3, [0.3])[1]
     np.testing.assert_allclose(sc.reference_velocity(sc.timepts[-1]),
-                               oracle.derivative()(u_end) * u_end / 0.3,
-                               rtol=1e-9)
+                               end[:, 0], rtol=1e-9)
 
 
 def test_bspline_T_override_follows_eq_30():
@@ -298,17 +360,26 @@ def test_bspline_T_override_follows_eq_30():
                                atol=1e-13)
 
 
-def test_bspline_reference_of_lower_order_matches_scipy():
+def test_bspline_reference_of_lower_order_is_eqs_26_30():
     # A custom quadratic spline, non-uniform knots.
     knots = [0, 0, 0, 0.5, 2, 3, 3, 3]
     points = ([0, 1, 3, 2, 5], [1, -1, 0, 2, 2])
     path = BSplineReference(knots, points, duration=6.0)
-    oracle = BSpline(np.array(knots, float), np.array(points).T, 2)
     t = np.linspace(0, 6, 61)
-    np.testing.assert_allclose(np.vstack(path.position(t)), oracle(t / 2).T,
+    pos, vel, acc = paper_path(knots, *points, 6.0, t)
+    np.testing.assert_allclose(np.vstack(path.position(t)), pos, atol=1e-12)
+    np.testing.assert_allclose(np.vstack(path.velocity(t)), vel, atol=1e-12)
+    np.testing.assert_allclose(np.vstack(path.acceleration(t)), acc,
                                atol=1e-12)
-    np.testing.assert_allclose(np.vstack(path.acceleration(t)),
-                               oracle.derivative(2)(t / 2).T / 4, atol=1e-12)
+    # a linear spline's second derivative is zero (no derivative spline)
+    line = BSplineReference([0, 0, 1, 2, 2], ([0, 1, 3], [0, 0, 1]), 2.0)
+    np.testing.assert_array_equal(np.vstack(line.acceleration(t / 3)), 0.0)
+    pos, vel, _ = paper_path([0, 0, 1, 2, 2], [0, 1, 3], [0, 0, 1], 2.0,
+                             t / 3)
+    np.testing.assert_allclose(np.vstack(line.position(t / 3)), pos,
+                               atol=1e-12)
+    np.testing.assert_allclose(np.vstack(line.velocity(t / 3)), vel,
+                               atol=1e-12)
 
 
 # -- interface ---------------------------------------------------------------
