@@ -137,6 +137,26 @@ def test_committed_tables_are_reproduced_byte_for_byte(tmp_path):
                         f"statistics.csv differ, e.g. {differ[:2]}")
 
 
+@pytest.mark.skipif(not (COMMITTED / "metrics.csv").is_file(),
+                    reason="no committed paper_figures/")
+def test_committed_bspline_rows_of_the_sensitive_controllers(tmp_path):
+    # FL-PID's noise-free B-spline runs amplify a last-bit change of the
+    # reference (1e-15 m moves its IAE_D by 1 %, docs/method.md §8), and
+    # Z-FL's bspline1 TV_v sits on a rounding edge: their committed lines
+    # reproduced byte for byte guard the bits of the B-spline evaluation.
+    tasks = [t for t in build_tasks(["zfl", "flpid"],
+                                    ["bspline1", "bspline2"], 1, "sim")
+             if t.noise == "none"]
+    committed = _lines_by_key(COMMITTED / "metrics.csv", 5)
+    fresh = _fresh_lines(write_metrics_csv, tmp_path / "m.csv",
+                         rows_of(run_grid(tasks, jobs=1)))
+    assert len(fresh) == 4 * 17
+    differ = [line for line in fresh
+              if committed.get(tuple(line.split(",")[:5])) != line]
+    assert not differ, (f"{len(differ)} of {len(fresh)} B-spline lines of "
+                        f"metrics.csv differ, e.g. {differ[:2]}")
+
+
 # -------------------------------------------------------------- timings
 def _result(config, controller, stats, seconds=1.25):
     return TaskResult(Task(config, controller, "line", "none", 0), {"m": 1.0},

@@ -1,10 +1,10 @@
 """Scenarios against truths that do not come from the package.
 
 Oracles: the paper's formulas (eqs. 23-25) typed out here; for the
-B-splines (which the package evaluates with ``scipy.interpolate.BSpline``)
-the paper's eqs. 26-30 worked by hand in plain Python below, the
+B-splines the paper's eqs. 26-30 worked by hand in plain Python below, the
 derivatives by differentiating eq. 27's recursion (product rule, not the
-textbook derivative formula SciPy uses); finite differences for the
+textbook derivative formula the package and SciPy use), and
+``scipy.interpolate.BSpline`` as a second library oracle; finite differences for the
 derivatives of the closed forms, and the paper's table of T, h and initial poses (design note
 zfl-method.md Sec. 6.2).
 """
@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.interpolate import BSpline
 
 from zfl_analysis.scenarios import (SCENARIOS, BSplineReference, Scenario,
                                     scenario)
@@ -307,6 +308,25 @@ def test_bspline_is_eqs_26_30_anywhere(name, fraction):
                                atol=1e-12)
     np.testing.assert_allclose(sc.reference_acceleration(t), acc[:, 0],
                                atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["bspline1", "bspline2"])
+def test_bspline_is_scipy_to_1e_12(name):
+    # scipy.interpolate.BSpline (degree k - 1) and its derivative splines
+    # give the package's references to 1e-12 (docs/method.md §8: the last
+    # bits differ, which is why the package keeps its own recursion).
+    spec = PAPER_BSPLINES[name]
+    knots = np.array(spec["knots"], dtype=float)
+    spline = BSpline(knots, np.column_stack([spec["x"], spec["y"]]), 3)
+    sc = scenario(name)
+    t = sc.timepts
+    u, du_dt = t / spec["T"] * knots[-1], knots[-1] / spec["T"]
+    for d, method in enumerate(("reference", "reference_velocity",
+                                "reference_acceleration")):
+        np.testing.assert_allclose(
+            np.vstack(getattr(sc, method)(t)),
+            spline.derivative(d)(u).T * du_dt ** d if d else spline(u).T,
+            rtol=0, atol=1e-12)
 
 
 def test_hand_basis_is_a_partition_of_unity():

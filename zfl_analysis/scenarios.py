@@ -17,7 +17,6 @@ from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
-from scipy.interpolate import BSpline
 
 from ._checks import (POSITION_LIMIT, SPEED_LIMIT, as_finite_array,
                       check_choice)
@@ -139,6 +138,40 @@ class LemniscateReference:
         return -w ** 2 * np.sin(w * t), -2 * w ** 2 * np.sin(2 * w * t)
 
 
+def _bspline_basis(knots, order, u):
+    """Cox-de Boor basis matrix, shape ``(u.size, knots.size - order)``.
+
+    Eqs. 27-29 with one change to eq. 28: a `u` on or beyond the last knot
+    is put in the last non-empty interval, so ``u = u_L`` gives the left
+    limit (the last control point) instead of the all-zero basis that the
+    half-open intervals would give. `u` must lie in the base interval.
+    """
+    n_coef = knots.size - order
+    # Interval index searched in the base interval [u_{k-1}, u_{NC}] only,
+    # which also skips the empty intervals of the clamped ends.
+    span = np.clip(np.searchsorted(knots, u, side="right") - 1,
+                   order - 1, n_coef - 1)
+    basis = np.zeros((u.size, knots.size - 1))
+    basis[np.arange(u.size), span] = 1.0
+    for k in range(2, order + 1):
+        left = knots[:knots.size - k + 1]            # u_c
+        right = knots[k - 1:]                        # u_{c+k-1}
+        width = right - left
+        safe = np.where(width > 0, width, 1.0)
+        w = np.where(width > 0, (u[:, None] - left) / safe, 0.0)  # eq. 29
+        basis = w[:, :-1] * basis[:, :-1] + (1 - w[:, 1:]) * basis[:, 1:]
+    return basis
+
+
+def _bspline_derivative(knots, coefs, order):
+    """Knots, coefficients and order of the derivative (w.r.t. u) spline."""
+    width = knots[order:-1] - knots[1:-order]        # u_{c+k} - u_{c+1}
+    safe = np.where(width > 0, width, 1.0)
+    diff = np.where(width > 0, (order - 1) * np.diff(coefs, axis=-1) / safe,
+                    0.0)
+    return knots[1:-1], diff, order - 1
+
+
 @dataclass(frozen=True)
 class BSplineReference:
     """B-spline path traversed in `duration` seconds (paper eqs. 26-30).
@@ -155,15 +188,17 @@ class BSplineReference:
 
     Notes
     -----
-    Eqs. 26-29 (the Cox-de Boor recursion) are evaluated by
-    :class:`scipy.interpolate.BSpline` of degree ``k - 1``, built once; its
-    ``derivative()`` splines give d/du and d²/du², times
-    ``du/dt = (u_L - u_1)/T`` (eq. 30) and its square. ``t = T`` is taken
-    as the left limit (SciPy evaluates ``u = u_L`` in the last non-empty
-    interval), which for clamped knots is the last control point; eq. 28's
-    half-open intervals would give the all-zero basis there. Outside
-    ``[0, T]`` the path is held at its end point: position constant,
-    velocity and acceleration zero.
+    Evaluated by the Cox-de Boor recursion (eqs. 27-29); ``t = T`` is taken
+    as the left limit, which for clamped knots is the last control point.
+    Derivatives use the standard formula
+    ``d/du sum P_c B_{c,k} = sum (k-1)(P_{c+1}-P_c)/(u_{c+k}-u_{c+1}) B_{c+1,k-1}``
+    times ``du/dt = (u_L - u_1)/T``. Outside ``[0, T]`` the path is held
+    at its end point: position constant, velocity and acceleration zero.
+
+    The recursion is kept (not :class:`scipy.interpolate.BSpline`, which
+    agrees to 9e-16 m) because the committed ``paper_figures/`` depend on
+    its last bits: FL-PID's runs on the B-splines amplify a 1e-15 m change
+    of the reference into other 6-digit metrics (``docs/method.md`` §8).
 
     Examples
     --------
@@ -178,7 +213,6 @@ class BSplineReference:
     control_points: tuple
     duration: float
     _pieces: tuple = field(init=False, repr=False, compare=False)
-    _u_range: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         knots = as_finite_array(self.knots, "B-spline knots", ndim=1)
@@ -195,18 +229,13 @@ class BSplineReference:
         if duration <= 0:
             raise ValueError(
                 f"B-spline duration must be positive, got {duration!r}")
-        # Position, first and second derivative splines (degree k - 1),
-        # built once; None marks the derivative of a piecewise-constant
-        # spline (zero). Evaluation extrapolates the end pieces, so u = u_L
-        # is the left limit; u is kept within [u_1, u_L] by _evaluate.
-        spline = BSpline(knots, coefs.T, order - 1, extrapolate=True)
-        pieces = [spline]
+        # Position, first and second derivative splines, built once; order
+        # 0 marks the derivative of a piecewise-constant spline (zero).
+        pieces = [(knots, coefs, order)]
         for _ in range(2):
-            last = pieces[-1]
-            pieces.append(last.derivative() if last is not None and last.k > 0
-                          else None)
+            k, c, o = pieces[-1]
+            pieces.append(_bspline_derivative(k, c, o) if o > 1 else (k, c, 0))
         object.__setattr__(self, "_pieces", tuple(pieces))
-        object.__setattr__(self, "_u_range", (knots[0], knots[-1]))
         # Tuples keep the dataclass comparable and hashable.
         object.__setattr__(self, "knots", tuple(knots.tolist()))
         object.__setattr__(self, "control_points",
@@ -214,16 +243,16 @@ class BSplineReference:
         object.__setattr__(self, "duration", duration)
 
     def _evaluate(self, t, derivative):
-        spline = self._pieces[derivative]
-        u_1, u_L = self._u_range
-        du_dt = (u_L - u_1) / self.duration
+        knots, coefs, order = self._pieces[derivative]
+        base = self._pieces[0][0]
+        du_dt = (base[-1] - base[0]) / self.duration
         flat = np.ravel(t)
-        u = u_1 + np.clip(flat / self.duration, 0.0, 1.0) * (
-            u_L - u_1)                                     # eq. 30
-        if spline is None:
+        u = base[0] + np.clip(flat / self.duration, 0.0, 1.0) * (
+            base[-1] - base[0])                            # eq. 30
+        if order == 0:
             value = np.zeros((2, flat.size))
         else:
-            value = spline(u).T
+            value = coefs @ _bspline_basis(knots, order, u).T
         value = value * du_dt ** derivative
         if derivative:
             # The held ends are at rest. The tolerance keeps a last sample
