@@ -8,7 +8,7 @@ what the table needs:
 - **ordered** terms: a strictly increasing map of the cores;
 - the **universe** unchanged: the end cores stay where they are;
 - **symmetric** inputs stay symmetric: for a universe symmetric about 0
-  (phi_e on [-180, 180] deg) the map acts on |core| and keeps the sign;
+  (phi_e on [-180, 180] deg) the map acts on ``|core|`` and keeps the sign;
 - the **Ruspini** partition: each term's feet are its neighbours' cores.
 
 :func:`warped_cores` is the one-number family used by the tuner: core
