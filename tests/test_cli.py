@@ -370,3 +370,15 @@ def test_version_is_the_one_pyproject_declares(capsys):
 def test_reproduce_json_refused_where_it_does_not_apply(capsys):
     status, out, err = call(capsys, "reproduce", "--plant", "p3dx", "--json")
     assert status == 2 and "--json applies to the kinematic grid" in err
+
+
+@pytest.mark.parametrize("command", ["run", "surface", "describe"])
+def test_help_lists_every_preset_with_its_value(capsys, command):
+    # typed here: 6 rad/s, 6 rpm = 6 * 2 pi / 60 rad/s; p = 4, 1 (eq. 14
+    # as printed), 2 (KH-stabilised)
+    status, out, err = call(capsys, command, "--help")
+    assert status == 0, err
+    text = " ".join(out.split())            # argparse wraps lines
+    for preset in ("rad_s = 6 rad/s", "rpm = 0.6283 rad/s", "default = 4",
+                   "paper-literal = 1", "kh-stabilised = 2"):
+        assert preset in text, (command, preset)

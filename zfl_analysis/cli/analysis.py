@@ -39,7 +39,7 @@ def _float_list(text):
 
 
 def _map_options_args(p):
-    add_map_options(p, "Z-FL weight exponent or preset (default 4)")
+    add_map_options(p, "Z-FL weight exponent (default 4)")
 
 
 def add_parsers(sub):

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from .._numbers import format_value
 from ..fuzzy import RuleBaseError
+from ..maps import OMEGA_MAX_PRESETS, P_PRESETS
 from ..paper.reproduce import RunFailed, SchedulerError
 from ..metrics import METRIC_UNITS, PAPER_METRICS
 from ..scenarios import scenario as make_scenario
@@ -74,14 +75,27 @@ def name_list(text):
     return names
 
 
+def _presets(presets, unit=""):
+    """``name = value unit`` for each preset, e.g. ``rad_s = 6 rad/s``."""
+    return ", ".join(f"{k} = {v:.4g}{unit}" for k, v in presets.items())
+
+
 def add_map_options(parser, p_help):
-    """``--omega-max``, ``--p`` and ``--rule-base`` of the fuzzy controllers."""
+    """``--omega-max``, ``--p`` and ``--rule-base`` of the fuzzy controllers.
+
+    The presets and their values are listed in ``--help`` from
+    :data:`~zfl_analysis.maps.OMEGA_MAX_PRESETS` and
+    :data:`~zfl_analysis.maps.P_PRESETS`.
+    """
     parser.add_argument("--omega-max", type=number_or_name,
-                        metavar="rad_s|rpm|FLOAT",
-                        help="angular-velocity bound: preset or rad/s "
-                        "(default rad_s = 6 rad/s; rpm = 6 rpm)")
-    parser.add_argument("--p", type=number_or_name, metavar="P",
-                        help=p_help)
+                        metavar="|".join(OMEGA_MAX_PRESETS) + "|FLOAT",
+                        help="angular-velocity bound: a preset ("
+                        + _presets(OMEGA_MAX_PRESETS, " rad/s")
+                        + "; rpm is 6 rpm) or rad/s (default rad_s)")
+    parser.add_argument("--p", type=number_or_name,
+                        metavar="|".join(P_PRESETS) + "|FLOAT",
+                        help=f"{p_help}: a preset ({_presets(P_PRESETS)}) "
+                        "or a number")
     parser.add_argument("--rule-base", metavar="FILE",
                         help="TOML rule-base file (default the paper's "
                         "Table 1)")

@@ -25,7 +25,7 @@ def add_parser(sub):
     r.add_argument("--noise", default="none", choices=tuple(NOISE_LEVELS),
                    help="wheel-speed noise level (default none)")
     r.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
-    add_map_options(r, "Z-FL weight exponent or preset (controller default 4)")
+    add_map_options(r, "Z-FL weight exponent (controller default 4)")
     r.add_argument("--real-robot", action="store_true",
                    help="real-robot settings: h = 1 s, initial heading 0")
     r.add_argument("--method", default="fused", choices=("fused", "interconnect"),
