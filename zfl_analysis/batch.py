@@ -151,6 +151,16 @@ class BatchResult:
     (a ``control.TimeResponseData`` response, the same metrics, info and
     statistics); ``result.signal("x")`` is the ``(N, T)`` array of one
     output.
+
+    Examples
+    --------
+    >>> import zfl_analysis as zfl
+    >>> mc = zfl.run_batch("fl1", zfl.scenario("line", T=1.0), seeds=range(2),
+    ...                    noise="high")
+    >>> len(mc), mc.signal("x").shape                   # N runs, (N, samples)
+    (2, (2, 21))
+    >>> list(mc.metrics["seed"]), mc[1].seed
+    ([0, 1], 1)
     """
 
     def __init__(self, controller, scenario, time, metrics, outputs,

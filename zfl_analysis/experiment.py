@@ -45,6 +45,13 @@ class RunResult:
         Everything the controller's ``run_statistics(response)`` reported
         (e.g. an NMPC's per-step solver statuses); its numbers are also in
         :attr:`metrics`. Empty for a controller without the hook.
+
+    Examples
+    --------
+    >>> import zfl_analysis as zfl
+    >>> res = zfl.run("fl1", zfl.scenario("line", T=1.0))
+    >>> res.controller, res.scenario.name, res.signal("v").shape
+    ('fl1', 'line', (21,))
     """
 
     controller: str
@@ -117,6 +124,15 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         signal, the value and the time (:meth:`Scenario.check_reference`);
         during the run, for a pose out of range (naming the block, the
         signal and the time).
+
+    Examples
+    --------
+    >>> import zfl_analysis as zfl
+    >>> res = zfl.run("fl1", zfl.scenario("line", T=1.0))    # 1 s of the line
+    >>> res.response.outputs.shape                          # 9 signals, 21 samples
+    (9, 21)
+    >>> round(res.metrics["IAE_D"], 3)                      # m·s
+    1.915
     """
     if not isinstance(scenario, (str, Scenario)):
         raise TypeError(f"scenario must be a scenario name or a "

@@ -63,6 +63,23 @@ _DISTANCE = "D"
 def resolve_omega_max(omega_max):
     """Angular-velocity bound in rad/s from a preset name or a number.
 
+    Parameters
+    ----------
+    omega_max : {"rad_s", "rpm"} or float
+        A key of :data:`OMEGA_MAX_PRESETS` or a bound in rad/s.
+
+    Returns
+    -------
+    float
+        The bound, rad/s.
+
+    Examples
+    --------
+    >>> resolve_omega_max("rpm")           # 6 rpm in rad/s
+    0.6283185307179586
+    >>> resolve_omega_max(2.5)
+    2.5
+
     Raises
     ------
     ValueError, TypeError
@@ -77,7 +94,28 @@ def resolve_omega_max(omega_max):
 
 def resolve_p(p):
     """Z-FL weight exponent from a preset name or a number in
-    ``(0, P_MAX]``."""
+    ``(0, P_MAX]``.
+
+    Parameters
+    ----------
+    p : {"default", "paper-literal", "kh-stabilised"} or float
+        A key of :data:`P_PRESETS` or the exponent itself (dimensionless).
+
+    Returns
+    -------
+    float
+        The exponent.
+
+    Raises
+    ------
+    ValueError, TypeError
+        Unless a preset or a number in ``(0, P_MAX]``.
+
+    Examples
+    --------
+    >>> resolve_p("paper-literal"), resolve_p(3)
+    (1.0, 3.0)
+    """
     if isinstance(p, str):
         check_choice(p, "weight exponent preset", tuple(P_PRESETS))
         return P_PRESETS[p]
@@ -113,6 +151,15 @@ class FuzzyMap:
         ``variants(params)`` is the map for those settings (this map for
         its own), built once per distinct value and cached; see
         :meth:`variant`.
+
+    Examples
+    --------
+    >>> m = fuzzy_map("fl1")
+    >>> m.input_names, m.output_names
+    (('D', 'phi_e'), ('v', 'omega'))
+    >>> m(np.array([[0.5, 0.0], [0.5, 0.3]])).round(4)   # (v [m/s], omega [rad/s])
+    array([[0.5   , 0.    ],
+           [0.    , 5.1566]])
     """
 
     def __init__(self, name, engine, rule_base, params=None):
@@ -372,6 +419,12 @@ def fuzzy_map(name="zfl", *, omega_max="rad_s", p=None, rule_base=None,
         scaled by it; ``p`` and ``observation_reliability`` for ``zfl``;
         ``type_reducer``, ``fou_shrink`` and ``lower_height`` for
         ``fl2``): the ``params`` of a controller built on it.
+
+    Examples
+    --------
+    >>> m = fuzzy_map("zfl", omega_max="rpm")
+    >>> float(m(np.array([[0.5, 1.0]]))[0, 1]) <= 2 * np.pi * 6 / 60   # rad/s
+    True
     """
     check_choice(name, "fuzzy map", FUZZY_MAPS)
     w_max = resolve_omega_max(omega_max)

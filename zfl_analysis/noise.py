@@ -44,6 +44,11 @@ def noise_delta(level):
         If the name is unknown or the amplitude is negative or not finite.
     TypeError
         If `level` is neither a string nor a real number.
+
+    Examples
+    --------
+    >>> noise_delta("high"), noise_delta("low"), noise_delta(0.2)   # rad/s
+    (1.0, 0.1, 0.2)
     """
     if isinstance(level, str):
         return NOISE_LEVELS[check_choice(level.lower(), "noise level",

@@ -62,6 +62,11 @@ class LineReference:
     rate : (float, float)
         Constant velocity ``(dx/dt, dy/dt)``, m/s. Paper eq. 23:
         ``(0.3, 0.3)``.
+
+    Examples
+    --------
+    >>> LineReference().position(np.array([0.0, 1.0]))      # m at t = 0, 1 s
+    (array([3.15, 3.45]), array([3.15, 3.45]))
     """
     start: tuple = (3.15, 3.15)
     rate: tuple = (0.3, 0.3)
@@ -89,6 +94,12 @@ class CircleReference:
         Radius, m. Paper: 1.
     rate : float
         Angular rate w of the parameter, rad/s. Paper: 0.3.
+
+    Examples
+    --------
+    >>> ref = CircleReference()
+    >>> [float(np.hypot(*ref.velocity(t))) for t in (0.0, 5.0)]   # m/s
+    [0.3, 0.3]
     """
     center: tuple = (4.0, 3.15)
     radius: float = 1.0
@@ -120,6 +131,11 @@ class LemniscateReference:
         Centre (the crossing point), m. Paper eq. 25: ``(4, 3.15)``.
     rate : float
         Angular rate w of the parameter, rad/s. Paper: 0.3.
+
+    Examples
+    --------
+    >>> [float(v) for v in LemniscateReference().position(0.0)]  # crossing, m
+    [4.0, 3.15]
     """
     center: tuple = (4.0, 3.15)
     rate: float = 0.3
@@ -292,6 +308,15 @@ class Scenario:
         (e.g. :class:`CircleReference`).
     real_robot : bool, optional
         True for the paper's real-robot configuration (Sec. V).
+
+    Examples
+    --------
+    >>> sc = Scenario("short", T=1.0, h=0.05, initial_pose=(0.0, 0.0, 0.0),
+    ...               path=CircleReference())
+    >>> sc.H, float(sc.timepts[-1])              # samples, s
+    (21, 1.0)
+    >>> [round(float(v), 3) for v in sc.reference(0.0)]   # m
+    [5.0, 3.15]
     """
     name: str
     T: float
@@ -470,6 +495,12 @@ class ScenarioSpec:
     figure : int, optional
         Number of the paper's tracking figure of this scenario (Figs.
         8-12); None for a scenario the paper does not have.
+
+    Examples
+    --------
+    >>> spec = scenario_spec("circle")
+    >>> spec.title, spec.T, spec.is_paper
+    ('Circle', 25.0, True)
     """
 
     name: str
@@ -506,6 +537,31 @@ def register_scenario(spec):
 
     Every grid, figure and command that lists scenarios then includes it.
     Returns `spec`.
+
+    Parameters
+    ----------
+    spec : ScenarioSpec
+        The scenario; a registered one of the same name is replaced.
+
+    Returns
+    -------
+    ScenarioSpec
+        `spec`.
+
+    Raises
+    ------
+    TypeError
+        If `spec` is not a :class:`ScenarioSpec`.
+
+    Examples
+    --------
+    >>> def slow_line(T):                        # a module-level path factory
+    ...     return LineReference(start=(1.0, 1.0), rate=(0.1, 0.05))
+    >>> spec = register_scenario(ScenarioSpec("slowline", "Slow line",
+    ...                                       slow_line, 12.0, (0.5, 1.5)))
+    >>> scenario("slowline").H                   # 1 + 12 s / 0.05 s
+    241
+    >>> _ = _SPECS.pop("slowline")               # (leave the registry as found)
     """
     if not isinstance(spec, ScenarioSpec):
         raise TypeError(f"register_scenario takes a ScenarioSpec, got "
@@ -517,12 +573,40 @@ def register_scenario(spec):
 def ensure_scenario_registered(spec):
     """Register `spec` unless a scenario of that name is registered (for
     workers that receive a spec with a grid task); returns the registered
-    spec of that name."""
+    spec of that name.
+
+    Parameters
+    ----------
+    spec : ScenarioSpec
+        The spec a task carries.
+
+    Returns
+    -------
+    ScenarioSpec
+        The registered spec of ``spec.name`` (`spec` itself if it was not
+        registered).
+
+    Examples
+    --------
+    >>> ensure_scenario_registered(scenario_spec("line")) is scenario_spec("line")
+    True
+    """
     return _SPECS.setdefault(spec.name, spec)
 
 
 def available_scenarios():
-    """Names of the registered scenarios: the paper's five, then others."""
+    """Names of the registered scenarios: the paper's five, then others.
+
+    Returns
+    -------
+    tuple of str
+        Canonical names, in registration order.
+
+    Examples
+    --------
+    >>> available_scenarios()[:5]
+    ('line', 'circle', 'lemniscate', 'bspline1', 'bspline2')
+    """
     return tuple(_SPECS)
 
 
@@ -538,7 +622,29 @@ def _canonical_name(name):
 
 
 def scenario_spec(name):
-    """The :class:`ScenarioSpec` of `name` (case, spaces, hyphens ignored)."""
+    """The :class:`ScenarioSpec` of `name` (case, spaces, hyphens ignored).
+
+    Parameters
+    ----------
+    name : str
+        A registered scenario's name, in any of its spellings
+        (``"B-Spline 1"``, ``"bspline_1"``).
+
+    Returns
+    -------
+    ScenarioSpec
+
+    Raises
+    ------
+    ValueError
+        If no scenario of that name is registered (listing the names).
+
+    Examples
+    --------
+    >>> spec = scenario_spec("B-Spline 1")
+    >>> spec.name, spec.T, spec.start, spec.figure      # T in s, start in m
+    ('bspline1', 28.0, (1.0, 3.0), 11)
+    """
     return _SPECS[_canonical_name(name)]
 
 
@@ -610,6 +716,14 @@ def scenario(name, real_robot=False, h=None, T=None):
     ValueError
         If `name` is unknown (the message lists the valid names), or if
         `T` is not a whole number of sample times `h`.
+
+    Examples
+    --------
+    >>> sc = scenario("circle")
+    >>> sc.T, sc.h, sc.H, sc.initial_pose[:2]      # s, s, samples, m
+    (25.0, 0.05, 501, (5.25, 4.0))
+    >>> scenario("circle", real_robot=True).h      # Sec. V: h = 1 s
+    1.0
     """
     spec = scenario_spec(name)
     x0, y0 = spec.start

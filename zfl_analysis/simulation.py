@@ -71,6 +71,15 @@ class ClosedLoop:
     controller, plant, monitor : control.NonlinearIOSystem
         The blocks (the monitor is a DH block computing ``D, phi_e`` for
         the record, whatever the controller uses internally).
+
+    Examples
+    --------
+    >>> import zfl_analysis as zfl
+    >>> loop = zfl.closed_loop(zfl.controller("fl1"), zfl.unicycle(dt=0.05))
+    >>> loop.system.input_labels
+    ['xr', 'yr', 'dwr', 'dwl']
+    >>> loop.initial_state((5.25, 4.0, -3.14)).shape   # pose in m, m, rad
+    (3,)
     """
 
     system: ct.InterconnectedSystem
@@ -145,6 +154,13 @@ def closed_loop(controller, plant, name="tracking_loop"):
         If a block lacks a signal, the names clash, or the controller and
         the plant share a ``params`` key: python-control gives every block
         of an interconnect every key, so a shared key would set both.
+
+    Examples
+    --------
+    >>> import zfl_analysis as zfl
+    >>> loop = zfl.closed_loop(zfl.controller("fl1"), zfl.unicycle(dt=0.05))
+    >>> loop.system.ninputs, loop.system.noutputs
+    (4, 9)
     """
     for sys, ins, outs, what in ((controller, CONTROLLER_INPUTS, COMMAND,
                                   "controller"),
@@ -198,6 +214,25 @@ def tracking_monitor(name="monitor"):
     lets the loop report the reference as outputs of a block (python-control
     cannot print an interconnect whose outputs are subsystem inputs), under
     names of their own so that no loop output shadows a loop input.
+
+    Parameters
+    ----------
+    name : str, default "monitor"
+        Name of the system.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Static; inputs ``xr, yr`` (m), ``x, y`` (m), ``theta`` (rad);
+        outputs ``D`` (m), ``phi_e`` (rad), ``xr_out, yr_out`` (m).
+
+    Examples
+    --------
+    >>> mon = tracking_monitor()
+    >>> mon.output_labels
+    ['D', 'phi_e', 'xr_out', 'yr_out']
+    >>> mon.output(0, [], [1.0, 0.0, 0.0, 0.0, 0.0])   # reference 1 m ahead
+    array([1., 0., 1., 0.])
     """
     return _Monitor(name)
 
@@ -372,6 +407,21 @@ def simulate(loop, timepts, inputs, initial_state, method="fused",
     -------
     control.TimeResponseData
         ``params`` is what was passed (as python-control records it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import zfl_analysis as zfl
+    >>> sc = zfl.scenario("line", T=1.0)
+    >>> loop = zfl.closed_loop(zfl.controller("fl1"), zfl.unicycle(dt=sc.h))
+    >>> U = np.vstack([sc.reference_inputs(), np.zeros((2, sc.H))])  # no noise
+    >>> resp = simulate(loop, sc.timepts, U, loop.initial_state(sc.initial_pose))
+    >>> resp.outputs.shape
+    (9, 21)
+    >>> same = simulate(loop, sc.timepts, U, loop.initial_state(sc.initial_pose),
+    ...                 method="interconnect")
+    >>> bool(np.allclose(resp.outputs, same.outputs))
+    True
     """
     check_choice(method, "simulation method", SIMULATION_METHODS)
     sys = loop.system

@@ -86,6 +86,13 @@ class PairedComparison:
     p_holm : float
         Holm-adjusted p-value within the comparison's family (set by
         :func:`compare`; equal to `p` otherwise).
+
+    Examples
+    --------
+    >>> c = paired_comparison([1.0, 2.0, 3.0, 4.0], [1.5, 2.5, 3.4, 4.6],
+    ...                       n_resamples=999)
+    >>> c.n, round(c.mean_diff, 3), c.a_lower, round(c.p, 3)
+    (4, -0.5, 4, 0.125)
     """
 
     n: int
@@ -138,6 +145,13 @@ def paired_comparison(a, b, *, confidence=0.95,
     ValueError
         If the samples are empty, differ in length or hold a non-finite
         value.
+
+    Examples
+    --------
+    >>> c = paired_comparison([1.0, 2.0, 3.0, 4.0], [1.5, 2.5, 3.4, 4.6],
+    ...                       n_resamples=999)
+    >>> round(c.rel_diff, 4)                   # mean(a) / mean(b) - 1
+    -0.1667
     """
     a = np.asarray(a, dtype=float).ravel()
     b = np.asarray(b, dtype=float).ravel()
@@ -312,6 +326,24 @@ def mean_ci(values, confidence=0.95):
 
     Returns ``(mean, half_width)``; the half-width is nan for one value
     and 0 for identical values.
+
+    Parameters
+    ----------
+    values : array_like, shape (n,)
+        Finite values (a metric over seeds), in the metric's unit.
+    confidence : float, default 0.95
+        Level of the interval.
+
+    Returns
+    -------
+    (float, float)
+        ``(mean, half_width)``, in the unit of `values`.
+
+    Examples
+    --------
+    >>> mean, half = mean_ci([1.0, 2.0, 3.0])     # t(0.975, 2) * 1 / sqrt(3)
+    >>> mean, round(half, 4)
+    (2.0, 2.4841)
     """
     v = np.asarray(values, dtype=float).ravel()
     mean = float(v.mean())
@@ -358,6 +390,16 @@ def compare(rows, a="zfl", rivals=(), groups=None, metrics=None,
         ``scenario, noise, metric, a, b, group`` and the fields of
         :class:`PairedComparison`. Pairs use the seeds both controllers
         have.
+
+    Examples
+    --------
+    >>> rows = [{"scenario": "line", "controller": c, "noise": "low",
+    ...          "seed": s, "metric": "IAE_D", "value": v + 0.5 * (c == "fl1")}
+    ...         for c in ("zfl", "fl1")
+    ...         for s, v in enumerate([1.0, 1.2, 0.9, 1.1, 1.05])]
+    >>> (row,) = compare(rows, "zfl", ["fl1"], n_resamples=999)
+    >>> row["b"], round(row["mean_diff"], 6), row["a_lower"]    # m·s
+    ('fl1', -0.5, 5)
     """
     groups = dict(groups or {})
     table = _index(rows)

@@ -8,6 +8,8 @@ The library layer is every module of ``zfl_analysis`` outside
 docs/architecture.md) whose name has no leading underscore; a module's
 public names are its ``__all__`` (or, without one, its names without a
 leading underscore), counting only functions and classes defined in it.
+A class counts as having Parameters with an Attributes section (a result
+object); a class needs no Returns.
 """
 import importlib
 import inspect
@@ -56,7 +58,10 @@ def sections(obj):
     except (TypeError, ValueError):
         pass
     returns = inspect.isclass(obj) or has("Returns") or has("Yields")
-    return {"doc": bool(doc), "params": has("Parameters") or not takes,
+    # a class documents its fields as Parameters or (a result) Attributes
+    params = has("Parameters") or not takes or (inspect.isclass(obj)
+                                                and has("Attributes"))
+    return {"doc": bool(doc), "params": params,
             "returns": returns,
             "examples": has("Examples") and ">>>" in doc}
 
