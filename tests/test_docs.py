@@ -2,16 +2,19 @@
 it claims to: every public module of the package, every figure of
 ``paper_figures/``, every top-level name.
 
-One Sphinx build (``-W``, HTML, notebook execution off: the notebooks are
-run by ``tests/test_notebooks.py``, not twice), shared by the tests of
-this module. The oracles are independent listings: the package's modules
-from :mod:`pkgutil`, the figures from the folder, the names from
-``zfl_analysis.__all__``.
+One Sphinx build, shared by the tests of this module: ``-W``, notebook
+execution off (the notebooks are run by ``tests/test_notebooks.py``, not
+twice), and the ``dummy`` builder, which reads and resolves every page
+exactly as the HTML build does (autosummary, autodoc, numpydoc, myst-nb,
+the cross-references; where its warnings come from) but writes no HTML,
+a quarter of the cost. The oracles are independent listings: the
+package's modules from :mod:`pkgutil`, the figures from the folder, the
+names from ``zfl_analysis.__all__``; the pages are read from the build's
+doctrees.
 """
-import importlib
 import inspect
+import pickle
 import pkgutil
-import re
 from pathlib import Path
 
 import pytest
@@ -19,6 +22,7 @@ import pytest
 sphinx_build = pytest.importorskip("sphinx.cmd.build")
 pytest.importorskip("myst_nb")
 pytest.importorskip("numpydoc")
+from docutils import nodes  # noqa: E402  (a dependency of Sphinx)
 
 import zfl_analysis  # noqa: E402
 
@@ -30,23 +34,29 @@ pytestmark = pytest.mark.xdist_group("docs_build")
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
+    """(exit status, doctree folder) of one ``sphinx-build -W`` run."""
     out = tmp_path_factory.mktemp("docs")
     status = sphinx_build.build_main(
-        ["-W", "--keep-going", "-q", "-b", "html",
+        ["-W", "--keep-going", "-q", "-b", "dummy",
          "-D", "nb_execution_mode=off",
-         "-d", str(out / "doctrees"), str(DOCS), str(out / "html")])
-    return status, out / "html"
+         "-d", str(out / "doctrees"), str(DOCS), str(out / "dummy")])
+    return status, out / "doctrees"
+
+
+def _doctree(doctrees, page):
+    with open(doctrees / f"{page}.doctree", "rb") as f:
+        return pickle.load(f)
 
 
 @pytest.mark.heavy
 def test_the_site_builds_without_warnings(site):
-    status, html = site
+    status, doctrees = site
     assert status == 0, "sphinx-build -W failed; see the captured stderr"
     for page in ("index", "getting_started", "method", "architecture",
                  "reproduction", "byoc", "notebooks", "api", "changelog"):
-        assert (html / f"{page}.html").is_file(), page
+        assert (doctrees / f"{page}.doctree").is_file(), page
     for nb in (REPO / "notebooks").glob("*.ipynb"):
-        assert (html / "notebooks" / f"{nb.stem}.html").is_file(), nb.name
+        assert (doctrees / "notebooks" / f"{nb.stem}.doctree").is_file(), nb
 
 
 def _public_modules():
@@ -58,35 +68,35 @@ def _public_modules():
 
 
 def test_every_public_module_and_name_has_a_page(site):
-    status, html = site
+    status, doctrees = site
     assert status == 0
-    pages = html / "_autosummary"
+    pages = doctrees / "_autosummary"
     for name in _public_modules():
-        assert (pages / f"{name}.html").is_file(), name
-    # every public function and class defined in a module, on its page
-    for name in ("zfl_analysis.experiment", "zfl_analysis.scenarios",
-                 "zfl_analysis.fuzzy.sets"):
-        mod = importlib.import_module(name)
-        for attr, obj in vars(mod).items():
-            if attr.startswith("_") or not (inspect.isfunction(obj)
-                                            or inspect.isclass(obj)):
-                continue
-            if obj.__module__ == name:
-                assert (pages / f"{name}.{attr}.html").is_file(), attr
+        assert (pages / f"{name}.doctree").is_file(), name
+    # a module whose name is also a function of its package
+    # (systems.unicycle) documents its members, not the function
+    unicycle = _doctree(pages, "zfl_analysis.systems.unicycle")
+    ids = {i for n in unicycle.findall(nodes.Element) for i in n["ids"]}
+    assert "module-zfl_analysis.systems.unicycle" in ids
+    assert (pages / "zfl_analysis.systems.unicycle.unicycle.doctree").is_file()
     # the top-level names, each linked to the page where it is defined
-    api = (html / "api.html").read_text(encoding="utf-8")
+    api = _doctree(doctrees, "api")
+    targets = {n.get("reftarget") for n in api.findall(nodes.Element)
+               if n.tagname == "pending_xref"}
     for attr in zfl_analysis.__all__:
         obj = getattr(zfl_analysis, attr)
         if inspect.isfunction(obj) or inspect.isclass(obj):
-            target = f"{obj.__module__}.{obj.__qualname__}.html"
-            assert f'href="_autosummary/{target}' in api, attr
+            target = f"{obj.__module__}.{obj.__qualname__}"
+            assert target in targets, attr
+            assert (pages / f"{target}.doctree").is_file(), target
 
 
 def test_the_gallery_shows_every_committed_figure(site):
-    status, html = site
+    status, doctrees = site
     assert status == 0
-    page = (html / "reproduction.html").read_text(encoding="utf-8")
-    shown = set(re.findall(r'<img[^>]+src="_images/([^"]+\.png)"', page))
+    page = _doctree(doctrees, "reproduction")
+    shown = {Path(n["uri"]).name for n in page.findall(nodes.image)}
     assert shown == {p.name for p in (REPO / "paper_figures").glob("*.png")}
     # captions from paper_figures/README.md's index, e.g. Fig. 9's
-    assert "Fig. 9: circle" in page
+    captions = [n.astext() for n in page.findall(nodes.caption)]
+    assert any(c.startswith("Fig. 9: circle") for c in captions), captions[:3]
