@@ -157,6 +157,15 @@ def fuzzy_map_system(fmap, name=None, dt=None):
     control.NonlinearIOSystem
         Inputs ``D, phi_e``; outputs ``v, omega``; ``params`` the map's
         run-time settings, honoured per call.
+
+    Examples
+    --------
+    >>> from zfl_analysis import fuzzy_map
+    >>> sys = fuzzy_map_system(fuzzy_map("fl1"))
+    >>> sys.name, sys.input_labels, sys.output_labels
+    ('fl1_map', ['D', 'phi_e'], ['v', 'omega'])
+    >>> sys.output(0, [], [0.5, 0.3]).round(4)    # (v [m/s], omega [rad/s])
+    array([0.    , 5.1566])
     """
     variants = _variants(fmap)
 
@@ -193,6 +202,14 @@ def fuzzy_controller(fmap="zfl", name=None, dt=None, composed=False,
     FuzzyController or control.InterconnectedSystem
         Inputs ``xr, yr, x, y, theta``; outputs ``v, omega``; ``params`` the
         map's run-time settings.
+
+    Examples
+    --------
+    >>> ctrl = fuzzy_controller("fl1")
+    >>> ctrl.input_labels, ctrl.output_labels
+    (['xr', 'yr', 'x', 'y', 'theta'], ['v', 'omega'])
+    >>> ctrl.output(0, [], [1.0, 0.0, 0.5, 0.0, 0.0]).round(4)  # 0.5 m ahead
+    array([0.5, 0. ])
     """
     from ..maps import fuzzy_map
     from .tracking_error import tracking_error_system

@@ -31,6 +31,12 @@ def named_plant(name, dt, geometry=None, **options):
     Returns
     -------
     control.NonlinearIOSystem
+
+    Examples
+    --------
+    >>> plant = named_plant("unicycle", dt=0.05)
+    >>> plant.name, plant.dt
+    ('unicycle', 0.05)
     """
     check_choice(name, "plant", PLANTS)
     if name == "unicycle":

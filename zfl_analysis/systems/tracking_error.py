@@ -260,6 +260,11 @@ def tracking_error_scalar(xr, yr, x, y, theta):
     ------
     ValueError
         If an argument is NaN or infinite (the message names it).
+
+    Examples
+    --------
+    >>> tracking_error_scalar(1.0, 1.0, 0.0, 0.0, 0.0)   # 45 deg to the left
+    (1.4142135623730951, 0.7853981633974483)
     """
     if not (isfinite(xr) and isfinite(yr) and isfinite(x) and isfinite(y)
             and isfinite(theta)):
@@ -370,6 +375,12 @@ def tracking_error_paper(xr, yr, x, y, theta):
     ------
     ValueError
         If any entry is NaN or infinite.
+
+    Examples
+    --------
+    >>> D, phi_e = tracking_error_paper(1.0, 1.0, 0.0, 0.0, 0.0)
+    >>> round(float(D), 12), round(float(phi_e), 12)     # m, rad
+    (1.414213562373, 0.785398163397)
     """
     xr, yr, x, y, theta = _checked((xr, yr, x, y, theta))
     xe = xr - x

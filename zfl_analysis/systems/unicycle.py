@@ -71,6 +71,11 @@ class WheelGeometry:
         rad/s, before disturbances are added (default 12, about 1.2 m/s rim
         speed; ``None`` = no clip).
 
+    Examples
+    --------
+    >>> WheelGeometry()                      # the paper's robot: m, m, rad/s
+    WheelGeometry(track=0.39, wheel_radius=0.1, wheel_speed_limit=12.0)
+
     Raises
     ------
     ValueError
@@ -204,6 +209,21 @@ def wrap_angle(angle):
 
     No rounding: the result is exactly ``angle - k * (2 * math.pi)`` for an
     integer k, so an angle already in range comes back unchanged.
+
+    Parameters
+    ----------
+    angle : array_like
+        Angles, rad.
+
+    Returns
+    -------
+    ndarray or float
+        The angles in ``(-pi, pi]``, rad.
+
+    Examples
+    --------
+    >>> float(wrap_angle(3 * np.pi / 2)), float(wrap_angle(-np.pi))
+    (-1.5707963267948966, 3.141592653589793)
     """
     return _wrap_array(as_finite_array(angle, "angle"))[()]
 
@@ -229,6 +249,11 @@ def unicycle_step(x, y, theta, v, omega, h):
     x, y, theta : ndarray or float
         Pose after the step (m, m, rad), heading wrapped to ``(-pi, pi]``;
         all broadcast to the common shape.
+
+    Examples
+    --------
+    >>> [float(v) for v in unicycle_step(0.0, 0.0, 0.0, 0.5, 0.0, 2.0)]  # 2 s at 0.5 m/s
+    [1.0, 0.0, 0.0]
 
     Raises
     ------
@@ -373,6 +398,12 @@ def unicycle(dt=0.05, geometry=None, name="unicycle"):
     Every step wraps the heading to ``(-pi, pi]``; an initial heading such
     as ``-pi`` stays as given until the first step (the output is the state,
     not separately wrapped).
+
+    Examples
+    --------
+    >>> plant = unicycle(dt=0.05)
+    >>> plant.input_labels, plant.output_labels, plant.dt
+    (['v', 'omega', 'dwr', 'dwl'], ['x', 'y', 'theta'], 0.05)
     """
     if isinstance(dt, bool) or not isinstance(dt, numbers.Real) \
             or not (isfinite(dt) and dt > 0):
@@ -436,6 +467,12 @@ def unicycle_continuous(geometry=None, name="unicycle"):
     under an ODE solver.  Wrap it afterwards with `wrap_angle` if needed.
     The wheel clip makes the vector field non-smooth where a wheel command
     crosses the limit.
+
+    Examples
+    --------
+    >>> sys = unicycle_continuous()
+    >>> sys.dt, sys.nstates                  # continuous time, (x, y, theta)
+    (0, 3)
     """
     defaults, actual_for = _wheel_params(_check_geometry(geometry), name)
 
