@@ -1,7 +1,9 @@
 """Ctrl-C and SIGKILL sent to a real ``zfl-analysis reproduce``.
 
 Each test starts the command in its own process group (as a terminal
-does), waits for a line it prints on stderr (so the moment is reached
+does; forked from an interpreter that has already imported the package,
+``tests/_forked_commands.py``, which saves ~3 CPU-s of imports per
+command; ``tests/test_cli.py`` runs the installed console script itself), waits for a line it prints on stderr (so the moment is reached
 whatever the machine's speed: the announcement of the grid, the first
 progress line, the statistics, a figure) and sends the signal to the whole
 group, workers included, like Ctrl-C at a terminal. ``proc.wait(timeout=)``
@@ -26,10 +28,11 @@ import shutil
 import signal
 import subprocess
 import sys
-import threading
 from pathlib import Path
 
 import pytest
+
+from _forked_commands import Zygote
 
 pytestmark = pytest.mark.interrupt
 
@@ -93,33 +96,22 @@ def make_previous(out, names):
     return tree(out)
 
 
-def interrupt(argv, when, sig=signal.SIGINT):
+@pytest.fixture(scope="module")
+def zygote():
+    """The interpreter the commands are forked from (tests/_forked_commands:
+    real processes, signals and exit statuses; the ~3 CPU-s of imports
+    paid once per test process instead of once per command)."""
+    z = Zygote()
+    yield z
+    z.close()
+
+
+def interrupt(zygote, argv, when, sig=signal.SIGINT):
     """Run ``zfl-analysis argv``; when a stderr line matches `when`, send
     `sig` to its process group. Returns ``(status, lines after the
     signal)``; fails if the line never comes or the command hangs."""
-    # A command started with SIGINT ignored (as a shell starts `pytest &`)
-    # inherits that and rightly keeps ignoring it: start it with SIGINT
-    # not ignored here, so it gets the default disposition.
-    ignored = signal.getsignal(signal.SIGINT) is signal.SIG_IGN
-    if ignored:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "zfl_analysis", *map(str, argv)],
-            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-            start_new_session=True)
-    finally:
-        if ignored:
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
-    lines = queue.Queue()
-
-    def read():
-        for line in proc.stderr:
-            lines.put(line.rstrip("\n"))
-        lines.put(None)
-
-    reader = threading.Thread(target=read, daemon=True)
-    reader.start()
+    proc = zygote.start(argv)
+    lines = proc.lines
     try:
         seen = []
         while True:
@@ -140,7 +132,6 @@ def interrupt(argv, when, sig=signal.SIGINT):
         except subprocess.TimeoutExpired:
             pytest.fail(f"still running {HANG_GUARD} s after {sig.name} at "
                         f"{line!r}")
-        reader.join(timeout=HANG_GUARD)
         after = []
         while not lines.empty():
             item = lines.get()
@@ -177,12 +168,13 @@ def untouched(out, before):
 
 # ----------------------------------------------------------------- SIGINT
 # The hang was a race (2 of 6 interrupts before the fix); the fix removes
-# the blocking wait itself (workers ignore SIGINT and are terminated), so
-# six tries guard it without doubling the suite's longest part.
-@pytest.mark.parametrize("i", range(6))
-def test_ctrl_c_mid_grid_on_local_processes(out, i):
+# the blocking wait itself (workers ignore SIGINT and are terminated);
+# three tries (and the eight other interrupts of a local pool below)
+# guard it without doubling the suite's longest part.
+@pytest.mark.parametrize("i", range(3))
+def test_ctrl_c_mid_grid_on_local_processes(out, i, zygote):
     folder, before = out
-    status, after = interrupt(["reproduce", *SMALL, "--jobs", "2", "--out",
+    status, after = interrupt(zygote, ["reproduce", *SMALL, "--jobs", "2", "--out",
                                folder], rf"^\[1/{RUNS}\]")
     assert_one_line(status, after, rf"during the grid \(\d+/{RUNS} runs "
                     rf"done\); {untouched(folder, before)}")
@@ -195,29 +187,29 @@ def test_ctrl_c_mid_grid_on_local_processes(out, i):
     (r"^statistics: ", r"while computing the statistics"),
     (r"^figures: ", r"while drawing the figures"),
 ])
-def test_ctrl_c_at_other_moments(out, when, what):
+def test_ctrl_c_at_other_moments(out, when, what, zygote):
     folder, before = out
-    status, after = interrupt(["reproduce", *SMALL, "--jobs", "2", "--out",
+    status, after = interrupt(zygote, ["reproduce", *SMALL, "--jobs", "2", "--out",
                                folder], when)
     assert_one_line(status, after, what + "; " + untouched(folder, before))
     assert tree(folder) == before
     assert leftovers(folder) == []
 
 
-def test_ctrl_c_mid_grid_in_process(out):
+def test_ctrl_c_mid_grid_in_process(out, zygote):
     folder, before = out
-    status, after = interrupt(["reproduce", *SMALL, "--jobs", "1", "--out",
+    status, after = interrupt(zygote, ["reproduce", *SMALL, "--jobs", "1", "--out",
                                folder], rf"^\[1/{RUNS}\]")
     assert_one_line(status, after, rf"during the grid \(\d+/{RUNS} runs "
                     rf"done\); {untouched(folder, before)}")
     assert tree(folder) == before
 
 
-def test_ctrl_c_inside_an_nmpc_solve_in_process(out):
+def test_ctrl_c_inside_an_nmpc_solve_in_process(out, zygote):
     """CasADi runs the SIGINT handler inside its solver and makes the
     KeyboardInterrupt a failed solve; the run must stop all the same."""
     folder, before = out
-    status, after = interrupt(["reproduce", "--quick", "--controllers",
+    status, after = interrupt(zygote, ["reproduce", "--quick", "--controllers",
                                "nmpc", "--scenarios", "line", "--seeds", "1",
                                "--batch-size", "1", "--jobs", "1", "--out",
                                folder], r"^\[1/\d+\]")
@@ -226,9 +218,9 @@ def test_ctrl_c_inside_an_nmpc_solve_in_process(out):
     assert tree(folder) == before
 
 
-def test_ctrl_c_of_a_first_run_leaves_nothing(tmp_path):
+def test_ctrl_c_of_a_first_run_leaves_nothing(tmp_path, zygote):
     folder = tmp_path / "new"
-    status, after = interrupt(["reproduce", *SMALL, "--jobs", "2", "--out",
+    status, after = interrupt(zygote, ["reproduce", *SMALL, "--jobs", "2", "--out",
                                folder], r"^statistics: ")
     assert_one_line(status, after, r"while computing the statistics; "
                     rf"nothing written to {re.escape(str(folder))}")
@@ -240,10 +232,10 @@ def test_ctrl_c_of_a_first_run_leaves_nothing(tmp_path):
 # is sent to, so it reaches the command only, as with a remote cluster;
 # sharing it saves starting a scheduler and two fresh worker interpreters
 @pytest.mark.xdist_group("dask_local_cluster")      # conftest.DASK_CLUSTER
-def test_ctrl_c_mid_grid_on_dask(out, dask_client):
+def test_ctrl_c_mid_grid_on_dask(out, dask_client, zygote):
     folder, before = out
     scheduler = dask_client.scheduler.address
-    status, after = interrupt(["reproduce", *SMALL, "--scheduler", scheduler,
+    status, after = interrupt(zygote, ["reproduce", *SMALL, "--scheduler", scheduler,
                                "--out", folder], rf"^\[1/{RUNS}\]")
     assert_one_line(status, after, rf"during the grid \(\d+/{RUNS} runs "
                     rf"done\); {untouched(folder, before)}")
@@ -252,9 +244,9 @@ def test_ctrl_c_mid_grid_on_dask(out, dask_client):
 
 # ---------------------------------------------------------------- SIGKILL
 @pytest.mark.parametrize("when", [r"^statistics: ", r"^figure: "])
-def test_sigkill_after_the_grid_leaves_the_previous_results(out, when):
+def test_sigkill_after_the_grid_leaves_the_previous_results(out, when, zygote):
     folder, before = out
-    status, after = interrupt(["reproduce", *SMALL, "--jobs", "2", "--out",
+    status, after = interrupt(zygote, ["reproduce", *SMALL, "--jobs", "2", "--out",
                                folder], when, signal.SIGKILL)
     assert status == -signal.SIGKILL
     assert tree(folder) == before
@@ -284,9 +276,9 @@ def p3dx_out(tmp_path_factory):
     (r"^\[\d+/\d+\]", signal.SIGINT),
     (r"^\[\d+/\d+\]", signal.SIGKILL),
 ])
-def test_interrupting_reproduce_p3dx(p3dx_out, when, sig):
+def test_interrupting_reproduce_p3dx(p3dx_out, when, sig, zygote):
     folder, before = p3dx_out
-    status, after = interrupt([*P3DX, "--out", folder], when, sig)
+    status, after = interrupt(zygote, [*P3DX, "--out", folder], when, sig)
     if sig == signal.SIGINT:
         assert_one_line(status, after, r"during the (p3dx grids|grid \(\d+/"
                         r"\d+ runs done\)); " + untouched(folder, before))
@@ -296,15 +288,13 @@ def test_interrupting_reproduce_p3dx(p3dx_out, when, sig):
     assert tree(folder) == before
 
 
-def test_a_complete_p3dx_run_keeps_the_other_files(p3dx_out):
+def test_a_complete_p3dx_run_keeps_the_other_files(p3dx_out, zygote):
     folder, before = p3dx_out
     killed = leftovers(folder)                  # from the SIGKILL above
-    proc = subprocess.run([sys.executable, "-m", "zfl_analysis", *P3DX,
-                           "--out", str(folder)], capture_output=True,
-                          text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr
+    status, stderr = zygote.run([*P3DX, "--out", folder], timeout=600)
+    assert status == 0, stderr
     for path in killed:
-        assert f"note: {path} is left from an interrupted run" in proc.stderr
+        assert f"note: {path} is left from an interrupted run" in stderr
         shutil.rmtree(path)
     assert leftovers(folder) == []
     after = tree(folder)
@@ -314,16 +304,15 @@ def test_a_complete_p3dx_run_keeps_the_other_files(p3dx_out):
 
 
 # ------------------------------------------------------ and then complete
-def test_a_complete_run_replaces_its_files_and_keeps_the_others(out):
+def test_a_complete_run_replaces_its_files_and_keeps_the_others(out, zygote):
     """Last: a run into the folder the interrupts left alone completes."""
     folder, before = out
     killed = leftovers(folder)                  # from the SIGKILL tests
-    proc = subprocess.run([sys.executable, "-m", "zfl_analysis", "reproduce",
-                           *SMALL, "--jobs", "2", "--out", str(folder)],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr
+    status, stderr = zygote.run(["reproduce", *SMALL, "--jobs", "2",
+                                 "--out", folder], timeout=600)
+    assert status == 0, stderr
     for path in killed:
-        assert f"note: {path} is left from an interrupted run" in proc.stderr
+        assert f"note: {path} is left from an interrupted run" in stderr
         shutil.rmtree(path)
     assert leftovers(folder) == []
     assert not list(folder.glob("INCOMPLETE-*"))
