@@ -68,12 +68,12 @@ def _controller_floor(zfl, np, sc, n, repeat):
     """Seconds per run of `sc` of the Z-FL controller's arithmetic alone
     for `n` loops: the DH block and ``FuzzyMap.rows`` on ``(n, 5)``
     inputs, once per step (the inputs of a real 1,000-seed run's step
-    100, so the weights and exact-match paths are the real ones)."""
+    100 -- quick: the middle step --, so the weights and exact-match paths are the real ones)."""
     from zfl_analysis.maps import fuzzy_map
     from zfl_analysis.systems.tracking_error import _error_rows
 
     res = zfl.run_batch("zfl", sc, seeds=range(n), noise="high")
-    k = 100
+    k = min(100, len(sc.timepts) // 2)
     U = np.column_stack([res.signal(s)[:, k] for s in
                          ("xr_out", "yr_out", "x", "y", "theta")])
     fmap = fuzzy_map("zfl")
@@ -109,7 +109,9 @@ def measure(quick=False):
     n = 20 if quick else 1000
     subset = 2 if quick else 20
     repeat = 1 if quick else 3
-    sc = zfl.scenario("circle")
+    # quick (the suite's smoke run): 2 s of the circle; only the report's
+    # shape is checked there
+    sc = zfl.scenario("circle", T=2.0) if quick else zfl.scenario("circle")
     steps = len(sc.timepts)
     seeds = list(range(n))
     results = []

@@ -75,7 +75,7 @@ def measure(quick=False):
     ``benchmarks/run.py``), ``real_time_factor`` (median, of the Z-FL
     circle run), ``target_met``, ``info``.
     """
-    repeat = 3 if quick else 7
+    repeat = 1 if quick else 7
     try:
         import mujoco
         import control as ct
@@ -85,8 +85,11 @@ def measure(quick=False):
         return {"schema": SCHEMA, "quick": quick, "results": [r],
                 "real_time_factor": None, "target_met": None, "info": {}}
 
-    sc = zfl.scenario("circle")
-    real = zfl.scenario("circle", real_robot=True)
+    # quick (the suite's smoke run): short runs; only the report's shape
+    # is checked there
+    sc = zfl.scenario("circle", T=2.0) if quick else zfl.scenario("circle")
+    real = zfl.scenario("circle", real_robot=True, **({"T": 5.0} if quick
+                                                      else {}))
     results = []
     base = "unicycle: zfl circle run (h=0.05)"
     med, mn, ts = _time(lambda: zfl.run("zfl", sc), repeat)
@@ -108,7 +111,7 @@ def measure(quick=False):
     x0 = plant.state_from_pose(sc.initial_pose)
     med, mn, ts = _time(
         lambda: ct.input_output_response(plant, sc.timepts, U, x0), repeat)
-    results.append(_record("p3dx plant alone (501 steps, h=0.05)", med, mn,
+    results.append(_record(f"p3dx plant alone ({sc.H} steps, h=0.05)", med, mn,
                            ts, sim_seconds=sc.T))
 
     # physics floor: bare mj_step on the same model, same number of steps
@@ -124,7 +127,7 @@ def measure(quick=False):
                            sim_seconds=sc.T,
                            info={"steps_per_s": n / med}))
     results += _lockstep(zfl, sc, U, quick, repeat)
-    results += _chunks(zfl, quick, 3 if quick else 5)
+    results += _chunks(zfl, quick, 1 if quick else 5)
     results = finish(results)
     main = results[1]
     return {"schema": SCHEMA, "quick": quick, "results": results,

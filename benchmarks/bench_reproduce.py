@@ -25,7 +25,7 @@ inflate less than wall time on a shared machine, so both are reported.
 ``"sim"`` preset) against ``zfl.nmpc``'s default IPOPT on the same
 lock-step batch (CPU per run, same run).
 ``quick=True`` (the suite's smoke run) shrinks the paper grid to one
-scenario and two seeds, the NMPC comparison to 2 s of the circle, and
+scenario (the line) and two seeds, the NMPC comparison to 2 s of the circle, and
 leaves the job out (``"job": None``; it takes minutes).
 """
 from __future__ import annotations
@@ -114,7 +114,9 @@ def measure(quick=False):
 
     available = zfl.available_controllers()
     controllers = [c for c in catalog.paper_controllers() if c in available]
-    scenarios = ("circle",) if quick else zfl.SCENARIOS
+    # quick (the suite's smoke run): the line, the shortest scenario (141
+    # steps); only the report's shape is checked there
+    scenarios = ("line",) if quick else zfl.SCENARIOS
     seeds = 2 if quick else 10
     tasks = rp.build_tasks(controllers, scenarios, seeds, "sim",
                            keep=lambda task: False)
@@ -137,7 +139,8 @@ def measure(quick=False):
         steps[c] = steps.get(c, 0) + zfl.scenario(r.task.scenario).H
     runs_per = {c: sum(1 for t in tasks if t.controller == c)
                 for c in controllers}
-    profile = {c: _profile(c, "circle") for c in controllers}
+    profile = {c: _profile(c, scenarios[0] if quick else "circle")
+               for c in controllers}
     stats_bench = _statistics_speedup(rp.rows_of(sequential), controllers)
     result = {
         "name": "reproduce_grid",

@@ -338,9 +338,12 @@ def baseline_loop(n_steps=N_STEPS, dt=DT):
 
 def bench_loop(cfg, log):
     out = []
-    base = f"python-control interconnect, trivial ctrl, {N_STEPS} steps"
+    # quick (the suite's smoke run): 2 s of the circle (41 steps); only the
+    # report's shape is checked there
+    steps = 41 if cfg.quick else N_STEPS
+    base = f"python-control interconnect, trivial ctrl, {steps} steps"
     try:
-        fn = baseline_loop()
+        fn = baseline_loop(n_steps=steps)
         resp = fn()                                        # doubles as the warm-up
         med, mn, ts = time_call(fn, cfg, min_time=0.0, repeat=cfg.loop_repeat, warm=False)
         out.append(result(base, "loop", median=med, minimum=mn, times=ts, per_call_items=N_STEPS,
@@ -359,6 +362,7 @@ def bench_loop(cfg, log):
                                        baseline=base, unit="steps"))
         return out
 
+    circle = zfl_analysis.scenario("circle", T=(steps - 1) * DT)
     for key in ("zfl", "fl1"):
         ctrl, how = key, "name"
         make = getattr(zfl_analysis, "controller", None)
@@ -371,7 +375,7 @@ def bench_loop(cfg, log):
             name = f"run({key!r}, 'circle', method={method!r})"
             try:
                 def fn(ctrl=ctrl, method=method):
-                    return run(ctrl, "circle", noise="none", seed=None, method=method)
+                    return run(ctrl, circle, noise="none", seed=None, method=method)
 
                 res = fn()                                 # doubles as the warm-up
                 n_steps = int(np.size(res.response.time))

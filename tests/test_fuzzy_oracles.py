@@ -315,9 +315,10 @@ def test_fl1_equals_pyit2fls_t1tsk(fl1, pyit2fls_model, points):
 
 @pytest.mark.heavy
 def test_fl1_equals_simpful_sugeno(fl1, simpful_model, points):
-    # simpful costs ~8 ms a point: cores, edges and every third other point
+    # simpful costs ~8 ms a point (the second, slow oracle: PyIT2FLS above
+    # checks every point): cores, edges and every tenth other point
     n_fixed = 153 + 42
-    X = np.vstack([points[:n_fixed], points[n_fixed::3]])
+    X = np.vstack([points[:n_fixed], points[n_fixed::10]])
     R = eval_simpful(simpful_model, *_oracle_input(X))
     Y, Ys = _fmap_both(fl1, X)
     _assert_close(Y, R, X, "fl1(X) vs simpful Sugeno")
