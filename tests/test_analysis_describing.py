@@ -27,6 +27,37 @@ def test_saturation_df_reproduced_through_wrapper():
                                atol=1e-6)
 
 
+def _same_response(ours, theirs):
+    np.testing.assert_array_equal(ours.N_vals, theirs.N_vals)
+    np.testing.assert_array_equal(np.asarray(ours.intersections),
+                                  np.asarray(theirs.intersections))
+    np.testing.assert_array_equal(np.asarray(ours.positions),
+                                  np.asarray(theirs.positions))
+
+
+@pytest.mark.parametrize("case", ["saturation", "sampled fuzzy slice"])
+def test_vectorised_df_response_is_python_controls(case):
+    # the oracle: python-control's own describing_function_response (its
+    # double loop over segment pairs), bit for bit, intersections included
+    from zfl_analysis.analysis.describing.intersections import (
+        describing_function_response)
+    if case == "saturation":
+        H, F = ct.tf([8], [1, 2, 2, 1]), ct.saturation_nonlinearity(1)
+        A, omega = np.linspace(1, 4, 40), np.linspace(0.1, 5, 300)
+    else:
+        loop = an.heading_loop(0.05, 1)
+        w180, _ = loop.sampled_phase_crossover()
+        sl = an.FuzzySlice("zfl", D=0.6)
+        pattern = an.sampling_patterns(loop, w180)[0]
+        F = an.SampledNonlinearity(sl, loop, pattern, w180)
+        H, A = loop.system(), np.geomspace(1e-3, 3.0, 40)
+        omega = np.linspace(0.5, 1.05 * loop.nyquist_frequency, 200)
+    ours = describing_function_response(H, F, A, omega)
+    theirs = ct.describing_function_response(H, F, A, omega=omega)
+    assert len(theirs.intersections) >= 1
+    _same_response(ours, theirs)
+
+
 def test_wrapper_requires_f0_zero_and_accepts_arrays():
     with pytest.raises(ValueError, match="F\\(0\\) == 0"):
         an.StaticNonlinearity(lambda x: x + 1.0)

@@ -1,7 +1,8 @@
 """Intersection search of the describing-function prediction.
 
-python-control's :func:`control.describing_function_response` on the loop
-normalised to unit gain (:func:`_intersections`), the polishing root
+python-control's :func:`control.describing_function_response` (as
+:func:`describing_function_response`, its segment search vectorised) on
+the loop normalised to unit gain (:func:`_intersections`), the polishing root
 search (:func:`_polish`), and the branches of cycles locked to a whole
 period (:func:`_locked_branches`).
 """
@@ -10,7 +11,7 @@ import warnings
 
 import control as ct
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize
 
 from .cycles import DFBranch, LimitCycle
 from .orbits import periodic_orbit
@@ -37,6 +38,78 @@ class _Scaled(ct.DescribingFunctionNonlinearity):
             ct.describing_function(self.nonlinearity, A))[0])
 
 
+def describing_function_response(H, F, A, omega, refine=True):
+    """:func:`control.describing_function_response`, its search vectorised.
+
+    The same result, bit for bit (tested against python-control): the
+    Nyquist response of `H` on `omega` (python-control's
+    :func:`~control.nyquist_response`), ``N_vals = -1 / N(A)`` from
+    :func:`control.describing_function`, the segment-intersection test of
+    python-control's ``_find_intersection`` (same floating-point
+    operations, same 1e-8 threshold, same order of the pairs, NaNs passing
+    as they do there) evaluated on every pair of segments at once instead
+    of in a double Python loop, and the same refinement
+    (:func:`scipy.optimize.minimize` of ``|1 + H N|^2`` from the
+    interpolated guess, the same warning when it fails). With the default
+    800 frequencies and 160 amplitudes the loop was 128,000 Python calls
+    per branch, three quarters of a heading-loop analysis.
+
+    Parameters
+    ----------
+    H : LTI system
+    F : callable or DescribingFunctionNonlinearity
+    A : array_like
+        Amplitudes.
+    omega : array_like
+        Frequencies of the Nyquist curve, rad/s.
+    refine : bool, default True
+
+    Returns
+    -------
+    control.DescribingFunctionResponse
+    """
+    A = np.asarray(A)
+    response = ct.nyquist_response(H, omega, warn_encirclements=False,
+                                   warn_nyquist=False)
+    H_omega, H_vals = response.contour.imag, H(response.contour)
+    N_vals = -1 / ct.describing_function(F, A)
+    # python-control's _find_intersection(N_vals[i], N_vals[i+1],
+    # H_vals[j], H_vals[j+1]) on every pair (i, j) at once
+    L1a, L1t = N_vals[:-1, None], (N_vals[1:] - N_vals[:-1])[:, None]
+    L2a, L2t = H_vals[None, :-1], (H_vals[1:] - H_vals[:-1])[None, :]
+    b = L1a - L2a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        detM = L1t.imag * L2t.real - L1t.real * L2t.imag
+        s1 = (L2t.imag * b.real - L2t.real * b.imag) / detM
+        s2 = (L1t.imag * b.real - L1t.real * b.imag) / detM
+    # written as the negation of python-control's early returns, so that
+    # NaNs (which fail every comparison) pass as they do there
+    hit = (~(np.abs(detM) < 1e-8) & ~((s1 < 0) | (s1 > 1))
+           & ~((s2 < 0) | (s2 > 1)))
+    positions, intersections = [], []
+    for i, j in zip(*np.nonzero(hit)):
+        s_amp, s_omega = s1[i, j], s2[i, j]
+        a_guess = (1 - s_amp) * A[i] + s_amp * A[i+1]
+        omega_guess = (1 - s_omega) * H_omega[j] + s_omega * H_omega[j+1]
+        a_final, omega_final = a_guess, omega_guess
+        if refine:
+            def _cost(x):
+                if x[0] < 0 or x[1] < 0:
+                    return 1
+                return abs(1 + H(1j * x[1]) *
+                           ct.describing_function(F, x[0]))**2
+            res = minimize(_cost, [a_guess, omega_guess])
+            if not res.success:
+                warnings.warn("not able to refine result; returning "
+                              "estimate")
+            else:
+                a_final, omega_final = res.x[0], res.x[1]
+        positions.append(H(1j * omega_final))
+        intersections.append((a_final, omega_final))
+    return ct.DescribingFunctionResponse(response, N_vals, positions,
+                                         intersections)
+
+
 def _intersections(H, nl, A, omega, N_of, gain, w180, w_max, notes,
                    real_balance=False):
     """Checked intersections ``(a, w)`` of ``H`` with ``-1/N`` of `nl`.
@@ -53,9 +126,8 @@ def _intersections(H, nl, A, omega, N_of, gain, w180, w_max, notes,
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         with np.errstate(divide="ignore", invalid="ignore"):
-            resp = ct.describing_function_response(
-                H * (1.0 / gain), _Scaled(nl, gain), A, omega=omega,
-                refine=True)
+            resp = describing_function_response(
+                H * (1.0 / gain), _Scaled(nl, gain), A, omega, refine=True)
     refine_failed = any("refine" in str(w.message) for w in caught)
     found = []
     for a, w in resp.intersections:
