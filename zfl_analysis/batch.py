@@ -16,8 +16,9 @@ import numpy as np
 
 from ._checks import check_choice
 from .experiment import DEFAULT_SEED, RunResult
-from .metrics import tracking_metrics_rows
+from .metrics import tracking_failure_rows, tracking_metrics_rows
 from .noise import wheel_noise_rows
+from .perturbations import Perturbation, SEED_PARAM, check_perturbations
 from .scenarios import Scenario, scenario as make_scenario
 from .signals import REFERENCE_OUTPUT
 from .simulation import _check_params, closed_loop
@@ -42,9 +43,23 @@ def _is_mapping_or_none(v):
     return v is None or isinstance(v, Mapping)
 
 
-def _per_run(seeds, noise, initial_poses, options, params):
+def _perturbations_arg(perturbations):
+    """One tuple of declarations for every run, or a list of N tuples."""
+    if perturbations is None or isinstance(perturbations, Perturbation):
+        return check_perturbations(perturbations)
+    if isinstance(perturbations, (str, bytes, Mapping)):
+        return check_perturbations(perturbations)      # raises, naming it
+    entries = list(perturbations)
+    if entries and all(isinstance(e, Perturbation) for e in entries):
+        return tuple(entries)
+    return [check_perturbations(e, f"perturbations[{i}]")
+            for i, e in enumerate(entries)]
+
+
+def _per_run(seeds, noise, initial_poses, options, params,
+             perturbations=()):
     """Each argument as a scalar (broadcast) or a list, and N."""
-    values = {}
+    values = {"perturbations": _perturbations_arg(perturbations)}
     if seeds is None or (isinstance(seeds, numbers.Integral)
                          and not isinstance(seeds, bool)):
         values["seeds"] = DEFAULT_SEED if seeds is None else seeds
@@ -91,7 +106,7 @@ def _per_run(seeds, noise, initial_poses, options, params):
     if empty:
         raise ValueError(f"{empty[0]} is empty: give at least one value "
                          "(N runs come from the lengths of seeds, noise, "
-                         "initial_poses, options, params)")
+                         "initial_poses, options, params, perturbations)")
     if len(set(lengths.values())) > 1:
         raise ValueError(
             "per-run arguments disagree in length: " + ", ".join(
@@ -239,7 +254,7 @@ def _build_plant(plant, sc, geometry):
 def run_batch(controller="zfl", scenario="circle", *, seeds=None,
               noise="none", initial_poses=None, options=None, params=None,
               plant="unicycle", real_robot=False, h=None, geometry=None,
-              keep="all"):
+              keep="all", perturbations=None):
     """Simulate N closed-loop tracking runs in lock-step.
 
     Parameters
@@ -277,6 +292,14 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
     keep : {"all", "metrics"}, default "all"
         ``"metrics"`` keeps only the metrics table (no trajectories: for
         large batches; ``result[i]`` is then unavailable).
+    perturbations : list of Perturbation, or a sequence of N such lists
+        Perturbation blocks of every run (:func:`zfl_analysis.run`), or
+        of each run. Runs with equal declarations share one loop (one
+        lock-step group); each run's draws come from its seed. With
+        perturbations the metrics also hold ``D_end`` and ``track_lost``
+        and the table a ``perturbations`` column. Runs whose loops record
+        different signals (e.g. with and without a dropout) need
+        ``keep="metrics"``.
 
     Returns
     -------
@@ -317,7 +340,8 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
                         f"zfl_analysis.Scenario, got {scenario!r}")
     sc = (scenario if isinstance(scenario, Scenario)
           else make_scenario(scenario, real_robot=real_robot, h=h))
-    n, per = _per_run(seeds, noise, initial_poses, options, params)
+    n, per = _per_run(seeds, noise, initial_poses, options, params,
+                      perturbations)
     if isinstance(controller, str):
         reads = needs_scenario(controller)
         name = controller
@@ -352,7 +376,7 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
         r = {k: v for k, v in opts.items() if k in runtime}
         build_opts.append(b)
         run_params.append({**r, **per["params"][i]})
-        keys.setdefault(_key(b), []).append(i)
+        keys.setdefault((_key(b), per["perturbations"][i]), []).append(i)
     plant_sys = None if isinstance(plant, str) else _build_plant(
         plant, sc, geometry)
     groups = []
@@ -365,8 +389,16 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
         except (TypeError, ValueError) as exc:
             raise in_run(first, exc) from None
         p_sys = plant_sys or _build_plant(plant, sc, geometry)
-        groups.append(_Group(closed_loop(ctrl, p_sys), ctrl, p_sys,
-                             np.array(rows, dtype=int)))
+        perts = per["perturbations"][first]
+        try:
+            loop = closed_loop(ctrl, p_sys, perturbations=perts)
+        except (TypeError, ValueError) as exc:
+            raise in_run(first, exc) from None
+        if perts and SEED_PARAM in loop.system.params:
+            for i in rows:
+                run_params[i] = {SEED_PARAM: per["seeds"][i],
+                                 **run_params[i]}
+        groups.append(_Group(loop, ctrl, p_sys, np.array(rows, dtype=int)))
 
     # initial states and params, checked per run (errors name the run)
     X0, checked = {}, [None] * n
@@ -380,6 +412,13 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
             except (TypeError, ValueError) as exc:
                 raise in_run(int(i), exc) from None
 
+    labels = {tuple(g.loop.system.output_labels) for g in groups}
+    if keep == "all" and len(labels) > 1:
+        raise ValueError(
+            "the runs' loops record different signals ("
+            + "; ".join(", ".join(lab) for lab in sorted(labels))
+            + "): their perturbations differ in kind; run them with "
+            "keep='metrics' or in separate batches")
     nout = len(groups[0].loop.system.output_labels)
     outputs = np.empty((n, nout, len(t))) if keep == "all" else None
     metrics = [None] * n
@@ -402,6 +441,9 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
             xr, yr = (sig[s] for s in REFERENCE_OUTPUT)
             table = tracking_metrics_rows(t, sig["x"], sig["y"], xr, yr,
                                           sig["v"], sig["omega"])
+            if group.loop.perturbations:
+                table.update(tracking_failure_rows(
+                    outs[:, group.loop.system.output_labels.index("D")]))
             row_info = getattr(ev, "row_info", None)
             for j, i in enumerate(rows):
                 if callable(row_info):
@@ -443,6 +485,9 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
         opts = per["options"][i]
         info = {"method": "fused", "h": sc.h, "T": sc.T,
                 "real_robot": sc.real_robot, "plant": group.plant.name,
+                **({"perturbations": "; ".join(
+                    p.describe() for p in per["perturbations"][i])}
+                   if per["perturbations"][i] else {}),
                 **(row_infos[i] if row_infos[i] is not None else getattr(
                     getattr(group.controller, "fuzzy_map", None), "params",
                     {})),
@@ -459,6 +504,9 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
         if initial_poses is not None:
             row.update(zip(("x0", "y0", "theta0"),
                            map(float, sc_i.initial_pose)))
+        if perturbations is not None:
+            row["perturbations"] = "; ".join(
+                p.describe() for p in per["perturbations"][i])
         row.update(metrics[i])
         rows_table.append(row)
     table = pd.DataFrame(rows_table).set_index("run")

@@ -5,8 +5,9 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
-from .metrics import tracking_metrics
+from .metrics import tracking_failure_rows, tracking_metrics
 from .noise import NOISE_LEVELS, wheel_noise
+from .perturbations import SEED_PARAM, check_perturbations
 from .scenarios import Scenario, scenario as make_scenario
 from .signals import REFERENCE_OUTPUT
 from .simulation import closed_loop, simulate
@@ -63,7 +64,8 @@ class RunResult:
 
 def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         real_robot=False, h=None, plant=None, geometry=None,
-        method="fused", params=None, **controller_options):
+        method="fused", params=None, perturbations=None,
+        **controller_options):
     """Simulate one closed-loop tracking run.
 
     Parameters
@@ -96,6 +98,12 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         1.0}`` (rad/s) or ``{"p": 2}``: the controller's and the plant's
         ``params`` (:func:`zfl_analysis.simulation.simulate`). The same
         numbers as a controller built with those options.
+    perturbations : list of zfl_analysis.perturbations.Perturbation, optional
+        Blocks inserted into the loop (:func:`zfl_analysis.closed_loop`):
+        measurement noise, dropouts, delay, actuator faults. Their draws
+        come from `seed` (the run-time param ``perturbation_seed``); the
+        metrics then also hold ``D_end`` and ``track_lost``
+        (:func:`~zfl_analysis.metrics.tracking_failure_rows`).
     **controller_options
         Passed to the controller factory when `controller` is a name
         (e.g. ``omega_max="rpm"``, ``p=1``, ``rule_base="my_rules.toml"``).
@@ -121,6 +129,7 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
     if not isinstance(scenario, (str, Scenario)):
         raise TypeError(f"scenario must be a scenario name or a "
                         f"zfl_analysis.Scenario, got {scenario!r}")
+    perts = check_perturbations(perturbations)
     sc = (scenario if isinstance(scenario, Scenario)
           else make_scenario(scenario, real_robot=real_robot, h=h))
     seed = DEFAULT_SEED if seed is None else seed
@@ -159,15 +168,20 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         raise ValueError(
             f"plant {plant.name!r} has dt = {plant.dt} s but scenario "
             f"{sc.name!r} samples at h = {sc.h} s")
-    loop = closed_loop(ctrl, plant)
+    loop = closed_loop(ctrl, plant, perturbations=perts)
     t = sc.timepts
     U = np.vstack([sc.reference_inputs(), wheel_noise(t, noise, seed=seed)])
+    if perts and SEED_PARAM in loop.system.params:
+        params = {SEED_PARAM: seed, **(params or {})}
     resp = simulate(loop, t, U, loop.initial_state(sc.initial_pose),
                     method=method, params=params)
     out = dict(zip(resp.output_labels, resp.outputs))
     xr, yr = (out[s] for s in REFERENCE_OUTPUT)
     metrics = tracking_metrics(t, out["x"], out["y"], xr, yr,
                                v=out["v"], omega=out["omega"])
+    if perts:
+        metrics.update({k: float(v[0]) for k, v in
+                        tracking_failure_rows(out["D"][None]).items()})
     # controllers with internal records (e.g. solver statistics of an MPC)
     # report them from the response through this hook; metrics hold
     # numbers only (tables, grids and the CLI print them as floats)
@@ -178,6 +192,8 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
                     and not isinstance(v, bool)})
     info = {"method": method, "h": sc.h, "T": sc.T,
             "real_robot": sc.real_robot, "plant": plant.name,
+            **({"perturbations": "; ".join(p.describe() for p in perts)}
+               if perts else {}),
             **getattr(getattr(ctrl, "fuzzy_map", None), "params", {}),
             **{k: v for k, v in controller_options.items()
                if isinstance(v, (str, int, float))},

@@ -16,7 +16,8 @@ import numpy as np
 from ._checks import as_finite_array
 
 __all__ = ["PAPER_METRICS", "METRIC_UNITS", "tracking_metrics",
-           "tracking_metrics_rows"]
+           "tracking_metrics_rows", "tracking_failure_rows", "LOST_TRACK_D",
+           "LOST_TRACK_TAIL", "FAILURE_METRIC_UNITS"]
 
 #: The paper's five metrics, in the order of eqs. 18-22 and its figures.
 PAPER_METRICS = ("IAE_xy", "IAE_D", "MAE_xy", "max_D", "RMSE_D")
@@ -185,3 +186,44 @@ def tracking_metrics_rows(t, x, y, xr, yr, v, omega):
         "std_omega": np.std(omega, axis=1),
         "TV_omega": np.sum(np.abs(np.diff(omega, axis=1)), axis=1),
     }
+
+
+#: A run has lost track when the mean distance D over its last
+#: :data:`LOST_TRACK_TAIL` share of samples exceeds both its initial D and
+#: this many metres (docs/method.md, "Tracking failure").
+LOST_TRACK_D = 0.5
+#: The share of a run's samples (its end) over which D is averaged.
+LOST_TRACK_TAIL = 0.1
+#: Units of :func:`tracking_failure_rows`'s keys.
+FAILURE_METRIC_UNITS = {"D_end": "m", "track_lost": "1"}
+
+
+def tracking_failure_rows(D):
+    """Whether each run lost track, from its distance D, shape ``(N, T)``.
+
+    ``D_end`` is the mean of D (m) over the last ``ceil(LOST_TRACK_TAIL *
+    T)`` samples; a run has lost track (``track_lost = 1.0``, else 0.0)
+    when ``D_end > max(D[0], LOST_TRACK_D)``: it ends farther from the
+    reference than it started and than half a metre. A run that loses
+    track is a result (a tracking failure), not an error.
+
+    Returns
+    -------
+    dict
+        ``{"D_end": (N,) ndarray, "track_lost": (N,) ndarray}``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rows = tracking_failure_rows(np.array([[0.2] * 10 + [0.1] * 10,
+    ...                                        [0.2] * 10 + [0.9] * 10]))
+    >>> rows["track_lost"].tolist()
+    [0.0, 1.0]
+    """
+    D = np.asarray(D, dtype=float)
+    if D.ndim != 2 or D.shape[1] < 1:
+        raise ValueError(f"D must have shape (N, T), got {D.shape}")
+    tail = max(1, int(np.ceil(LOST_TRACK_TAIL * D.shape[1])))
+    end = D[:, -tail:].mean(axis=1)
+    lost = end > np.maximum(D[:, 0], LOST_TRACK_D)
+    return {"D_end": end, "track_lost": lost.astype(float)}

@@ -31,3 +31,9 @@ PLANT_INPUTS = COMMAND + WHEEL_DISTURBANCE
 LOOP_INPUTS = REFERENCE + WHEEL_DISTURBANCE
 #: Outputs of every closed loop, in order.
 LOOP_OUTPUTS = POSE + COMMAND + TRACKING_ERROR + REFERENCE_OUTPUT
+#: What the controller saw, as recorded by a loop with measurement
+#: perturbations (m, m, rad).
+MEASURED_OUTPUT = ("x_meas", "y_meas", "theta_meas")
+#: The command that reached the plant, as recorded by a loop with actuator
+#: perturbations (m/s, rad/s).
+ACTUATED_OUTPUT = ("v_act", "omega_act")

@@ -21,6 +21,9 @@ import numpy as np
 
 from ._checks import (HEADING_LIMIT, POSITION_LIMIT, as_finite_array,
                       check_choice)
+from .perturbations import MEAS_AGE, check_perturbations
+from .perturbations.base import ACTUATOR, MEASUREMENT
+from .perturbations.wiring import perturbation_blocks, perturbed_wiring
 from .signals import (COMMAND, CONTROLLER_INPUTS, LOOP_INPUTS, LOOP_OUTPUTS,
                       POSE, REFERENCE, REFERENCE_OUTPUT, TRACKING_ERROR,
                       WHEEL_DISTURBANCE)
@@ -28,7 +31,8 @@ from .systems.batch import dh_rows
 from .systems.tracking_error import tracking_error_in_block
 
 __all__ = ["ClosedLoop", "closed_loop", "simulate", "tracking_monitor",
-           "LOOP_INPUTS", "LOOP_OUTPUTS", "WIRING", "SIMULATION_METHODS"]
+           "LOOP_INPUTS", "LOOP_OUTPUTS", "WIRING", "DEFAULT_WIRING",
+           "SIMULATION_METHODS"]
 
 SIMULATION_METHODS = ("fused", "interconnect")
 
@@ -51,9 +55,10 @@ OUTPUT_WIRING = (tuple((s, "plant", s) for s in POSE)
                  + tuple((s, "monitor", s) for s in TRACKING_ERROR)
                  + tuple((s, "monitor", s) for s in REFERENCE_OUTPUT))
 assert tuple(o for o, _, _ in OUTPUT_WIRING) == LOOP_OUTPUTS
-#: Evaluation order within a step: the plant first (its outputs depend on
-#: its state only), then the blocks that read them.
-_ORDER = ("plant", "monitor", "controller")
+#: The wiring of a loop without perturbations, one row per signal:
+#: ``(block, input, source block, source signal)``.
+DEFAULT_WIRING = tuple((b, s, src, s) for b, signals, src in WIRING
+                       for s in signals)
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,38 +70,74 @@ class ClosedLoop:
     system : control.InterconnectedSystem
         Inputs ``xr, yr, dwr, dwl``; outputs ``x, y, theta, v, omega, D,
         phi_e, xr_out, yr_out`` (:data:`~zfl_analysis.signals.LOOP_OUTPUTS`;
-        ``xr_out, yr_out`` are the reference as recorded); states: the
-        controller's, then the plant's. Its ``params`` are the union of the
-        blocks' (one flat namespace, no key shared between blocks).
+        ``xr_out, yr_out`` are the reference as recorded), then, with
+        perturbations, what the controller saw (``x_meas, y_meas,
+        theta_meas``; ``meas_age, meas_fresh`` with a dropout) and what
+        reached the plant (``v_act, omega_act``); states: the
+        controller's, then the plant's, then the perturbation blocks'.
+        Its ``params`` are the union of the blocks' (one flat namespace,
+        no key shared between controller and plant).
     controller, plant, monitor : control.NonlinearIOSystem
         The blocks (the monitor is a DH block computing ``D, phi_e`` for
-        the record, whatever the controller uses internally).
+        the record from the true pose, whatever the controller uses
+        internally).
+    perturbations : tuple of (stage, control.NonlinearIOSystem)
+        The perturbation blocks (:mod:`zfl_analysis.perturbations`), in
+        the order given (measurement blocks from the plant to the
+        controller, actuator blocks from the controller to the plant).
+    wiring : tuple of (block, input, source block, source signal)
+        Where every block input comes from (source ``"loop"``: the loop's
+        inputs); blocks by their keys in :attr:`blocks`.
+    output_wiring : tuple of (loop output, block, block output)
     """
 
     system: ct.InterconnectedSystem
     controller: ct.NonlinearIOSystem
     plant: ct.NonlinearIOSystem
     monitor: ct.NonlinearIOSystem
+    perturbations: tuple = ()
+    wiring: tuple = DEFAULT_WIRING
+    output_wiring: tuple = OUTPUT_WIRING
 
     @property
     def blocks(self):
-        """``{"controller": ..., "plant": ..., "monitor": ...}``."""
-        return {"controller": self.controller, "plant": self.plant,
-                "monitor": self.monitor}
+        """``{"controller": ..., "plant": ..., "monitor": ..., <perturbation
+        block name>: ...}``."""
+        blocks = {"controller": self.controller, "plant": self.plant,
+                  "monitor": self.monitor}
+        blocks.update({sys.name: sys for _, sys in self.perturbations})
+        return blocks
+
+    @property
+    def block_order(self):
+        """Block keys in the order of evaluation: the plant (no
+        feedthrough), the monitor, the measurement blocks, the controller,
+        the actuator blocks: every block's inputs are known when it is
+        evaluated."""
+        meas = tuple(sys.name for stage, sys in self.perturbations
+                     if stage == MEASUREMENT)
+        act = tuple(sys.name for stage, sys in self.perturbations
+                    if stage == ACTUATOR)
+        return ("plant", "monitor") + meas + ("controller",) + act
+
+    @property
+    def state_order(self):
+        """Block keys in the order of the loop state (the interconnect's)."""
+        return ("controller", "plant", "monitor") + tuple(
+            sys.name for _, sys in self.perturbations)
 
     @property
     def order(self):
-        """The blocks in the order the fused simulator evaluates them: every
-        block's inputs are known when it is evaluated (the plant, which has
-        no feedthrough, first)."""
+        """The blocks in the order the fused simulator evaluates them."""
         blocks = self.blocks
-        return tuple(blocks[b] for b in _ORDER)
+        return tuple(blocks[b] for b in self.block_order)
 
     def initial_state(self, pose):
         """Loop state vector for an initial pose ``(x, y, theta)``.
 
         A plant whose state is not the pose (e.g. the MuJoCo plant) provides
-        ``state_from_pose(pose)``.
+        ``state_from_pose(pose)``; a perturbation block with states (a
+        dropout's held pose, a delay's register) starts from the pose.
 
         Raises
         ------
@@ -120,20 +161,29 @@ class ClosedLoop:
                           dtype=float).reshape(-1)
         from_pose = getattr(self.plant, "state_from_pose", None)
         plant = pose if from_pose is None else from_pose(pose)
-        return np.concatenate([ctrl, plant])
+        parts = [ctrl, plant]
+        parts += [sys.initial_state_from_pose(pose)
+                  for _, sys in self.perturbations]
+        return np.concatenate(parts)
 
 
-def closed_loop(controller, plant, name="tracking_loop"):
+def closed_loop(controller, plant, name="tracking_loop", perturbations=None):
     """Interconnect a controller and a plant into the tracking loop.
 
     Parameters
     ----------
     controller : control.NonlinearIOSystem
-        Inputs ``xr, yr, x, y, theta``; outputs ``v, omega``.
+        Inputs ``xr, yr, x, y, theta`` (and optionally ``meas_age``, see
+        Notes); outputs ``v, omega``.
     plant : control.NonlinearIOSystem
         Inputs ``v, omega, dwr, dwl``; outputs ``x, y, theta`` computed from
         its state alone (no direct feedthrough).
     name : str, optional
+    perturbations : list of zfl_analysis.perturbations.Perturbation, optional
+        Blocks inserted into the loop: measurement blocks (in the order
+        given) between the plant's pose and the controller, actuator
+        blocks between the controller's command and the plant. Random
+        ones read the run-time param ``perturbation_seed`` (default 0).
 
     Returns
     -------
@@ -145,7 +195,25 @@ def closed_loop(controller, plant, name="tracking_loop"):
         If a block lacks a signal, the names clash, or the controller and
         the plant share a ``params`` key: python-control gives every block
         of an interconnect every key, so a shared key would set both.
+    TypeError
+        For a `perturbations` entry that is not a declaration.
+
+    Notes
+    -----
+    A controller with an input named ``meas_age`` is connected to the
+    dropout block's ``meas_age`` (samples since the last received pose);
+    without a dropout block that input is left open, i.e. a constant 0
+    (every measurement fresh).
+
+    Examples
+    --------
+    >>> import zfl_analysis as zfl
+    >>> loop = zfl.closed_loop(zfl.controller("fl1"), zfl.unicycle(),
+    ...     perturbations=[zfl.perturbations.Delay(k=2)])
+    >>> loop.system.output_labels[-3:]
+    ['x_meas', 'y_meas', 'theta_meas']
     """
+    perts = check_perturbations(perturbations)
     for sys, ins, outs, what in ((controller, CONTROLLER_INPUTS, COMMAND,
                                   "controller"),
                                  (plant, COMMAND + WHEEL_DISTURBANCE, POSE,
@@ -169,23 +237,40 @@ def closed_loop(controller, plant, name="tracking_loop"):
             f"{shared}: params are one flat namespace across an "
             "interconnect (every block sees every key), so one value would "
             "set both; rename the key in one of them")
+    blocks = perturbation_blocks(perts, plant.dt, plant, {c, p, m})
+    if blocks:
+        keys = {k for _, sys in blocks for k in sys.params}
+        clash = sorted(keys & (set(controller.params) | set(plant.params)))
+        if clash:
+            raise ValueError(
+                f"controller {c!r} or plant {p!r} has the params key(s) "
+                f"{clash} that the perturbation blocks read")
+        wiring, output_wiring = perturbed_wiring(
+            blocks, controller, WIRING, OUTPUT_WIRING)
+    else:
+        wiring, output_wiring = DEFAULT_WIRING, OUTPUT_WIRING
     names = {"controller": c, "plant": p, "monitor": m}
+    names.update({sys.name: sys.name for _, sys in blocks})
     connections, from_loop = [], {s: [] for s in LOOP_INPUTS}
-    for block, signals, source in WIRING:
-        for s in signals:
-            if source == "loop":
-                from_loop[s].append(f"{names[block]}.{s}")
-            else:
-                connections.append([f"{names[block]}.{s}",
-                                    f"{names[source]}.{s}"])
+    for block, signal, source, src_signal in wiring:
+        if source == "loop":
+            from_loop[signal].append(f"{names[block]}.{signal}")
+        else:
+            connections.append([f"{names[block]}.{signal}",
+                                f"{names[source]}.{src_signal}"])
     inplist = [ends[0] if len(ends) == 1 else ends
                for ends in from_loop.values()]
-    outlist = [f"{names[block]}.{s}" for _, block, s in OUTPUT_WIRING]
+    outlist = [f"{names[block]}.{s}" for _, block, s in output_wiring]
+    ignore = ([f"{c}.{MEAS_AGE}"] if MEAS_AGE in controller.input_labels
+              and not any(w[:2] == ("controller", MEAS_AGE) for w in wiring)
+              else None)
     system = ct.interconnect(
-        [controller, plant, monitor], connections=connections,
-        inplist=inplist, outlist=outlist, inputs=LOOP_INPUTS,
-        outputs=LOOP_OUTPUTS, name=name, dt=plant.dt)
-    return ClosedLoop(system, controller, plant, monitor)
+        [controller, plant, monitor] + [sys for _, sys in blocks],
+        connections=connections, inplist=inplist, outlist=outlist,
+        inputs=LOOP_INPUTS, outputs=[o for o, _, _ in output_wiring],
+        name=name, dt=plant.dt, ignore_inputs=ignore)
+    return ClosedLoop(system, controller, plant, monitor, blocks, wiring,
+                      output_wiring)
 
 
 def tracking_monitor(name="monitor"):
@@ -236,7 +321,8 @@ class BusLayout:
     outputs (in the order of evaluation), then a constant 0 for block
     inputs the wiring leaves open (as the interconnect does); states are
     laid out as in the interconnect (its syslist order). The per-run and
-    the lock-step simulators share it.
+    the lock-step simulators share it; the wiring is the loop's
+    (:attr:`ClosedLoop.wiring`: :data:`WIRING` without perturbations).
 
     Attributes
     ----------
@@ -253,34 +339,34 @@ class BusLayout:
 
     def __init__(self, loop):
         self.blocks = blocks = loop.blocks
+        self._order = loop.block_order
         self._bus = bus = {("loop", s): i for i, s in enumerate(LOOP_INPUTS)}
         at = len(LOOP_INPUTS)
         self.outputs_of = {}
-        for b in _ORDER:
+        for b in self._order:
             labels = blocks[b].output_labels
             self.outputs_of[b] = slice(at, at + len(labels))
             bus.update({(b, s): at + j for j, s in enumerate(labels)})
             at += len(labels)
         self.zero, self.size = at, at + 1
-        self._source = {(b, s): src for b, signals, src in WIRING
-                        for s in signals}
+        self._source = {(b, s): (src, o) for b, s, src, o in loop.wiring}
         self.states, at = {}, 0
-        for b in ("controller", "plant", "monitor"):
+        for b in loop.state_order:
             self.states[b] = slice(at, at + blocks[b].nstates)
             at += blocks[b].nstates
         self.nstates = at
         self.loop_outputs = np.array(
-            [bus[(b, s)] for _, b, s in OUTPUT_WIRING], dtype=int)
+            [bus[(b, s)] for _, b, s in loop.output_wiring], dtype=int)
 
     def ordered(self):
         """``(block name, system)`` in the order of evaluation."""
-        return [(b, self.blocks[b]) for b in _ORDER]
+        return [(b, self.blocks[b]) for b in self._order]
 
     def gather(self, block):
         """Bus indices of `block`'s inputs, in its input order."""
         source = self._source
         return np.array(
-            [self._bus[(source[(block, s)], s)] if (block, s) in source
+            [self._bus[source[(block, s)]] if (block, s) in source
              else self.zero for s in self.blocks[block].input_labels],
             dtype=int)
 
@@ -289,7 +375,7 @@ class _FusedLoop:
     """Per-step evaluation plan of a closed loop, from :data:`WIRING`.
 
     Signals live on one "bus" vector: the loop's inputs, then each block's
-    outputs (in the order :data:`_ORDER`), then a constant 0 for block
+    outputs (in the order of evaluation), then a constant 0 for block
     inputs the wiring leaves open (as the interconnect does). Every block
     input is a gather from the bus by name; every block is called through
     ``output``/``dynamics`` with the parameters the interconnect would
