@@ -264,11 +264,16 @@ def closed_loop(controller, plant, name="tracking_loop", perturbations=None):
     ignore = ([f"{c}.{MEAS_AGE}"] if MEAS_AGE in controller.input_labels
               and not any(w[:2] == ("controller", MEAS_AGE) for w in wiring)
               else None)
+    # a dropout block's age and flag, when a later one is recorded
+    recorded = set(outlist) | {f"{names[src]}.{o}" for _, _, src, o in wiring
+                               if src != "loop"}
+    spare = [f"{sys.name}.{o}" for _, sys in blocks for o in sys.output_labels
+             if f"{sys.name}.{o}" not in recorded] or None
     system = ct.interconnect(
         [controller, plant, monitor] + [sys for _, sys in blocks],
         connections=connections, inplist=inplist, outlist=outlist,
         inputs=LOOP_INPUTS, outputs=[o for o, _, _ in output_wiring],
-        name=name, dt=plant.dt, ignore_inputs=ignore)
+        name=name, dt=plant.dt, ignore_inputs=ignore, ignore_outputs=spare)
     return ClosedLoop(system, controller, plant, monitor, blocks, wiring,
                       output_wiring)
 
