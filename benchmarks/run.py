@@ -491,6 +491,7 @@ EXTRA_PARTS = {
     "reproduce": "bench_reproduce",   # the paper grid wall time
     "batch": "bench_batch",       # run_batch: 1,000-seed Monte Carlo, throughput, memory
     "tuning": "bench_tune",       # zfl.tune: 2,000 runs over four scenarios
+    "robustness": "bench_robustness",  # the robustness grid, extrapolated
 }
 PARTS = ("fuzzy",) + tuple(EXTRA_PARTS)
 

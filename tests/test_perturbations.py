@@ -137,7 +137,8 @@ def test_no_perturbation_is_the_default_loop_bit_for_bit():
         got = zfl.run("zfl", sc, noise="high", seed=5, perturbations=perts)
         np.testing.assert_array_equal(got.response.outputs,
                                       ref.response.outputs)
-        assert got.metrics == ref.metrics
+        assert {k: got.metrics[k] for k in ref.metrics} == ref.metrics
+    assert set(got.metrics) - set(ref.metrics) == {"D_end", "track_lost"}
 
 
 def test_same_seed_same_run_other_seed_other_draws():

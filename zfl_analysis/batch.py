@@ -295,9 +295,10 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
     perturbations : list of Perturbation, or a sequence of N such lists
         Perturbation blocks of every run (:func:`zfl_analysis.run`), or
         of each run. Runs with equal declarations share one loop (one
-        lock-step group); each run's draws come from its seed. With
-        perturbations the metrics also hold ``D_end`` and ``track_lost``
-        and the table a ``perturbations`` column. Runs whose loops record
+        lock-step group); each run's draws come from its seed. When the
+        argument is given (even as empty lists) the metrics also hold
+        ``D_end`` and ``track_lost`` and the table a ``perturbations``
+        column. Runs whose loops record
         different signals (e.g. with and without a dropout) need
         ``keep="metrics"``.
 
@@ -441,7 +442,7 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
             xr, yr = (sig[s] for s in REFERENCE_OUTPUT)
             table = tracking_metrics_rows(t, sig["x"], sig["y"], xr, yr,
                                           sig["v"], sig["omega"])
-            if group.loop.perturbations:
+            if perturbations is not None:
                 table.update(tracking_failure_rows(
                     outs[:, group.loop.system.output_labels.index("D")]))
             row_info = getattr(ev, "row_info", None)

@@ -101,8 +101,9 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
     perturbations : list of zfl_analysis.perturbations.Perturbation, optional
         Blocks inserted into the loop (:func:`zfl_analysis.closed_loop`):
         measurement noise, dropouts, delay, actuator faults. Their draws
-        come from `seed` (the run-time param ``perturbation_seed``); the
-        metrics then also hold ``D_end`` and ``track_lost``
+        come from `seed` (the run-time param ``perturbation_seed``). When
+        it is given (even as ``[]``) the metrics also hold ``D_end`` and
+        ``track_lost``
         (:func:`~zfl_analysis.metrics.tracking_failure_rows`).
     **controller_options
         Passed to the controller factory when `controller` is a name
@@ -179,7 +180,7 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
     xr, yr = (out[s] for s in REFERENCE_OUTPUT)
     metrics = tracking_metrics(t, out["x"], out["y"], xr, yr,
                                v=out["v"], omega=out["omega"])
-    if perts:
+    if perturbations is not None:
         metrics.update({k: float(v[0]) for k, v in
                         tracking_failure_rows(out["D"][None]).items()})
     # controllers with internal records (e.g. solver statistics of an MPC)

@@ -29,7 +29,8 @@ import sys
 from importlib.metadata import PackageNotFoundError, version
 
 from ..paper.reproduce import Interrupted
-from . import analysis, bench, reproduce, run, sensitivity, tune
+from . import (analysis, bench, reproduce, robustness, run, sensitivity,
+               tune)
 from .common import PROG, Parser, UserError
 
 __all__ = ["main", "build_parser", "UserError"]
@@ -55,6 +56,7 @@ def build_parser():
     bench.add_parser(sub)
     tune.add_parser(sub)
     sensitivity.add_parser(sub)
+    robustness.add_parser(sub)
     analysis.add_parsers(sub)          # surface, describe
     return ap
 
