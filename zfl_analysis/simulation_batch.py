@@ -1,7 +1,7 @@
 """The lock-step batch simulator: N closed loops, one vectorised step.
 
 :class:`FusedBatchLoop` is the per-run fused loop of
-:mod:`zfl_analysis.simulation` (``_FusedLoop``) on a bus of shape
+:mod:`zfl_analysis.simulation_bus` (``_FusedLoop``) on a bus of shape
 ``(N, size)``: the same wiring (:data:`~zfl_analysis.simulation.WIRING`),
 the same evaluation order (plant, monitor, controller), the same
 parameters per loop (a block's params, then the interconnect's, then the
@@ -16,7 +16,7 @@ their bounds).
 import numpy as np
 
 from .signals import LOOP_INPUTS
-from .simulation import BusLayout
+from .simulation_bus import BusLayout
 from .systems.batch import batch_evaluator
 
 __all__ = ["FusedBatchLoop"]
