@@ -103,6 +103,8 @@ def test_batch_rows_equal_the_per_run_path(controller):
                           perturbations=[kind])
             got = batch[i].response
             assert got.output_labels == ref.response.output_labels
+            assert got.params == ref.response.params
+            assert batch[i].info == ref.info
             np.testing.assert_allclose(got.outputs, ref.response.outputs,
                                        rtol=0, atol=ATOL)
             np.testing.assert_allclose(got.states, ref.response.states,

@@ -12,7 +12,7 @@ The public surface::
 """
 from importlib.metadata import PackageNotFoundError, version as _version
 
-from . import fuzzy, metrics, noise, scenarios, signals, systems
+from . import fuzzy, metrics, noise, perturbations, scenarios, signals, systems
 from .experiment import RunResult, run
 from .batch import BatchResult, run_batch
 from .maps import FuzzyMap, OMEGA_MAX_PRESETS, P_PRESETS, fuzzy_map
@@ -48,6 +48,7 @@ __all__ = [
     "fuzzy_map_system", "closed_loop", "ClosedLoop", "simulate", "run",
     "RunResult", "run_batch", "BatchResult", "tracking_metrics", "wheel_noise", "NOISE_LEVELS",
     "load_rule_base", "default_rule_base_path", "RuleBaseError",
-    "fuzzy", "metrics", "noise", "scenarios", "signals", "systems",
+    "fuzzy", "metrics", "noise", "perturbations", "scenarios", "signals",
+    "systems",
     "analysis", "tuning", "tune", "TuneResult",
 ]

@@ -494,9 +494,12 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
                     {})),
                 **_scalar_items(opts), **_scalar_items(per["params"][i])}
         infos.append(info)
+        given = per["params"][i]
+        if SEED_PARAM in group.loop.system.params and group.loop.perturbations:
+            given = {SEED_PARAM: per["seeds"][i], **given}   # as zfl.run
         runs.append({"group": g, "seed": per["seeds"][i],
                      "noise": per["noise"][i], "scenario": sc_i,
-                     "params": per["params"][i], "metrics": metrics[i]})
+                     "params": given, "metrics": metrics[i]})
         row = {"run": i, "seed": per["seeds"][i], "noise": per["noise"][i]}
         row.update({k: (v if isinstance(v, (str, int, float, bool))
                         else repr(v)) for k, v in opts.items()})

@@ -172,6 +172,7 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
     loop = closed_loop(ctrl, plant, perturbations=perts)
     t = sc.timepts
     U = np.vstack([sc.reference_inputs(), wheel_noise(t, noise, seed=seed)])
+    given = params
     if perts and SEED_PARAM in loop.system.params:
         params = {SEED_PARAM: seed, **(params or {})}
     resp = simulate(loop, t, U, loop.initial_state(sc.initial_pose),
@@ -198,7 +199,7 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
             **getattr(getattr(ctrl, "fuzzy_map", None), "params", {}),
             **{k: v for k, v in controller_options.items()
                if isinstance(v, (str, int, float))},
-            **{k: v for k, v in (params or {}).items()
+            **{k: v for k, v in (given or {}).items()
                if isinstance(v, (str, int, float))}}
     return RunResult(name, sc, noise, seed, resp, metrics, info, statistics)
 
