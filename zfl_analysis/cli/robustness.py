@@ -81,8 +81,7 @@ def command(args):
     with grid_errors(args.out):
         table, cpu = run_robustness(design, jobs=jobs, progress=True)
         wall = time.perf_counter() - t0
-        files = write_robustness(table, design, args.out, cpu=cpu,
-                                 wall=wall)
+        files = write_robustness(table, design, args.out)
     print(f"{n} runs: {wall:.1f} s wall, {cpu:.1f} CPU-s in the runs "
           f"({n / max(wall, 1e-9):.1f} runs/s)")
     for path in files:

@@ -81,10 +81,12 @@ def _cell_counts(stats, k, lv, rival, metric):
             len(s))
 
 
-def summary(table, curve, stats, design, cpu, wall):
+def summary(table, curve, stats, design):
     """The Markdown summary: the question, answered with numbers."""
+    from .grid import _all_controllers
     f = format_number
     rivals = [c for c in design.controllers if c != REFERENCE]
+    missing = [c for c in _all_controllers() if c not in design.controllers]
     unreliable = [k for k in design.kinds if kind(k).unreliable_data]
     lines = [
         "# Robustness: unreliable measurements and actuator faults",
@@ -96,8 +98,15 @@ def summary(table, curve, stats, design, cpu, wall):
         f"plus the unperturbed runs (level 0): {len(table)} runs, wheel "
         f"noise {design.noise!r} in every run"
         + (f", runs cut to T ≤ {f(design.T)} s" if design.T else "")
-        + f". {f(cpu)} CPU-s ({f(wall)} s wall). Written by "
-        "`zfl-analysis robustness`.",
+        + ". Written by `zfl-analysis robustness` (its timings are "
+        "printed, not written).",
+        "",
+        "Controllers: " + ", ".join(marked_name(c) for c in
+                                   design.controllers)
+        + (("; not in this grid: " + ", ".join(marked_name(c) for c in
+                                               missing)
+            + " (`--controllers`; NMPC's cost: docs/method.md §19)")
+           if missing else "") + ".",
         "",
         f"A run **lost track** when its mean D over the last "
         f"{f(100 * LOST_TRACK_TAIL)} % of the samples exceeds both its "
@@ -180,7 +189,7 @@ def summary(table, curve, stats, design, cpu, wall):
     return "\n".join(lines)
 
 
-def write_robustness(table, design, out, *, cpu=0.0, wall=0.0):
+def write_robustness(table, design, out):
     """Write the files into `out` (staged, moved in together).
 
     Returns
@@ -213,7 +222,7 @@ def write_robustness(table, design, out, *, cpu=0.0, wall=0.0):
                 encoding="utf-8")
             files.append(d / "paired.csv")
             (d / "summary.md").write_text(
-                summary(table, curve, stats, design, cpu, wall),
+                summary(table, curve, stats, design),
                 encoding="utf-8")
             files.append(d / "summary.md")
         for k in design.kinds:
