@@ -81,9 +81,10 @@ def test_report_results(report):
     groups = {r["group"] for r in results}
     assert {"single", "batch", "loop"} <= groups
     # every optional part reports something: records or an unavailable one
-    assert {"nmpc", "physics", "reproduce", "lockstep", "tuning"} <= groups
+    assert {"nmpc", "physics", "reproduce", "lockstep", "tuning",
+            "robustness"} <= groups
     assert groups <= {"single", "batch", "loop", "type2", "nmpc", "physics",
-                      "reproduce", "lockstep", "tuning"}
+                      "reproduce", "lockstep", "tuning", "robustness"}
     names = {r["name"] for r in results}
     for expected in ("zfl.evaluate(D, phi_e)", "fl1.evaluate(D, phi_e)", "zfl(X), N=1",
                      "fl1(X), N=1", "pyit2fls T1TSK, 1 point"):
