@@ -355,3 +355,37 @@ def test_tracking_failure_rule_by_hand():
     rows = tracking_failure_rows(D)
     np.testing.assert_allclose(rows["D_end"], [0.6, 0.6, 0.4])
     assert rows["track_lost"].tolist() == [0.0, 1.0, 0.0]
+
+
+# -- the p3dx plant's friction ----------------------------------------------
+
+def test_ground_friction_window_on_the_p3dx_plant():
+    """Friction 1 in the window (the model's own) is the plain run bit for
+    bit; a slippery window changes the path; batch rows equal runs; the
+    kinematic plant refuses it, naming the perturbation."""
+    pytest.importorskip("mujoco")
+    sc = _short("circle", T=1.5)
+    plain = zfl.run("kanayama", sc, plant="p3dx", noise="low", seed=1)
+    same = zfl.run("kanayama", sc, plant="p3dx", noise="low", seed=1,
+                   perturbations=[zp.GroundFriction(friction=1.0)])
+    n = len(plain.response.output_labels)
+    np.testing.assert_array_equal(same.response.outputs[:n],
+                                  plain.response.outputs)
+    assert same.info["plant"] == "p3dx_slip"
+    ice = [zp.GroundFriction(friction=0.02, start=0.5, stop=1.0)]
+    slip = zfl.run("kanayama", sc, plant="p3dx", noise="low", seed=1,
+                   perturbations=ice)
+    t = slip.response.time
+    before = t <= 0.5 + 1e-9             # the window acts from t = 0.5 s
+    np.testing.assert_array_equal(slip.signal("x")[before],
+                                  plain.signal("x")[before])
+    assert np.abs(slip.signal("x") - plain.signal("x")).max() > 1e-4
+    batch = zfl.run_batch("kanayama", sc, plant="p3dx", noise="low",
+                          seeds=[1, 2], perturbations=ice)
+    np.testing.assert_allclose(batch[0].response.outputs,
+                               slip.response.outputs, rtol=0, atol=ATOL)
+    with pytest.raises(ValueError, match=r"ground_friction\(friction=0.02"
+                       r".*needs plant='p3dx'"):
+        zfl.run("kanayama", sc, perturbations=ice)
+    with pytest.raises(ValueError, match="GroundFriction.friction = 0.0"):
+        zp.GroundFriction(friction=0)

@@ -18,7 +18,8 @@ from ._checks import check_choice
 from .experiment import DEFAULT_SEED, RunResult
 from .metrics import tracking_failure_rows, tracking_metrics_rows
 from .noise import wheel_noise_rows
-from .perturbations import Perturbation, SEED_PARAM, check_perturbations
+from .perturbations import (Perturbation, SEED_PARAM, check_perturbations,
+                            plant_options)
 from .scenarios import Scenario, scenario as make_scenario
 from .signals import REFERENCE_OUTPUT
 from .simulation import _check_params, closed_loop
@@ -237,9 +238,10 @@ def _build_controller(controller, options, sc, reads):
     return controller
 
 
-def _build_plant(plant, sc, geometry):
+def _build_plant(plant, sc, geometry, options=None):
     if isinstance(plant, str):
-        return named_plant(plant, dt=sc.h, geometry=geometry)
+        return named_plant(plant, dt=sc.h, geometry=geometry,
+                           **(options or {}))
     if plant is None:
         return unicycle(dt=sc.h, geometry=geometry or WheelGeometry())
     if not isinstance(plant, ct.InputOutputSystem):
@@ -389,9 +391,11 @@ def run_batch(controller="zfl", scenario="circle", *, seeds=None,
                                            sc, reads))
         except (TypeError, ValueError) as exc:
             raise in_run(first, exc) from None
-        p_sys = plant_sys or _build_plant(plant, sc, geometry)
-        perts = per["perturbations"][first]
         try:
+            perts, plant_opts = plant_options(per["perturbations"][first],
+                                              plant)
+            p_sys = (plant_sys if plant_sys is not None and not plant_opts
+                     else _build_plant(plant, sc, geometry, plant_opts))
             loop = closed_loop(ctrl, p_sys, perturbations=perts)
         except (TypeError, ValueError) as exc:
             raise in_run(first, exc) from None

@@ -7,7 +7,7 @@ import numpy as np
 
 from .metrics import tracking_failure_rows, tracking_metrics
 from .noise import NOISE_LEVELS, wheel_noise
-from .perturbations import SEED_PARAM, check_perturbations
+from .perturbations import SEED_PARAM, check_perturbations, plant_options
 from .scenarios import Scenario, scenario as make_scenario
 from .signals import REFERENCE_OUTPUT
 from .simulation import closed_loop, simulate
@@ -158,8 +158,9 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         ctrl = make_controller(controller, **extra, **controller_options)
     else:
         ctrl, name = controller, controller.name
+    perts, plant_opts = plant_options(perts, plant)
     if isinstance(plant, str):
-        plant = named_plant(plant, dt=sc.h, geometry=geometry)
+        plant = named_plant(plant, dt=sc.h, geometry=geometry, **plant_opts)
     if plant is None:
         plant = unicycle(dt=sc.h, geometry=geometry or WheelGeometry())
     elif not isinstance(plant, ct.InputOutputSystem):

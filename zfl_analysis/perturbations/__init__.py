@@ -15,6 +15,7 @@ declaration                 what it does                           stage
 ``WheelGain``               one wheel's gain reduced (a window)    actuator
 ``WheelStuck``              one wheel at zero speed (a window)     actuator
 ``WheelSpeedLimit``         lower wheel-speed limit (a window)     actuator
+``GroundFriction``          p3dx tyre-floor friction (a window)    plant
 ==========================  =====================================  ===========
 
 Measurement blocks chain, in the order given, from the plant's pose to
@@ -34,9 +35,10 @@ from .base import (ACTUATOR, MEASUREMENT, SEED_PARAM, Perturbation,
 from .measurement import (MEAS_AGE, MEAS_FRESH, MEASURED_POSE, Delay, Dropout,
                           MeasurementNoise)
 from .checks import check_perturbations
+from .plant import GroundFriction, plant_options
 
 __all__ = ["Perturbation", "MeasurementNoise", "Dropout", "Delay",
            "WheelGain", "WheelStuck", "WheelSpeedLimit", "SEED_PARAM",
            "MEAS_AGE", "MEAS_FRESH", "MEASURED_POSE", "ACTUATED_COMMAND",
            "MEASUREMENT", "ACTUATOR", "WHEELS", "SeededDraws",
-           "check_perturbations"]
+           "check_perturbations", "GroundFriction", "plant_options"]

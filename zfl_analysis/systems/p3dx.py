@@ -242,7 +242,8 @@ class P3DXPlant(ct.NonlinearIOSystem):
 def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
                wheel_mass=0.5, friction=1.0, torque_limit=2.0,
                velocity_gain=2.5, armature=0.005, wheel_speed_limit=12.0,
-               timestep=0.01, substeps=None, batch_threads=1, name="p3dx"):
+               timestep=0.01, substeps=None, batch_threads=1, name="p3dx",
+               friction_window=None):
     """Pioneer-3DX-like robot simulated by MuJoCo, as a discrete-time nlsys.
 
     Parameters
@@ -279,6 +280,13 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
         Threads of the lock-step batches of this plant
         (:meth:`P3DXPlant.batch`); results do not depend on it.
     name : str, default "p3dx"
+    friction_window : (float, float, float), optional
+        ``(friction, start, stop)``: the tyre-floor friction is `friction`
+        for ``start <= t < stop`` (s) instead of `friction` above (wheel
+        slip on a slippery patch; ``zfl.perturbations.GroundFriction``).
+        The plant then steps a second MuJoCo model, the same but for the
+        friction, inside the window, and is named ``"p3dx_slip"`` unless
+        `name` is given.
 
     Returns
     -------
@@ -346,6 +354,27 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
     advance = advance_fn(physics)
     data = physics.data
     warnings = _Warnings(mj, data)
+    window = None
+    if friction_window is not None:
+        try:
+            f2, start, stop = (float(v) for v in friction_window)
+        except (TypeError, ValueError):
+            raise ValueError(f"p3dx friction_window must be (friction, start"
+                             f" s, stop s), got {friction_window!r}") from None
+        f2 = _positive(f2, "friction_window friction")
+        if not (0.0 <= start < stop):
+            raise ValueError(f"p3dx friction_window needs 0 <= start < stop,"
+                             f" got start = {start!r}, stop = {stop!r}")
+        model2 = mj.MjModel.from_xml_string(p3dx_mjcf(
+            track=geometry.track, wheel_radius=geometry.wheel_radius,
+            timestep=h / substeps, **dict(model_params, friction=f2)))
+        physics2 = P3DXPhysics(model2, geometry, substeps)
+        if physics2.state_labels != physics.state_labels:   # pragma: no cover
+            raise ValueError("p3dx friction_window: the two models differ")
+        window = (start, stop, physics2, advance_fn(physics2),
+                  physics2.data, _Warnings(mj, physics2.data))
+        if name == "p3dx":
+            name = "p3dx_slip"        # the loop's print shows the window
     nstate, q = physics.nstate, physics.i_qpos
 
     def updfcn(t, state, u, params):
@@ -362,7 +391,11 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
         if error is not None:
             raise error
         out = np.empty(nstate)
-        if not advance(state, wr, wl, data, warnings, out) \
+        if window is not None and window[0] <= t < window[1]:
+            step, dat, warn = window[3:]
+        else:
+            step, dat, warn = advance, data, warnings
+        if not step(state, wr, wl, dat, warn, out) \
                 or bad_state(physics, out, name, t) is not None:
             raise diverged(name, t, data)
         return out
@@ -375,6 +408,7 @@ def p3dx_plant(dt=0.05, track=0.331, wheel_radius=0.0975, mass=9.0,
                     states=physics.state_labels, dt=h, name=name,
                     params=defaults)
     sys.physics = physics
+    sys.friction_window = window
     sys.wheel_speeds = wheels_for
     sys.batch_threads = int(batch_threads)
     sys.state_from_pose = physics.state_from_pose

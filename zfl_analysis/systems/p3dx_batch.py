@@ -94,6 +94,12 @@ class P3DXBatch:
         self._who = [f"{plant.name} (loop {i} of a batch of {n})"
                      for i in range(n)]
         self._advance = advance_fn(physics)
+        # a friction window: a second model stepped inside it
+        self._window = getattr(plant, "friction_window", None)
+        if self._window is not None:
+            model2 = self._window[2].model
+            self._datas2 = [mj.MjData(model2) for _ in range(n)]
+            self._warnings2 = [_Warnings(mj, d) for d in self._datas2]
         self._physics = physics
         self._q = physics.i_qpos
         # contiguous blocks of loops, one per thread (mj_step releases the
@@ -160,10 +166,13 @@ class P3DXBatch:
         out = np.empty((self.n, self.nstates))
         ok = np.ones(self.n, dtype=bool)
         rows = U.tolist()
+        w = self._window
+        slip = w is not None and w[0] <= t < w[1]
         if self._pool is None:
-            self._step_rows(range(self.n), X, rows, out, ok)
+            self._step_rows(range(self.n), X, rows, out, ok, slip)
         else:
-            for f in [self._pool.submit(self._step_rows, b, X, rows, out, ok)
+            for f in [self._pool.submit(self._step_rows, b, X, rows, out, ok,
+                                        slip)
                       for b in self._blocks]:
                 f.result()
         if not ok.all() or not np.isfinite(out).all():
@@ -172,9 +181,14 @@ class P3DXBatch:
             raise diverged(self._who[i], t, self.datas[i])
         return out
 
-    def _step_rows(self, block, X, rows, out, ok):
-        advance, wheels, datas, warnings = (self._advance, self._wheels,
-                                            self.datas, self._warnings)
+    def _step_rows(self, block, X, rows, out, ok, slip=False):
+        if slip:
+            advance, datas, warnings = (self._window[3], self._datas2,
+                                        self._warnings2)
+        else:
+            advance, datas, warnings = (self._advance, self.datas,
+                                        self._warnings)
+        wheels = self._wheels
         for i in block:
             wr, wl = wheels[i](*rows[i])
             ok[i] = advance(X[i], wr, wl, datas[i], warnings[i], out[i])
