@@ -5,8 +5,9 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
-from .metrics import tracking_metrics
+from .metrics import tracking_failure_rows, tracking_metrics
 from .noise import NOISE_LEVELS, wheel_noise
+from .perturbations import SEED_PARAM, check_perturbations, plant_options
 from .scenarios import Scenario, scenario as make_scenario
 from .signals import REFERENCE_OUTPUT
 from .simulation import closed_loop, simulate
@@ -78,7 +79,7 @@ class RunResult:
 
 def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         real_robot=False, h=None, plant=None, geometry=None,
-        method="fused", params=None, record_firing=False,
+        method="fused", params=None, record_firing=False, perturbations=None,
         **controller_options):
     """Simulate one closed-loop tracking run.
 
@@ -120,6 +121,13 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         are recomputed after the run from the response (a map's recorded
         ``D, phi_e``; FL-PID's states and inputs), so the simulation is
         the same with or without them (docs/method.md §19).
+    perturbations : list of zfl_analysis.perturbations.Perturbation, optional
+        Blocks inserted into the loop (:func:`zfl_analysis.closed_loop`):
+        measurement noise, dropouts, delay, actuator faults. Their draws
+        come from `seed` (the run-time param ``perturbation_seed``). When
+        it is given (even as ``[]``) the metrics also hold ``D_end`` and
+        ``track_lost``
+        (:func:`~zfl_analysis.metrics.tracking_failure_rows`).
     **controller_options
         Passed to the controller factory when `controller` is a name
         (e.g. ``omega_max="rpm"``, ``p=1``, ``rule_base="my_rules.toml"``).
@@ -154,6 +162,7 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
     if not isinstance(scenario, (str, Scenario)):
         raise TypeError(f"scenario must be a scenario name or a "
                         f"zfl_analysis.Scenario, got {scenario!r}")
+    perts = check_perturbations(perturbations)
     sc = (scenario if isinstance(scenario, Scenario)
           else make_scenario(scenario, real_robot=real_robot, h=h))
     seed = DEFAULT_SEED if seed is None else seed
@@ -186,8 +195,9 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
                         f"{record_firing!r}")
     if record_firing:
         check_records_firing(ctrl)  # refuse a controller without rules now
+    perts, plant_opts = plant_options(perts, plant)
     if isinstance(plant, str):
-        plant = named_plant(plant, dt=sc.h, geometry=geometry)
+        plant = named_plant(plant, dt=sc.h, geometry=geometry, **plant_opts)
     if plant is None:
         plant = unicycle(dt=sc.h, geometry=geometry or WheelGeometry())
     elif not isinstance(plant, ct.InputOutputSystem):
@@ -197,15 +207,21 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
         raise ValueError(
             f"plant {plant.name!r} has dt = {plant.dt} s but scenario "
             f"{sc.name!r} samples at h = {sc.h} s")
-    loop = closed_loop(ctrl, plant)
+    loop = closed_loop(ctrl, plant, perturbations=perts)
     t = sc.timepts
     U = np.vstack([sc.reference_inputs(), wheel_noise(t, noise, seed=seed)])
+    given = params
+    if perts and SEED_PARAM in loop.system.params:
+        params = {SEED_PARAM: seed, **(params or {})}
     resp = simulate(loop, t, U, loop.initial_state(sc.initial_pose),
                     method=method, params=params)
     out = dict(zip(resp.output_labels, resp.outputs))
     xr, yr = (out[s] for s in REFERENCE_OUTPUT)
     metrics = tracking_metrics(t, out["x"], out["y"], xr, yr,
                                v=out["v"], omega=out["omega"])
+    if perturbations is not None:
+        metrics.update({k: float(v[0]) for k, v in
+                        tracking_failure_rows(out["D"][None]).items()})
     # controllers with internal records (e.g. solver statistics of an MPC)
     # report them from the response through this hook; metrics hold
     # numbers only (tables, grids and the CLI print them as floats)
@@ -216,10 +232,12 @@ def run(controller="zfl", scenario="circle", noise="none", seed=None, *,
                     and not isinstance(v, bool)})
     info = {"method": method, "h": sc.h, "T": sc.T,
             "real_robot": sc.real_robot, "plant": plant.name,
+            **({"perturbations": "; ".join(p.describe() for p in perts)}
+               if perts else {}),
             **getattr(getattr(ctrl, "fuzzy_map", None), "params", {}),
             **{k: v for k, v in controller_options.items()
                if isinstance(v, (str, int, float))},
-            **{k: v for k, v in (params or {}).items()
+            **{k: v for k, v in (given or {}).items()
                if isinstance(v, (str, int, float))}}
     firing = ctrl.recorded_firing(resp, params) if record_firing else None
     return RunResult(name, sc, noise, seed, resp, metrics, info, statistics,
