@@ -70,6 +70,10 @@ class LineReference:
         return (self.start[0] + self.rate[0] * t,
                 self.start[1] + self.rate[1] * t)
 
+    #: Elementwise NumPy operations only: element i of a vector `t`
+    #: is bit for bit the scalar call at ``t[i]``.
+    position_each = position
+
     def velocity(self, t):
         return np.full_like(t, self.rate[0]), np.full_like(t, self.rate[1])
 
@@ -98,6 +102,10 @@ class CircleReference:
         wt = self.rate * t
         return (self.center[0] + self.radius * np.cos(wt),
                 self.center[1] + self.radius * np.sin(wt))
+
+    #: Elementwise NumPy operations only: element i of a vector `t`
+    #: is bit for bit the scalar call at ``t[i]``.
+    position_each = position
 
     def velocity(self, t):
         wt, rw = self.rate * t, self.radius * self.rate
@@ -128,6 +136,10 @@ class LemniscateReference:
         wt = self.rate * t
         return (self.center[0] + np.sin(wt),
                 self.center[1] + np.sin(wt) * np.cos(wt))
+
+    #: Elementwise NumPy operations only: element i of a vector `t`
+    #: is bit for bit the scalar call at ``t[i]``.
+    position_each = position
 
     def velocity(self, t):
         w = self.rate
@@ -250,6 +262,21 @@ class BSplineReference:
     def position(self, t):
         return self._evaluate(t, 0)
 
+    def position_each(self, t):
+        """Position at each time of a 1-D `t` (s), element i bit for bit
+        ``position(t[i])``: the basis rows are elementwise, and the
+        control-point sum is one ``(2, NC) @ (NC, 1)`` product per time
+        (stacked), as the scalar call makes it; ``position(t)`` itself
+        sums all times in one matrix product, whose rounding can differ
+        in the last bit."""
+        knots, coefs, order = self._pieces[0]
+        flat = np.ravel(np.asarray(t, dtype=float))
+        u = knots[0] + np.clip(flat / self.duration, 0.0, 1.0) * (
+            knots[-1] - knots[0])                          # eq. 30
+        basis = _bspline_basis(knots, order, u)
+        value = (coefs[None] @ basis[:, :, None])[:, :, 0]
+        return value[:, 0], value[:, 1]
+
     def velocity(self, t):
         return self._evaluate(t, 1)
 
@@ -330,6 +357,36 @@ class Scenario:
     def reference(self, t):
         """Reference position ``(xr, yr)`` at time(s) `t` (s), in m."""
         return self._call("position", t)
+
+    def reference_each(self, t):
+        """Reference positions at the times of a 1-D array `t` (s), m:
+        element i bit for bit ``reference(float(t[i]))`` (``reference(t)``
+        of a B-spline can differ from it in the last bit).
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+
+        Returns
+        -------
+        xr, yr : ndarray, shape (n,)
+
+        Examples
+        --------
+        >>> sc = scenario("bspline1")
+        >>> x, y = sc.reference_each([1.0, 2.5])
+        >>> float(x[1]) == float(sc.reference(2.5)[0])
+        True
+        """
+        t = as_finite_array(t, "t", ndim=1)
+        each = getattr(self.path, "position_each", None)
+        if each is None:            # a user's path: one scalar call a time
+            xy = [self.reference(v) for v in t.tolist()]
+            return (np.array([float(x) for x, _ in xy]),
+                    np.array([float(y) for _, y in xy]))
+        x, y = each(t)
+        return (np.broadcast_to(np.asarray(x, dtype=float), t.shape).copy(),
+                np.broadcast_to(np.asarray(y, dtype=float), t.shape).copy())
 
     def reference_velocity(self, t):
         """Reference velocity ``(dxr, dyr)`` at time(s) `t` (s), in m/s."""

@@ -9,8 +9,11 @@ library's ``atan2`` and ``hypot`` row by row (``map``), because
 NumPy's own differ from them in the last bit on some inputs), so row i is
 bit-identical to the per-run call. Per-run settings (gains, bounds,
 look-ahead) are ``(N,)`` arrays, or scalars when every run shares them;
-the reference's heading, speed, turn rate and preview are functions of
-the time only, computed once per step.
+the reference's heading, speed and turn rate are functions of the time
+only, computed once per step; pure pursuit's preview is one reference
+call at the step's time and one at the distinct look-ahead times
+``t + tau`` of the rows (``Scenario.reference_each``, element for element
+the per-run call's bits).
 
 The per-run law caps position errors beyond 1e150 m (``_capped``); the
 loop's inputs are checked to lie within ``POSITION_LIMIT`` = 2**23 m
@@ -24,6 +27,7 @@ from ..._angles import wrap_angle_array
 from ..batch import (check_controller_inputs_batch, resolve_rows,
                      settings_array)
 from ..tracking_error import D_MIN
+from .classic import _finite_reference
 
 __all__ = ["KanayamaBatch", "PurePursuitBatch"]
 
@@ -102,6 +106,7 @@ class PurePursuitBatch(_ClassicBatch):
     def __init__(self, ctrl, params):
         super().__init__(ctrl, params)
         self._preview = ctrl._preview
+        self._scenario = ctrl.scenario
         tau = self.lookahead_time
         if np.ndim(tau):
             self._taus, self._tau_index = np.unique(tau, return_inverse=True)
@@ -109,10 +114,22 @@ class PurePursuitBatch(_ClassicBatch):
             self._taus = None
 
     def _previews(self, t):
+        """``p_r(t + tau) - p_r(t)`` of every row (m): one reference call
+        at ``t`` and one (``Scenario.reference_each``) at the distinct
+        ``t + tau`` of the rows, each element the per-run preview's."""
         if self._taus is None:
             return self._preview(t, self.lookahead_time)
-        d = np.array([self._preview(t, float(tau)) for tau in self._taus])
-        return d[self._tau_index, 0], d[self._tau_index, 1]
+        sc, name = self._scenario, self.name
+        x0, y0 = _finite_reference(tuple(map(float, sc.reference(t))),
+                                   "reference position", name, t)
+        x1, y1 = sc.reference_each(t + self._taus)
+        bad = ~(np.isfinite(x1) & np.isfinite(y1))
+        if bad.any():
+            k = int(np.argmax(bad))
+            _finite_reference((float(x1[k]), float(y1[k])),
+                              f"reference position {float(self._taus[k])} s"
+                              " ahead", name, t)
+        return ((x1 - x0)[self._tau_index], (y1 - y0)[self._tau_index])
 
     def output(self, t, X, U):
         """Commands ``(n, 2)`` (m/s, rad/s) for inputs ``(n, 5)``."""
