@@ -33,7 +33,7 @@ from math import isfinite
 import numpy as np
 
 from .mamdani_centroid import (_Output, _aggregate_terms, _moments_exact,
-                               _moments_exact_one)
+                               _moments_exact_one, _moments_exact_rows)
 from .sets import check_triangles, membership
 
 __all__ = ["MamdaniInference", "DEFUZZIFICATIONS"]
@@ -336,6 +336,36 @@ class MamdaniInference:
             result.append(moment / area)
         return result
 
+
+    def evaluate_rows(self, X):
+        """Crisp outputs ``(N, p)`` for observations X (N, m), row i bit for
+        bit :meth:`evaluate_one` ``(X[i])``: the levels of :meth:`levels`
+        (min and max are exact, the grades the same formula) and the
+        per-observation centroid's breakpoints and sums on all rows at
+        once (``_moments_exact_rows``). For the lock-step batch of a
+        controller (``FuzzyPIDBatch``); ``"grid"`` goes row by row.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> eng = MamdaniInference([[(-1, -1, 1), (-1, 1, 1)]],
+        ...                        [[(0, 0, 1), (0, 1, 1)]], [[0], [1]],
+        ...                        [[0], [1]])
+        >>> X = np.array([[-0.3], [0.6]])
+        >>> bool((eng.evaluate_rows(X)[:, 0]
+        ...       == [eng.evaluate_one(x)[0] for x in X.tolist()]).all())
+        True
+        """
+        X = self._check_X(X)
+        if self.defuzzification != "exact":
+            return np.array([self.evaluate_one(x) for x in X.tolist()])
+        cols = []
+        for o, c in enumerate(self.levels(X)):
+            area, moment = _moments_exact_rows(self._outputs[o], c)
+            if not (area > 0.0).all():
+                self._raise_empty(X[int(np.argmin(area > 0.0))], o)
+            cols.append(moment / area)
+        return np.stack(cols, axis=1)
 
 
 def _term_triangles(sets, names, kind):

@@ -15,7 +15,10 @@ below 0) harmless. The result equals the continuous centroid to rounding.
 
 :class:`_Output` holds the per-output tables of both defuzzifications of
 :class:`~.mamdani.MamdaniInference` (built once); :func:`_moments_exact` is
-the array path, :func:`_moments_exact_one` the per-observation path.
+the array path, :func:`_moments_exact_one` the per-observation path and
+:func:`_moments_exact_rows` that path on ``(n, T)`` levels, row i bit for
+bit ``_moments_exact_one`` of row i (its breakpoints, its grades, its
+left-to-right sums).
 """
 from math import sqrt
 
@@ -87,6 +90,18 @@ class _Output:
                     y = (a_j - a_i) / (b_i - b_j)
                     if self.lo < y < self.hi:
                         self.pair_crossings.setdefault((ti, tj), []).append(y)
+        # the same tables as flat arrays, for the rows path
+        self.vertex_y = np.array([v for vs in self.term_vertices
+                                  for v in vs], dtype=float)
+        self.vertex_term = np.array([t for t, vs in
+                                     enumerate(self.term_vertices)
+                                     for _ in vs], dtype=int)
+        pairs = [(s, t, y) for (s, t), ys in self.pair_crossings.items()
+                 for y in ys]
+        self.pair_y = np.array([y for _, _, y in pairs], dtype=float)
+        self.pair_terms = np.array([(s, t) for s, t, _ in pairs],
+                                   dtype=int).reshape(-1, 2)
+        self.side_term = np.array([s[0] for s in sides], dtype=int)
         self.grid = np.linspace(self.lo, self.hi, grid_points)
         self.grid_mf = membership(tri, self.grid[:, None]).T      # (T, G)
 
@@ -177,3 +192,55 @@ def _moments_exact_one(out, c):
             moment += half * y * mu
     return area, moment
 
+
+
+def _moments_exact_rows(out, c):
+    """Area and first moment for clip levels c (n, T): row i bit for bit
+    :func:`_moments_exact_one` ``(out, c[i])``.
+
+    The same breakpoints (each row's candidates of the per-observation
+    path; a candidate a row does not have is replaced by ``lo``, a
+    zero-width piece that adds exactly 0), the same grade formula per
+    term (an inactive term's level 0 clips it to 0, which a max ignores),
+    and the same sums in the same order: ``area += half * mu`` node after
+    node, piece after piece, as one running sum (``cumsum``, sequential)
+    from 0.0.
+    """
+    c = np.asarray(c, dtype=float)
+    n = len(c)
+    lo, hi = out.lo, out.hi
+    active = c > 0.0
+    cand = [np.full((n, 2), [lo, hi])]
+    if out.vertex_y.size:
+        cand.append(np.where(active[:, out.vertex_term], out.vertex_y, lo))
+    if out.pair_y.size:
+        s, t = out.pair_terms[:, 0], out.pair_terms[:, 1]
+        cand.append(np.where(active[:, s] & active[:, t], out.pair_y, lo))
+    if out.side_term.size:
+        # side k of term s_k at every level c_t: (n, sides, T)
+        y = (out.side_base[None, :, None]
+             + out.side_width[None, :, None] * c[:, None, :])
+        own = c[:, out.side_term]                          # c_{s_k}, (n, S)
+        keep = ((active[:, out.side_term, None] & active[:, None, :])
+                & (c[:, None, :] <= own[:, :, None]) & (lo < y) & (y < hi))
+        cand.append(np.where(keep, y, lo).reshape(n, -1))
+    pts = np.sort(np.concatenate(cand, axis=1), axis=1)
+    p, q = pts[:, :-1], pts[:, 1:]
+    half = 0.5 * (q - p)
+    mid = 0.5 * (q + p)
+    nodes = np.stack([mid - _G * half, mid + _G * half], axis=-1)  # (n,K,2)
+    mu = np.zeros(nodes.shape)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for level, (a1, a2, a3) in zip(c.T, out.tri_list):
+            rising = (nodes - a1) / (a2 - a1) if a2 > a1 else 1.0
+            falling = (a3 - nodes) / (a3 - a2) if a3 > a2 else 1.0
+            g = np.where((a1 <= nodes) & (nodes <= a3),
+                         np.where(nodes <= a2, rising, falling), 0.0)
+            mu = np.maximum(mu, np.minimum(g, level[:, None, None]))
+    h2 = half[..., None]
+    zero = np.zeros((n, 1))
+    area = np.cumsum(np.concatenate([zero, (h2 * mu).reshape(n, -1)],
+                                    axis=1), axis=1)[:, -1]
+    moment = np.cumsum(np.concatenate(
+        [zero, (h2 * nodes * mu).reshape(n, -1)], axis=1), axis=1)[:, -1]
+    return area, moment

@@ -5,14 +5,14 @@ returns. The two loops' integrals, previous errors and "started" flags
 are the ``(N, 5)`` state (:data:`~.fuzzy_pid.FUZZY_PID_STATES`); the DH
 block, the error changes, the normalisation and the PID sums are the
 per-run operations elementwise (bit-identical). The gain scheduler is
-the Mamdani engine's scalar ``evaluate_one``, row by row over the ``2 N``
-normalised errors of both loops: its batch path (``engine(X)``) orders
-the exact-centroid sums differently (a few ulps, 2.7e-15 measured), and
-the FL-PID loop amplifies such differences into different trajectories
-(measured: the first difference at step 72 of the circle grew to metres),
-so only the bit-identical path keeps row i equal to the per-run run
-(docs/method.md). It is the cost of this evaluator: a vectorised exact
-centroid in the scalar path's order is left to do.
+the Mamdani engine's ``evaluate_rows`` over the ``2 N`` normalised
+errors of both loops at once: row i bit for bit its scalar
+``evaluate_one`` (the per-observation centroid's breakpoints and
+left-to-right sums on all rows; docs/method.md §12). The engine's plain
+batch path (``engine(X)``) orders the exact-centroid sums differently (a
+few ulps, 2.7e-15 measured), and the FL-PID loop amplifies such
+differences into different trajectories (measured: the first difference
+at step 72 of the circle grew to metres), so it is not used here.
 """
 import numpy as np
 
@@ -74,8 +74,7 @@ class FuzzyPIDBatch:
         obs[:n, 1] = np.minimum(np.maximum(de_v / lin.de_full, -1.0), 1.0)
         obs[n:, 0] = np.minimum(np.maximum(e_w / ang.e_scale, -1.0), 1.0)
         obs[n:, 1] = np.minimum(np.maximum(de_w / ang.de_full, -1.0), 1.0)
-        one = self.engine.evaluate_one
-        gains = np.array([one(x) for x in obs.tolist()])
+        gains = self.engine.evaluate_rows(obs)
         v = self._command(lin, gains[:n], e_v, de_v, I_v)
         w = self._command(ang, gains[n:], e_w, de_w, I_w)
         ok = np.isfinite(v) & np.isfinite(w)
