@@ -102,6 +102,77 @@ def _population_ratio(n=20):
     return [b, r]
 
 
+def _study_fold_record(controller, budget):
+    """One fold of the tuned study (``paper.tuned.TuneTask``, fold "line"):
+    the study's training set (four scenarios x two start poses, one noise
+    seed) at `budget` runs."""
+    from zfl_analysis.paper.tuned.design import TunedDesign, folds
+    from zfl_analysis.paper.tuned.study import TuneTask
+
+    design = TunedDesign(budget=budget)
+    fold, training = folds(design)[0]
+    load = _load()
+    t0, c0 = time.perf_counter(), time.process_time()
+    res, _ = TuneTask(design, controller, fold, training)()
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return result(f"tuned study fold {fold!r}: tune {controller}, {res.runs} "
+                  "runs (4 scenarios x 2 start poses)", "tuning",
+                  median=wall, minimum=wall, times=[wall],
+                  per_call_items=res.runs, unit="runs",
+                  info={"cpu_s": cpu, "loadavg_before": load,
+                        "loadavg_after": _load(), "budget": budget,
+                        "population": res.settings["population"],
+                        "generations": res.settings["generations"],
+                        "study_cpu_s_estimate_6_folds": 6 * cpu,
+                        "objective_tuned": res.objective})
+
+
+def _generation_ratio(controller, cands, scenario="bspline1"):
+    """One population of `controller` on `scenario` as one lock-step batch
+    (what ``zfl.tune`` runs) vs ``zfl.run`` per candidate."""
+    import zfl_analysis as zfl
+    from zfl_analysis.systems.controllers import controller_spec
+
+    spec = controller_spec(controller)
+    sc = zfl.scenario(scenario)
+    extra = {"scenario": sc, "dt": sc.h} if spec.needs_scenario else {}
+    ctrl = spec.build(**extra)
+    n = len(cands)
+    t0, c0 = time.perf_counter(), time.process_time()
+    zfl.run_batch(ctrl, scenario, noise="low", params=cands, keep="metrics")
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    t1, c1 = time.perf_counter(), time.process_time()
+    for c in cands:
+        zfl.run(controller, scenario, noise="low", **c)
+    base, base_cpu = time.perf_counter() - t1, time.process_time() - c1
+    base_name = f"zfl.run per candidate: {controller}, {n} candidates, {scenario}"
+    b = result(base_name, "tuning", median=base, minimum=base, times=[base],
+               per_call_items=n, unit="runs", info={"cpu_s": base_cpu})
+    r = result(f"{controller} population of {n}, {scenario}: one lock-step "
+               "batch", "tuning", median=wall, minimum=wall, times=[wall],
+               per_call_items=n, unit="runs", baseline=base_name,
+               info={"cpu_s": cpu, "baseline_cpu_s": base_cpu,
+                     "cpu_ratio": base_cpu / cpu if cpu else None,
+                     "loadavg": _load()})
+    return [b, r]
+
+
+def _study_records():
+    """Pure pursuit and FL-PID, the study's two costliest tunings before
+    their populations were vectorised (docs/method.md §18): one study fold
+    each at the study's budget, and one generation vs the per-run path."""
+    import numpy as np
+
+    pp = [{"lookahead_time": float(t)} for t in np.geomspace(0.2, 4.0, 10)]
+    rng = np.random.default_rng(0)
+    flpid = [dict(zip(("e_scale_v", "de_scale_v", "e_scale_omega",
+                       "de_scale_omega"), map(float, g)))
+             for g in np.exp(rng.uniform(-1.5, 1.5, (40, 4)))]
+    out = [_study_fold_record(c, 2000) for c in ("purepursuit", "flpid")]
+    return out + _generation_ratio("purepursuit", pp) + _generation_ratio(
+        "flpid", flpid)
+
+
 def _nmpc_record():
     """One NMPC run per training scenario; a 2,000-run tuning's cost."""
     import zfl_analysis as zfl
@@ -130,6 +201,7 @@ def measure(quick=False):
     records = [_tune_record(spec) for spec in (QUICK if quick else FULL)]
     if not quick:
         records += _population_ratio()
+        records += _study_records()
         records.append(_nmpc_record())
     return {"schema": SCHEMA, "quick": quick, "results": records}
 

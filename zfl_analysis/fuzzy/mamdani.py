@@ -163,6 +163,16 @@ class MamdaniInference:
         self._masks = [self.consequents[:, o, None]
                        == np.arange(len(out.terms))[None, :]
                        for o, out in enumerate(self._outputs)]
+        # for evaluate_rows: all masks side by side (as 0/1 floats), each
+        # output's columns, and the outputs grouped by equal tables
+        self._term_mask = np.concatenate(self._masks, axis=1) * 1.0
+        ends = np.cumsum([0] + [len(o.terms) for o in self._outputs])
+        self._term_cols = [slice(a, b) for a, b in zip(ends, ends[1:])]
+        groups = {}
+        for o, out in enumerate(self._outputs):
+            key = (tuple(out.tri_list), out.lo, out.hi)
+            groups.setdefault(key, []).append(o)
+        self._output_groups = [(g, np.array(g)) for g in groups.values()]
 
     # ----------------------------------------------------------- inspection
     @property
@@ -359,13 +369,22 @@ class MamdaniInference:
         X = self._check_X(X)
         if self.defuzzification != "exact":
             return np.array([self.evaluate_one(x) for x in X.tolist()])
-        cols = []
-        for o, c in enumerate(self.levels(X)):
-            area, moment = _moments_exact_rows(self._outputs[o], c)
+        n = len(X)
+        # every output term's level at once: max over its rules of the
+        # firing (a 0/1 mask times w is w or 0 exactly; max is exact)
+        w = self.firing(X)
+        levels = (w[:, :, None] * self._term_mask).max(axis=1)
+        out = np.empty((n, len(self._outputs)))
+        # outputs with the same tables are one call on their stacked rows
+        for outputs, cols in self._output_groups:
+            c = np.concatenate([levels[:, self._term_cols[o]]
+                                for o in outputs])
+            area, moment = _moments_exact_rows(self._outputs[outputs[0]], c)
             if not (area > 0.0).all():
-                self._raise_empty(X[int(np.argmin(area > 0.0))], o)
-            cols.append(moment / area)
-        return np.stack(cols, axis=1)
+                k = int(np.argmin(area > 0.0))
+                self._raise_empty(X[k % n], outputs[k // n])
+            out[:, cols] = (moment / area).reshape(len(outputs), n).T
+        return out
 
 
 def _term_triangles(sets, names, kind):

@@ -230,13 +230,9 @@ def _moments_exact_rows(out, c):
     mid = 0.5 * (q + p)
     nodes = np.stack([mid - _G * half, mid + _G * half], axis=-1)  # (n,K,2)
     mu = np.zeros(nodes.shape)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for level, (a1, a2, a3) in zip(c.T, out.tri_list):
-            rising = (nodes - a1) / (a2 - a1) if a2 > a1 else 1.0
-            falling = (a3 - nodes) / (a3 - a2) if a3 > a2 else 1.0
-            g = np.where((a1 <= nodes) & (nodes <= a3),
-                         np.where(nodes <= a2, rising, falling), 0.0)
-            mu = np.maximum(mu, np.minimum(g, level[:, None, None]))
+    for level, (a1, a2, a3) in zip(c.T, out.tri_list):
+        mu = np.maximum(mu, np.minimum(_grade_rows(nodes, a1, a2, a3),
+                                       level[:, None, None]))
     h2 = half[..., None]
     zero = np.zeros((n, 1))
     area = np.cumsum(np.concatenate([zero, (h2 * mu).reshape(n, -1)],
@@ -244,3 +240,20 @@ def _moments_exact_rows(out, c):
     moment = np.cumsum(np.concatenate(
         [zero, (h2 * nodes * mu).reshape(n, -1)], axis=1), axis=1)[:, -1]
     return area, moment
+
+
+def _grade_rows(y, a1, a2, a3):
+    """The per-observation path's grade of points `y` in one triangle
+    (``a1 <= y <= a3``: the rising side up to ``a2``, then the falling
+    one; a vertical side 1 at its vertex), except that outside the
+    triangle it may be negative instead of 0, which the aggregate's
+    ``max`` with 0 cannot tell apart. Both sides sloped: ``min`` of the
+    two sides' lines is the side in force (rising <= 1 <= falling up to
+    ``a2``, the other way after it), bit for bit the same quotient."""
+    if a2 > a1 and a3 > a2:
+        return np.minimum((y - a1) / (a2 - a1), (a3 - y) / (a3 - a2))
+    if a3 > a2:                         # vertical rising side at a1 = a2
+        return np.where(y >= a1, (a3 - y) / (a3 - a2), 0.0)
+    if a2 > a1:                         # vertical falling side at a2 = a3
+        return np.where(y <= a3, (y - a1) / (a2 - a1), 0.0)
+    return (y == a1) * 1.0

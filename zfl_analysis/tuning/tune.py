@@ -35,7 +35,7 @@ machine loaded 5x over; 608 s before a generation was one group); Z-FL
 67 CPU-s, Kanayama 31 CPU-s; NMPC (not population-batched) about 3.5
 CPU-s a run.
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 
 import numpy as np
@@ -216,6 +216,7 @@ def tune(controller, *, scenarios, budget, seeds=(0,), noise="low",
     records, spent = [], [0]
     runner = _Runner(controller, base, space, noise, seeds, plant,
                      real_robot, h)
+    groups = _pose_groups(scenarios)
 
     def evaluate(z):
         """Objective of the candidates ``z`` (shape (d, S), DE's layout)."""
@@ -223,9 +224,14 @@ def tune(controller, *, scenarios, budget, seeds=(0,), noise="low",
         values = space.values(zs)
         cands = [space.options(v, base) for v in values]
         per_scen = np.zeros((len(cands), len(scenarios)))
-        errors = [""] * len(cands)
-        for k, scen in enumerate(scenarios):
-            per_scen[:, k] = runner.scores(scen, cands, objective, errors)
+        errs = [[""] * len(cands) for _ in scenarios]
+        for group in groups:
+            per_scen[:, group] = runner.scores_poses(
+                [scenarios[k] for k in group], cands, objective,
+                [errs[k] for k in group])
+        # a candidate's first error in the scenarios' order
+        errors = [next((e[i] for e in errs if e[i]), "")
+                  for i in range(len(cands))]
         spent[0] += len(cands) * per_candidate
         total = per_scen.sum(axis=1)
         generation = len({r["generation"] for r in records})
@@ -262,6 +268,19 @@ def tune(controller, *, scenarios, budget, seeds=(0,), noise="low",
          "objective": objective, "seed": seed, "population": population,
          "generations": generations, "plant": plant,
          "real_robot": real_robot, "h": h, "options": base})
+
+
+def _pose_groups(scenarios):
+    """Indices of the training scenarios grouped by everything but the
+    start pose (``[[0, 1], [2, 3], ...]`` for two start poses of each
+    path): one lock-step batch per group, its rows started at their own
+    poses. A scenario name is its own group."""
+    groups = {}
+    for k, sc in enumerate(scenarios):
+        key = (replace(sc, initial_pose=(0.0, 0.0, 0.0))
+               if isinstance(sc, Scenario) else ("name", k))
+        groups.setdefault(key, []).append(k)
+    return list(groups.values())
 
 
 def _initial_population(space, population, default_values, seed):
@@ -324,6 +343,39 @@ class _Runner:
         # base's, as space.options made them); the blocks check them
         return run_batch(ctrl, scenario, params=[
             {k: c[k] for k in self.heads} for c in rows], **common)
+
+    def scores_poses(self, scens, cands, objective, errors):
+        """`objective` ``(len(cands), len(scens))`` for scenarios that
+        differ only in their start pose: one run_batch over scenarios x
+        candidates x seeds (each row started at its scenario's pose; row
+        for row the per-scenario batch's numbers, so only the number of
+        lock-step loops changes). On an error, or for candidates that are
+        options (no lock-step controller), scenario by scenario
+        (:meth:`scores`); `errors` is one list per scenario."""
+        out = np.empty((len(cands), len(scens)))
+        ctrl = self._system(scens[0]) if len(scens) > 1 else None
+        if ctrl is not None:
+            n_seeds, m = len(self.seeds), len(cands) * len(self.seeds)
+            rows = [{k: c[k] for k in self.heads}
+                    for _ in scens for c in cands for _ in self.seeds]
+            try:
+                res = run_batch(
+                    ctrl, scens[0], params=rows,
+                    seeds=[s for _ in scens for _ in cands
+                           for s in self.seeds],
+                    initial_poses=np.repeat(
+                        [sc.initial_pose for sc in scens], m, axis=0),
+                    noise=self.noise, plant=self.plant,
+                    real_robot=self.real_robot, h=self.h, keep="metrics")
+                if objective in res.metrics:
+                    vals = res.metrics[objective].to_numpy(float)
+                    return vals.reshape(len(scens), len(cands),
+                                        n_seeds).mean(axis=2).T
+            except (ValueError, RuntimeError, ArithmeticError):
+                pass
+        for k, sc in enumerate(scens):
+            out[:, k] = self.scores(sc, cands, objective, errors[k])
+        return out
 
     def scores(self, scenario, cands, objective, errors):
         """Seed-mean of `objective` of every candidate on `scenario`: one
