@@ -118,3 +118,31 @@ def test_population_batch_is_per_run_on_the_bspline(name):
         iae.append(ref.metrics["IAE_D"])
     # the candidates differ (else the test could not fail)
     assert len(set(np.round(iae, 9))) == len({str(c) for c in cands})
+
+
+def test_start_poses_of_a_path_are_one_batch_with_per_run_objectives():
+    """tune runs the start-pose draws of one path as one lock-step batch:
+    every per-scenario objective it records is still zfl.run's metric of
+    that candidate from that pose, with two seeds (the seed-mean) and a
+    second path between the poses (the groups keep the columns' order)."""
+    from zfl_analysis.tuning.tune import _pose_groups
+
+    line = replace(zfl.scenario("line"), T=4.0)
+    circle = replace(zfl.scenario("circle"), T=4.0)
+    scens = [replace(line, initial_pose=(3.0, 3.4, -2.5)),
+             replace(circle, initial_pose=(5.2, 3.0, 1.0)),
+             replace(line, initial_pose=(3.3, 2.9, -3.0))]
+    assert _pose_groups(scens) == [[0, 2], [1]]
+    res = zfl.tune("purepursuit", scenarios=scens, budget=60, seeds=(0, 3),
+                   noise="low", seed=2)
+    hist = res.history
+    cols = [c for c in hist.columns if isinstance(c, type(line))]
+    assert cols == scens
+    for i in (0, 7, len(hist) - 1):
+        opts = {"lookahead_time": hist["lookahead_time"].iloc[i]}
+        want = [np.mean([zfl.run("purepursuit", sc, noise="low", seed=s,
+                                 **opts).metrics["IAE_D"] for s in (0, 3)])
+                for sc in scens]
+        np.testing.assert_array_equal(hist[cols].iloc[i].to_numpy(float),
+                                      want)
+    assert len(set(hist[cols[0]].round(9))) > 3    # candidates differ

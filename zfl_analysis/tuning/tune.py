@@ -15,7 +15,10 @@ controllers is a comparison of the laws, not of how much care each got:
   generations follow from the budget (:func:`plan`), and the controller's
   default point is one member of the first population;
 - each **generation** is evaluated as one :func:`zfl_analysis.run_batch`
-  per training scenario (candidates × seeds rows). The controller is
+  per training scenario (candidates × seeds rows), training scenarios
+  that differ only in their start pose as one batch together (each row
+  started at its own pose: the same numbers, fewer lock-step loops;
+  :func:`_pose_groups`). The controller is
   built once per scenario and the candidates are its run-time
   ``params`` (the fuzzy maps' core warps, ``p``, the FOU, FL-PID's and the
   classic trackers' gains), so a generation steps as ONE lock-step group
