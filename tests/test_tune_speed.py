@@ -102,11 +102,15 @@ POPULATIONS = {
 def test_population_batch_is_per_run_on_the_bspline(name):
     """Row i of a population batch equals zfl.run of candidate i, bit for
     bit, on the first 8 s of B-spline 1 (the line is
-    tests/test_tune_batch.py's)."""
+    tests/test_tune_batch.py's), with the look-ahead points tabled and
+    not."""
     cands = POPULATIONS[name]
     sc = replace(zfl.scenario("bspline1"), T=8.0)
     spec = controller_spec(name)
-    extra = {"scenario": sc, "dt": sc.h} if spec.needs_scenario else {}
+    # built on the first 4 s: pure pursuit's preview table covers those
+    # steps, the per-step path the rest
+    half = replace(sc, T=4.0)
+    extra = {"scenario": half, "dt": sc.h} if spec.needs_scenario else {}
     res = zfl.run_batch(spec.build(**extra), sc, noise="low",
                         seeds=[4] * len(cands), params=cands)
     assert len(res._groups) == 1

@@ -10,10 +10,11 @@ NumPy's own differ from them in the last bit on some inputs), so row i is
 bit-identical to the per-run call. Per-run settings (gains, bounds,
 look-ahead) are ``(N,)`` arrays, or scalars when every run shares them;
 the reference's heading, speed and turn rate are functions of the time
-only, computed once per step; pure pursuit's preview is one reference
-call at the step's time and one at the distinct look-ahead times
-``t + tau`` of the rows (``Scenario.reference_each``, element for element
-the per-run call's bits).
+only, computed once per step; pure pursuit's previews of a population
+(one look-ahead time per row) are a table over the scenario's sample
+times and the distinct look-ahead times ``tau``, built at the first step
+from two ``Scenario.reference_each`` calls (element for element the
+per-run call's bits; x1 - x0 the per-run subtraction).
 
 The per-run law caps position errors beyond 1e150 m (``_capped``); the
 loop's inputs are checked to lie within ``POSITION_LIMIT`` = 2**23 m
@@ -30,6 +31,10 @@ from ..tracking_error import D_MIN
 from .classic import _finite_reference
 
 __all__ = ["KanayamaBatch", "PurePursuitBatch"]
+
+#: Most entries of pure pursuit's preview table (sample times x distinct
+#: look-ahead times; 16 MB for both coordinates).
+TABLE_LIMIT = 10 ** 6
 
 _atan2 = math.atan2
 _hypot = math.hypot
@@ -108,17 +113,25 @@ class PurePursuitBatch(_ClassicBatch):
         self._preview = ctrl._preview
         self._scenario = ctrl.scenario
         tau = self.lookahead_time
+        self._steps = None
         if np.ndim(tau):
             self._taus, self._tau_index = np.unique(tau, return_inverse=True)
         else:
             self._taus = None
 
     def _previews(self, t):
-        """``p_r(t + tau) - p_r(t)`` of every row (m): one reference call
-        at ``t`` and one (``Scenario.reference_each``) at the distinct
-        ``t + tau`` of the rows, each element the per-run preview's."""
+        """``p_r(t + tau) - p_r(t)`` of every row (m), each element the
+        per-run preview's bits: from the table of the scenario's sample
+        times (:meth:`_table`) when `t` is one of them, else one
+        reference call at ``t`` and one (``Scenario.reference_each``) at
+        the distinct ``t + tau`` of the rows."""
         if self._taus is None:
             return self._preview(t, self.lookahead_time)
+        if self._steps is None:
+            self._table()
+        k = self._steps.get(t)
+        if k is not None and self._ok[k]:
+            return self._dx[k, self._tau_index], self._dy[k, self._tau_index]
         sc, name = self._scenario, self.name
         x0, y0 = _finite_reference(tuple(map(float, sc.reference(t))),
                                    "reference position", name, t)
@@ -130,6 +143,25 @@ class PurePursuitBatch(_ClassicBatch):
                               f"reference position {float(self._taus[k])} s"
                               " ahead", name, t)
         return ((x1 - x0)[self._tau_index], (y1 - y0)[self._tau_index])
+
+    def _table(self):
+        """The previews at every sample time of the controller's scenario
+        and distinct look-ahead, ``(H, n_tau)``, in two ``reference_each``
+        calls (built at the first step; none beyond ``TABLE_LIMIT``
+        entries). A time whose previews are not all finite is left to the
+        per-step path, which raises naming it."""
+        self._steps = {}
+        times = self._scenario.timepts
+        if times.size * (self._taus.size + 1) > TABLE_LIMIT:
+            return
+        x0, y0 = self._scenario.reference_each(times)
+        ahead = times[:, None] + self._taus[None, :]
+        x1, y1 = self._scenario.reference_each(ahead.ravel())
+        self._dx = x1.reshape(ahead.shape) - x0[:, None]
+        self._dy = y1.reshape(ahead.shape) - y0[:, None]
+        self._ok = np.isfinite(self._dx).all(axis=1) & np.isfinite(
+            self._dy).all(axis=1)
+        self._steps = {v: k for k, v in enumerate(times.tolist())}
 
     def output(self, t, X, U):
         """Commands ``(n, 2)`` (m/s, rad/s) for inputs ``(n, 5)``."""
