@@ -117,6 +117,13 @@ def _resolve_scenario(scenario, who):
     return scenario
 
 
+#: Sample times whose reference values a classic controller keeps
+#: (Kanayama's heading, speed and turn rate): more than any paper
+#: scenario's 561, so every generation of a tuning after the first finds
+#: them (a pure function of t: the cache cannot change a value).
+REFERENCE_CACHE = 4096
+
+
 def _gain(value, name, unit):
     return check_positive(value, name, high=GAIN_LIMIT, unit=unit)
 
@@ -309,8 +316,10 @@ class KanayamaController(ClassicController):
         sc = scenario
 
         # Memoised pure function of t (not of call order): inside an
-        # interconnect the output function runs ~6x per step at the same t.
-        @lru_cache(maxsize=16)
+        # interconnect the output function runs ~6x per step at the same t,
+        # and a tuning's generations reuse the controller over the same
+        # sample times (REFERENCE_CACHE holds a scenario's).
+        @lru_cache(maxsize=REFERENCE_CACHE)
         def reference_state(t):
             return _finite_reference(
                 (float(sc.reference_heading(t)), float(sc.reference_speed(t)),
