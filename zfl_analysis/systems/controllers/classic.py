@@ -53,6 +53,7 @@ from ..._params import ParamCheck, RuntimeParams
 from ...maps import OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS, resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import D_MIN, check_controller_inputs
+from ._reference import finite_reference as _finite_reference
 from ..unicycle import wrap_angle_scalar
 from .spec import ControllerSpec, Option, Tunable
 
@@ -140,15 +141,6 @@ def _v_min(value):
 def _lookahead(value):
     return check_positive(value, "lookahead_time", high=LOOKAHEAD_LIMIT,
                           unit="s")
-
-
-def _finite_reference(values, what, who, t):
-    """`values` (floats) if finite, else a ValueError naming the scenario's
-    signal and the time: a NaN reference must never become a silent 0."""
-    if not all(isfinite(v) for v in values):
-        raise ValueError(f"{who}: scenario {what} at t = {t} s is not "
-                         f"finite: {values}")
-    return values
 
 
 _OMEGA_MAX_CHECK = ParamCheck(

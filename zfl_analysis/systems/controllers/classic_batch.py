@@ -28,7 +28,7 @@ from ..._angles import wrap_angle_array
 from ..batch import (check_controller_inputs_batch, resolve_rows,
                      settings_array)
 from ..tracking_error import D_MIN
-from .classic import _finite_reference
+from ._reference import finite_reference as _finite_reference
 
 __all__ = ["KanayamaBatch", "PurePursuitBatch"]
 
