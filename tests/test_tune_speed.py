@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import zfl_analysis as zfl
-from zfl_analysis.fuzzy import MamdaniInference
+from zfl_analysis.fuzzy import MamdaniInference, mamdani
 from zfl_analysis.scenarios import Scenario
 from zfl_analysis.systems.controllers import controller_spec
 
@@ -94,8 +94,12 @@ POPULATIONS = {
     "flpid": [{"e_scale_v": a, "de_scale_v": b, "e_scale_omega": c,
                "de_scale_omega": d}
               for a, b, c, d in ((1.0, 1.0, 1.0, 1.0), (0.3, 4.0, 2.0, 0.5),
-                                 (6.0, 0.2, 0.5, 12.0))],
+                                 (6.0, 0.2, 0.5, 12.0), (2.0, 2.0, 0.7, 3.0),
+                                 (0.6, 0.4, 3.0, 1.5))],
 }
+# five FL-PID loops: 10 scheduler observations a step, the array path of
+# evaluate_rows (fewer go row by row)
+assert 2 * len(POPULATIONS["flpid"]) >= mamdani._ROWS_MIN
 
 
 @pytest.mark.parametrize("name", sorted(POPULATIONS))

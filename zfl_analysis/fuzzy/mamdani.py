@@ -42,6 +42,10 @@ __all__ = ["MamdaniInference", "DEFUZZIFICATIONS"]
 DEFUZZIFICATIONS = ("exact", "grid")
 
 _CHUNK = 4096
+#: Below this many observations evaluate_rows goes row by row (the same
+#: bits; the array path's ~60 NumPy calls cost more than a few scalar
+#: evaluations: measured crossover ~10 rows, FL-PID's engine).
+_ROWS_MIN = 10
 
 
 class MamdaniInference:
@@ -353,7 +357,8 @@ class MamdaniInference:
         (min and max are exact, the grades the same formula) and the
         per-observation centroid's breakpoints and sums on all rows at
         once (``_moments_exact_rows``). For the lock-step batch of a
-        controller (``FuzzyPIDBatch``); ``"grid"`` goes row by row.
+        controller (``FuzzyPIDBatch``); ``"grid"``, and fewer than
+        ``_ROWS_MIN`` rows, go row by row.
 
         Examples
         --------
@@ -367,8 +372,9 @@ class MamdaniInference:
         True
         """
         X = self._check_X(X)
-        if self.defuzzification != "exact":
-            return np.array([self.evaluate_one(x) for x in X.tolist()])
+        if self.defuzzification != "exact" or len(X) < _ROWS_MIN:
+            return np.array([self.evaluate_one(x) for x in X.tolist()]
+                            ).reshape(len(X), len(self._outputs))
         n = len(X)
         # every output term's level at once: max over its rules of the
         # firing (a 0/1 mask times w is w or 0 exactly; max is exact)
