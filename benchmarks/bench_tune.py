@@ -16,6 +16,13 @@ same candidates. NMPC is not population-batched (its weights build
 different solvers): the cost of one NMPC run per training scenario is
 measured and a 2,000-run tuning extrapolated (``info``).
 
+The tuned study's two costliest tunings before their populations were
+vectorised (docs/method.md §18), pure pursuit and FL-PID: one study fold
+each (``paper.tuned.TuneTask``, fold "line": four paths x two start
+poses, budget 2,000, the study's own settings; six folds are the study's
+share, ``info``), and one population of each on B-spline 1 as one batch
+vs ``zfl.run`` per candidate (the ratio, in the same run).
+
 ``--quick``: pure pursuit and FL on the line, budget 20, no target.
 
 Measured (docs/method.md §16; load average 10-13 on the 2 cores, so CPU
