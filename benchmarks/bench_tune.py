@@ -31,7 +31,10 @@ is the comparable number): FL 2,000 runs 124 s wall / 38.5 CPU-s
 Kanayama 1,920 runs 88 s / 31 CPU-s (fl2, outside the bench: 1,920 runs 79
 CPU-s); the FL population on the circle
 2.7x the per-run path; NMPC about 3.5 CPU-s a run, a 2,000-run tuning
-about 7,000 CPU-s.
+about 7,000 CPU-s. The study records (load 8-11, 18 Dec 2026): pure
+pursuit's fold 29.8 CPU-s (188 s wall), FL-PID's 37.2 CPU-s (90 s); a
+pure pursuit population of 10 on B-spline 1 0.31 CPU-s as one batch vs
+3.15 per candidate (10.3x), FL-PID's 40 1.31 vs 6.18 (4.7x).
 """
 from __future__ import annotations
 
