@@ -33,7 +33,7 @@ from math import isfinite
 import numpy as np
 
 from .mamdani_centroid import (_Output, _aggregate_terms, _moments_exact,
-                               _moments_exact_one)
+                               _moments_exact_one, _moments_exact_rows)
 from .sets import check_triangles, membership
 
 __all__ = ["MamdaniInference", "DEFUZZIFICATIONS"]
@@ -42,6 +42,10 @@ __all__ = ["MamdaniInference", "DEFUZZIFICATIONS"]
 DEFUZZIFICATIONS = ("exact", "grid")
 
 _CHUNK = 4096
+#: Below this many observations evaluate_rows goes row by row (the same
+#: bits; the array path's ~60 NumPy calls cost more than a few scalar
+#: evaluations: measured crossover ~10 rows, FL-PID's engine).
+_ROWS_MIN = 10
 
 
 class MamdaniInference:
@@ -165,6 +169,16 @@ class MamdaniInference:
         self._masks = [self.consequents[:, o, None]
                        == np.arange(len(out.terms))[None, :]
                        for o, out in enumerate(self._outputs)]
+        # for evaluate_rows: all masks side by side (as 0/1 floats), each
+        # output's columns, and the outputs grouped by equal tables
+        self._term_mask = np.concatenate(self._masks, axis=1) * 1.0
+        ends = np.cumsum([0] + [len(o.terms) for o in self._outputs])
+        self._term_cols = [slice(a, b) for a, b in zip(ends, ends[1:])]
+        groups = {}
+        for o, out in enumerate(self._outputs):
+            key = (tuple(out.tri_list), out.lo, out.hi)
+            groups.setdefault(key, []).append(o)
+        self._output_groups = [(g, np.array(g)) for g in groups.values()]
 
     # ----------------------------------------------------------- inspection
     @property
@@ -338,6 +352,47 @@ class MamdaniInference:
             result.append(moment / area)
         return result
 
+
+    def evaluate_rows(self, X):
+        """Crisp outputs ``(N, p)`` for observations X (N, m), row i bit for
+        bit :meth:`evaluate_one` ``(X[i])``: the levels of :meth:`levels`
+        (min and max are exact, the grades the same formula) and the
+        per-observation centroid's breakpoints and sums on all rows at
+        once (``_moments_exact_rows``). For the lock-step batch of a
+        controller (``FuzzyPIDBatch``); ``"grid"``, and fewer than
+        ``_ROWS_MIN`` rows, go row by row.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> eng = MamdaniInference([[(-1, -1, 1), (-1, 1, 1)]],
+        ...                        [[(0, 0, 1), (0, 1, 1)]], [[0], [1]],
+        ...                        [[0], [1]])
+        >>> X = np.array([[-0.3], [0.6]])
+        >>> bool((eng.evaluate_rows(X)[:, 0]
+        ...       == [eng.evaluate_one(x)[0] for x in X.tolist()]).all())
+        True
+        """
+        X = self._check_X(X)
+        if self.defuzzification != "exact" or len(X) < _ROWS_MIN:
+            return np.array([self.evaluate_one(x) for x in X.tolist()]
+                            ).reshape(len(X), len(self._outputs))
+        n = len(X)
+        # every output term's level at once: max over its rules of the
+        # firing (a 0/1 mask times w is w or 0 exactly; max is exact)
+        w = self.firing(X)
+        levels = (w[:, :, None] * self._term_mask).max(axis=1)
+        out = np.empty((n, len(self._outputs)))
+        # outputs with the same tables are one call on their stacked rows
+        for outputs, cols in self._output_groups:
+            c = np.concatenate([levels[:, self._term_cols[o]]
+                                for o in outputs])
+            area, moment = _moments_exact_rows(self._outputs[outputs[0]], c)
+            if not (area > 0.0).all():
+                k = int(np.argmin(area > 0.0))
+                self._raise_empty(X[k % n], outputs[k // n])
+            out[:, cols] = (moment / area).reshape(len(outputs), n).T
+        return out
 
 
 def _term_triangles(sets, names, kind):

@@ -53,6 +53,7 @@ from ..._params import ParamCheck, RuntimeParams
 from ...maps import OMEGA_MAX_LIMIT, OMEGA_MAX_PRESETS, resolve_omega_max
 from ...signals import COMMAND, CONTROLLER_INPUTS
 from ..tracking_error import D_MIN, check_controller_inputs
+from ._reference import finite_reference as _finite_reference
 from ..unicycle import wrap_angle_scalar
 from .spec import ControllerSpec, Option, Tunable
 
@@ -117,6 +118,13 @@ def _resolve_scenario(scenario, who):
     return scenario
 
 
+#: Sample times whose reference values a classic controller keeps
+#: (Kanayama's heading, speed and turn rate): more than any paper
+#: scenario's 561, so every generation of a tuning after the first finds
+#: them (a pure function of t: the cache cannot change a value).
+REFERENCE_CACHE = 4096
+
+
 def _gain(value, name, unit):
     return check_positive(value, name, high=GAIN_LIMIT, unit=unit)
 
@@ -133,15 +141,6 @@ def _v_min(value):
 def _lookahead(value):
     return check_positive(value, "lookahead_time", high=LOOKAHEAD_LIMIT,
                           unit="s")
-
-
-def _finite_reference(values, what, who, t):
-    """`values` (floats) if finite, else a ValueError naming the scenario's
-    signal and the time: a NaN reference must never become a silent 0."""
-    if not all(isfinite(v) for v in values):
-        raise ValueError(f"{who}: scenario {what} at t = {t} s is not "
-                         f"finite: {values}")
-    return values
 
 
 _OMEGA_MAX_CHECK = ParamCheck(
@@ -309,8 +308,10 @@ class KanayamaController(ClassicController):
         sc = scenario
 
         # Memoised pure function of t (not of call order): inside an
-        # interconnect the output function runs ~6x per step at the same t.
-        @lru_cache(maxsize=16)
+        # interconnect the output function runs ~6x per step at the same t,
+        # and a tuning's generations reuse the controller over the same
+        # sample times (REFERENCE_CACHE holds a scenario's).
+        @lru_cache(maxsize=REFERENCE_CACHE)
         def reference_state(t):
             return _finite_reference(
                 (float(sc.reference_heading(t)), float(sc.reference_speed(t)),
