@@ -24,7 +24,9 @@ def test_tracking_figure_panels(circle_runs):
     traj, ex, ey, vel = fig.axes
     assert (traj.get_xlabel(), traj.get_ylabel()) == ("x (m)", "y (m)")
     assert traj.get_aspect() == 1.0
-    assert ex.get_xlabel() == ey.get_xlabel() == vel.get_xlabel() == "t (s)"
+    # errors and speed stacked on one time axis, labelled at the bottom
+    assert vel.get_xlabel() == "t (s)" and ex.get_xlabel() == ""
+    assert ex.get_shared_x_axes().joined(ex, vel)
     assert "(m)" in ex.get_ylabel() and "(m)" in ey.get_ylabel()
     assert vel.get_ylabel() == "v (m/s)"
     # Reference + one line per run (+ start / end markers) in each panel.
@@ -33,8 +35,9 @@ def test_tracking_figure_panels(circle_runs):
     assert len(vel.get_lines()) == n + 1                         # + v_ref
     legend = fig.legends[0]
     labels = [t.get_text() for t in legend.get_texts()]
-    for run in circle_runs:
-        assert run.controller in labels
+    for run in circle_runs:       # the spec's label, † for a rival
+        spec = zfl.controller_spec(run.controller)
+        assert spec.label + ("" if spec.is_paper else "†") in labels
     assert "reference" in labels and "reference speed" in labels
     assert "circle" in fig._suptitle.get_text()
 
@@ -44,16 +47,19 @@ def test_one_colour_per_controller(circle_runs):
     fig = figures.tracking_figure(circle_runs)
     traj = fig.axes[0]
     colours = {line.get_label(): line.get_color() for line in traj.get_lines()}
-    assert len({colours[r.controller] for r in circle_runs}) == len(circle_runs)
+    label = figures.controller_label
+    assert len({colours[label(r.controller)] for r in circle_runs}) == len(
+        circle_runs)
     for r in circle_runs:
-        assert colours[r.controller] == figures.controller_color(r.controller)
+        assert colours[label(r.controller)] == figures.controller_color(
+            r.controller)
 
 
 def test_several_runs_of_one_controller_are_labelled_apart():
     runs = [zfl.run("zfl", "line", noise="high", seed=s) for s in (0, 1)]
     fig = figures.tracking_figure(runs)
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert "zfl (seed 0)" in labels and "zfl (seed 1)" in labels
+    assert "Z-FL (seed 0)" in labels and "Z-FL (seed 1)" in labels
 
 
 @CIRCLE_RUNS
@@ -77,7 +83,8 @@ def test_metrics_bar_figure():
             for seed in (0, 1) for m, v in metrics.items()]
     fig = figures.metrics_bar_figure(rows, noise="low")
     panels = [ax for ax in fig.axes if ax.axison]
-    assert [ax.get_title() for ax in panels] == list(zfl.metrics.PAPER_METRICS)
+    assert [ax.get_ylabel().split(" (")[0] for ax in panels] == list(
+        zfl.metrics.PAPER_METRICS)
     assert panels[0].get_ylabel() == "IAE_xy (m·s)"
     n_bars = 2 * len(zfl.available_controllers())
     assert all(len(ax.patches) == n_bars for ax in panels)

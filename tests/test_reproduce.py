@@ -405,7 +405,7 @@ def test_paper_figures_have_units_and_no_empty_panels():
     runs = [zfl.run(c, "line") for c in ("kanayama", "fl1", "zfl")]
     fig = fp.paper_tracking_figure(runs)
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert labels[:3] == ["Z-FL", "FL", "Kanayama (extra)"]
+    assert labels[:3] == ["Z-FL", "FL", "Kanayama†"]
     assert all(ax.lines for ax in fig.axes)
     rows = [{"scenario": s, "controller": c, "noise": "low", "seed": k,
              "metric": m, "value": v}

@@ -233,13 +233,25 @@ def run_error(exc, args):
 
 # ----------------------------------------------------------------- output
 def save_figure(fig, path):
-    """Write `fig` to `path` (parents created); a :class:`UserError` if it fails."""
+    """Write `fig` to `path` (parents created; the format from its suffix:
+    png, pdf or svg, in the publication style's settings) and close it;
+    a :class:`UserError` if it fails."""
+    import matplotlib.pyplot as plt
+
+    from ..plotstyle import FIGURE_FORMATS, save_figure as save
+
     path = Path(path)
+    fmt = path.suffix.lower().lstrip(".")
     try:
+        if fmt not in FIGURE_FORMATS:
+            raise ValueError(f"unknown figure format {fmt or path.name!r}; "
+                             f"choose from {', '.join(FIGURE_FORMATS)}")
         path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=110)
+        save(fig, path.parent, path.stem, (fmt,))
     except (OSError, ValueError) as exc:
         raise UserError(f"cannot write figure {str(path)!r}: {exc}") from None
+    finally:
+        plt.close(fig)
     return path
 
 

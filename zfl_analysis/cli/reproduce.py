@@ -1,6 +1,10 @@
 """``zfl-analysis reproduce``: the paper's experiment grids, tables, claims, figures."""
+import argparse
+
 from ..paper.reproduce import QUICK, SchedulerError, reproduce
 from ..paper.reproduce.chunks import MAX_RUNS
+from ..paper.reproduce.figure_files import FIGURE_FORMATS
+from ..plotstyle import FIGURE_FORMATS as ALL_FORMATS, check_formats
 from .common import (UserError, check_controllers, check_scenario,
                      grid_errors, name_list, positive_int)
 from . import reproduce_p3dx, reproduce_tuned
@@ -9,6 +13,14 @@ __all__ = ["add_parser", "command"]
 
 #: Seeds of every noisy level unless ``--seeds`` says otherwise.
 DEFAULT_SEEDS = 10
+
+
+def figure_formats(text):
+    """``--format``: comma-separated figure formats (png, pdf, svg)."""
+    try:
+        return check_formats(text, "--format")
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_parser(sub):
@@ -38,6 +50,13 @@ def add_parser(sub):
     p.add_argument("--batch-size", type=positive_int, metavar="N",
                    help="most runs stepped together in one lock-step batch "
                    f"(default {MAX_RUNS}; results do not depend on it)")
+    p.add_argument("--format", type=figure_formats, metavar="A,B",
+                   dest="formats",
+                   help="figure formats, comma-separated, of "
+                   f"{','.join(ALL_FORMATS)} (default "
+                   f"{','.join(FIGURE_FORMATS)}: the committed ones; PNG at "
+                   "300 dpi, PDF with embedded TrueType fonts, SVG with "
+                   "editable text)")
     p.add_argument("--quick", action="store_true",
                    help="a small grid, for smoke tests and CI")
     p.add_argument("--plant", default="unicycle", choices=("unicycle", "p3dx"),
@@ -50,6 +69,12 @@ def add_parser(sub):
 
 def command(args):
     """Run the grids and print where the time went; returns the exit status."""
+    if args.formats is not None and (
+            args.tuned or args.budget is not None
+            or args.train_draws is not None or args.plant == "p3dx"):
+        raise UserError("--format applies to the kinematic grid's figures; "
+                        "--plant p3dx and --tuned write theirs as PNG (and "
+                        "SVG)")
     if args.tuned or args.budget is not None \
             or args.train_draws is not None:
         return reproduce_tuned.command(args)
@@ -69,6 +94,7 @@ def command(args):
             summary = reproduce(args.out, controllers, scenarios, seeds,
                                 jobs=args.jobs, scheduler=args.scheduler,
                                 quick=args.quick,
+                                formats=args.formats or FIGURE_FORMATS,
                                 batch_size=args.batch_size or MAX_RUNS)
     except ImportError as exc:
         raise UserError(str(exc)) from None

@@ -2,9 +2,13 @@
 
 Like :mod:`zfl_analysis.figures` (whose panels the tracking figures reuse),
 these functions only draw: they take a rule base, scenarios, runs or
-metric rows computed elsewhere, use the object API (no ``pyplot``) and
-never show or save. ``zfl-analysis reproduce`` saves them as
-``paper_figures/figNN_*.png`` and ``.svg``.
+metric rows computed elsewhere and never show or save. Figures are
+pyplot-managed (``fig.show()`` works), drawn at print size in the
+publication style (:mod:`zfl_analysis.plotstyle`: 7.16 in wide, fonts of
+at least 7 pt) and accept ``fig=`` to draw into a figure of yours.
+``zfl-analysis reproduce`` saves them as ``paper_figures/figNN_*.png``
+and ``.svg`` (``--format png,pdf,svg``); the figure number is in the file
+name and the folder's index, not in the figure.
 
 ================================  ==========================================
 function                          paper
@@ -17,12 +21,18 @@ function                          paper
 :func:`metric_summary_figure`     Figs. 13-15 — the five metrics per
                                   scenario and controller (noise-free, low,
                                   high; spread over seeds)
+:func:`rivals_tracking_figure`    companion of Figs. 8-12: Z-FL and the
+                                  rivals, paths and D(t) of every scenario
+:func:`rivals_summary_figure`     companion of Figs. 13-15: Z-FL and the
+                                  rivals, IAE_xy and IAE_D, every noise
 ================================  ==========================================
 
-The paper's four controllers (Z-FL, FL, FL-Type 2, FL-PID) come first and
-in full colour; controllers it did not compare (NMPC, Kanayama, pure
-pursuit) are marked "extra": dash-dotted lines in the tracking figures,
-hatched bars on a grey band in the summaries.
+The paper's figures show the paper's four controllers (Z-FL, FL,
+FL-Type 2, FL-PID); ``reproduce`` draws the controllers it did not compare
+(NMPC, Kanayama, pure pursuit) in companion figures against Z-FL
+(``*_rivals``). Where rivals appear they are marked † (their spec's
+``marked_label``): dash-dotted lines in the tracking figures, hatched bars
+on a grey band in the summaries.
 
 >>> import zfl_analysis as zfl
 >>> from zfl_analysis.paper import figures as fp
@@ -33,20 +43,23 @@ hatched bars on a grey band in the summaries.
 from collections import defaultdict
 
 import numpy as np
-from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from .. import figures as _figures
+from .._numbers import format_number
+from ..plotstyle import TWO_COLUMN, new_figure, styled
 from ..metrics import PAPER_METRICS
 from ..noise import NOISE_LEVELS
 from ..scenarios import scenario as make_scenario
-from .catalog import (default_controllers, display_name, is_extra, marked_name,
+from .catalog import (default_controllers, is_extra, marked_name,
                       paper_scenarios, scenario_title,
                       tracking_figure_number)
 from .reproduce.transient import UNITS
 
 __all__ = ["membership_figure", "scenarios_figure", "paper_tracking_figure",
-           "metric_summary_figure", "METRIC_COLORS"]
+           "metric_summary_figure", "rivals_tracking_figure",
+           "rivals_summary_figure", "METRIC_COLORS"]
 
 #: Colours of the five metrics in the paper's summary figures ("IAE_xy
 #: (blue), IAE_D (orange), MAE_xy (yellow), max(D) (purple) and RMSE_D
@@ -77,17 +90,18 @@ def _draw_terms(ax, names, triangles, lo, hi, label_y=1.04):
     for k, (name, (a, b, c)) in enumerate(zip(names, triangles)):
         color = _TERM_COLORS[k % len(_TERM_COLORS)]
         xs, ys = _triangle_polyline(a, b, c)
-        ax.plot(xs, ys, color=color, linewidth=1.4)
+        ax.plot(xs, ys, color=color, linewidth=1.0)
         ax.fill_between(xs, ys, color=color, alpha=0.06, linewidth=0)
         ax.text(b, label_y, name, rotation=90, ha="center", va="bottom",
-                fontsize=7.5, color=color, clip_on=False)
+                fontsize=7, color=color, clip_on=False)
     ax.set_xlim(lo, hi)
     ax.set_ylim(0, 1.0)
     ax.set_ylabel("membership μ")
     ax.grid(True, alpha=0.25)
 
 
-def membership_figure(rule_base=None):
+@styled
+def membership_figure(rule_base=None, fig=None):
     """Fig. 5: membership functions of D, phi_e and the reliability terms.
 
     Parameters
@@ -95,6 +109,8 @@ def membership_figure(rule_base=None):
     rule_base : RuleBase or path, optional
         Default the paper's Table 1 (``data/paper_table1.toml``; the paper
         gives no numbers, docs/method.md §2 lists ours).
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (empty); default 7.16 x 6 in.
 
     Returns
     -------
@@ -110,7 +126,7 @@ def membership_figure(rule_base=None):
 
     rb = rule_base if hasattr(rule_base, "inputs") else load_rule_base(
         rule_base, scales={"omega_max": OMEGA_MAX_PRESETS["rad_s"]})
-    fig = Figure(figsize=(10, 9.2), layout="constrained")
+    fig = new_figure(6.0, TWO_COLUMN, fig)
     axes = fig.subplots(3, 1, height_ratios=(1, 1, 0.9))
     letters = "abc"
     for k, var in enumerate(rb.inputs[:2]):
@@ -124,7 +140,7 @@ def membership_figure(rule_base=None):
         ax.set_xlabel(f"{what} ({unit})")
         ax.set_title(f"({letters[k]}) {what}: {var.n_terms} terms "
                      f"(antecedent reliability {', '.join(sorted(set(var.reliability)))})",
-                     fontsize="medium", loc="left", pad=34)
+                     loc="left", pad=24)
         if var.unit == "deg":
             ax.set_xticks(np.arange(-180, 181, 45))
     ax = axes[2]
@@ -135,7 +151,7 @@ def membership_figure(rule_base=None):
         color = ("#2ca02c", "#1f77b4", "#d62728")[k % 3]
         xs, ys = _triangle_polyline(a, b, c)
         P = float(gmir(np.array([a, b, c])))
-        ax.plot(xs, ys, color=color, linewidth=1.8,
+        ax.plot(xs, ys, color=color, linewidth=1.2,
                 label=f"{full.get(name, name)} = ({a:g}, {b:g}, {c:g}), "
                       f"P = {P:.3f}")
         ax.axvline(P, color=color, linestyle=":", linewidth=1)
@@ -144,22 +160,23 @@ def membership_figure(rule_base=None):
     ax.set_xlabel("probability (dimensionless)")
     ax.set_ylabel("membership μ")
     ax.set_title("(c) reliability terms (dotted: GMIR P, eq. 17)",
-                 fontsize="medium", loc="left")
-    ax.legend(loc="upper left", fontsize="small")
+                 loc="left")
+    ax.legend(loc="upper left")
     ax.grid(True, alpha=0.25)
-    fig.suptitle("Fig. 5 — membership functions of the Z-FL rule base "
+    fig.suptitle("Membership functions of the Z-FL rule base "
                  f"({rb.n_rules} rules; {rb.source.split('/')[-1]})")
     return fig
 
 
 # ------------------------------------------------------------------ Fig. 7
-def _arrow(ax, x, y, dx, dy, color, lw=1.2, scale=12):
+def _arrow(ax, x, y, dx, dy, color, lw=0.9, scale=8):
     ax.annotate("", xy=(x + dx, y + dy), xytext=(x, y),
                 arrowprops=dict(arrowstyle="-|>", color=color, lw=lw,
                                 mutation_scale=scale), zorder=5)
 
 
-def scenarios_figure(scenarios=None, real_robot=False):
+@styled
+def scenarios_figure(scenarios=None, real_robot=False, fig=None):
     """Fig. 7: the reference paths with their start poses.
 
     Parameters
@@ -168,6 +185,8 @@ def scenarios_figure(scenarios=None, real_robot=False):
         Default the paper's five, in its order.
     real_robot : bool
         Draw the Sec. V start heading (0 rad) instead of -pi.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (empty); default 7.16 in wide.
 
     Returns
     -------
@@ -181,12 +200,12 @@ def scenarios_figure(scenarios=None, real_robot=False):
     scs = [make_scenario(s, real_robot=real_robot) for s in scenarios]
     ncols = 3
     nrows = -(-(len(scs) + 1) // ncols)
-    fig = Figure(figsize=(12, 4.2 * nrows), layout="constrained")
+    fig = new_figure(2.45 * nrows, TWO_COLUMN, fig)
     axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
     for k, (ax, sc) in enumerate(zip(axes, scs)):
         t = np.linspace(0, sc.T, 1501)
         x, y = sc.reference(t)
-        ax.plot(x, y, color="#1f77b4", linewidth=1.8)
+        ax.plot(x, y, color="#1f77b4", linewidth=1.2)
         span = max(np.ptp(x), np.ptp(y), 0.5)
         for tk in np.linspace(0, sc.T, 7)[:-1] + sc.T / 12:
             px, py = sc.reference(tk)
@@ -197,15 +216,15 @@ def scenarios_figure(scenarios=None, real_robot=False):
                 _arrow(ax, float(px), float(py), L * vx / sp, L * vy / sp,
                        "#1f77b4")
         ax.plot(*sc.reference(0.0), marker="s", color="#1f77b4",
-                markerfacecolor="white", markersize=8, linestyle="none")
+                markerfacecolor="white", markersize=5, linestyle="none")
         ax.plot(*sc.reference(sc.T), marker="^", color="#1f77b4",
-                markersize=8, linestyle="none")
+                markersize=5, linestyle="none")
         x0, y0, th0 = sc.initial_pose
-        ax.plot([x0], [y0], marker="o", color="black", markersize=7,
+        ax.plot([x0], [y0], marker="o", color="black", markersize=4.5,
                 linestyle="none")
         L = 0.15 * span
         _arrow(ax, x0, y0, L * np.cos(th0), L * np.sin(th0), "black",
-               lw=1.8, scale=16)
+               lw=1.2, scale=10)
         right = x0 > 0.5 * (x.min() + x.max())
         heading = {0.0: "0", -np.pi: "−π", np.pi: "π"}.get(
             float(th0), f"{th0:.2f}")
@@ -213,7 +232,7 @@ def scenarios_figure(scenarios=None, real_robot=False):
                     (x0, y0), xytext=(6 if right else -6, 9),
                     textcoords="offset points",
                     ha="right" if right else "left", va="bottom",
-                    fontsize=8, bbox=dict(boxstyle="round,pad=0.2",
+                    fontsize=7, bbox=dict(boxstyle="round,pad=0.2",
                                           fc="white", ec="none", alpha=0.8))
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x (m)")
@@ -223,12 +242,12 @@ def scenarios_figure(scenarios=None, real_robot=False):
         v_text = (f"v$_r$ = {speed.mean():.2f} m/s"
                   if np.ptp(speed) < 1e-6 else
                   f"v$_r$ {speed.min():.2f}–{speed.max():.2f} m/s")
-        ax.set_title(f"({'abcde'[k] if k < 5 else k}) {_title(sc.name)}: "
-                     f"T = {sc.T:g} s, {v_text}", fontsize="medium")
+        ax.set_title(f"({'abcde'[k] if k < 5 else k}) {_title(sc.name)}\n"
+                     f"T = {sc.T:g} s, {v_text}")
     legend_ax = axes[len(scs)]
     legend_ax.axis("off")
     handles = [
-        legend_ax.plot([], [], color="#1f77b4", lw=1.8,
+        legend_ax.plot([], [], color="#1f77b4", lw=1.2,
                        label="reference path (arrows: direction)")[0],
         legend_ax.plot([], [], marker="s", color="#1f77b4",
                        markerfacecolor="white", linestyle="none",
@@ -237,12 +256,12 @@ def scenarios_figure(scenarios=None, real_robot=False):
                        label="reference at t = T")[0],
         legend_ax.plot([], [], marker="o", color="black", linestyle="none",
                        label="robot start (arrow: heading)")[0]]
-    legend_ax.legend(handles=handles, loc="center", fontsize="medium",
-                     frameon=False)
+    legend_ax.legend(handles=handles, loc="center", frameon=False,
+                     fontsize=8)
     for ax in axes[len(scs) + 1:]:
         ax.axis("off")
     h = scs[0].h
-    fig.suptitle("Fig. 7 — reference scenarios and start poses "
+    fig.suptitle("Reference scenarios and start poses "
                  f"(h = {h:g} s{', real-robot start heading' if real_robot else ''})")
     return fig
 
@@ -252,24 +271,31 @@ def _paper_order(names):
     return default_controllers(dict.fromkeys(names))
 
 
-def paper_tracking_figure(results, title=None, speed="ground"):
+@styled
+def paper_tracking_figure(results, title=None, speed="ground", fig=None):
     """Figs. 8-12: trajectories, X/Y errors and linear velocity.
 
     Parameters
     ----------
     results : sequence of RunResult
-        Runs of one scenario (the paper: noise-free, one per controller).
+        Runs of one scenario (the paper: noise-free, one per controller;
+        ``reproduce`` draws the paper's four, and Z-FL with the rivals in
+        a companion figure).
     title : str, optional
+        Default: the scenario, noise and step (no figure number: that
+        belongs in the caption); ``""`` for none.
     speed : {"ground", "command"}, default "ground"
         Bottom panel: the speed the robot achieved (the paper's "achieved
         linear velocity") or the commanded ``v``.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (empty); default 7.16 in wide.
 
     Returns
     -------
     matplotlib.figure.Figure
         :func:`zfl_analysis.figures.tracking_figure` with the paper's four
-        controllers first, under their paper names, and the others drawn
-        dash-dotted and labelled "extra".
+        controllers first, under their spec's labels, and the others drawn
+        dash-dotted and marked †.
     """
     results = list(results)
     order = _paper_order(r.controller for r in results)
@@ -277,22 +303,16 @@ def paper_tracking_figure(results, title=None, speed="ground"):
     sc = results[0].scenario
     extras = [c for c in order if is_extra(c)]
     if title is None:
-        number = tracking_figure_number(sc.name)
-        n = f"Fig. {number} — " if number else ""
         noises = ", ".join(dict.fromkeys(str(r.noise) for r in results))
-        title = (f"{n}{_title(sc.name)} trajectory tracking (noise {noises}, "
+        title = (f"{_title(sc.name)} trajectory tracking (noise {noises}, "
                  f"h = {sc.h:g} s)")
     fig = _figures.tracking_figure(results, title=title, extras=extras,
-                                   names={c: display_name(c) for c in order},
-                                   speed=speed)
-    fig.axes[-1].set_title("Linear velocity" + (
-        " achieved (speed over ground |Δp|/h)" if speed == "ground"
-        else " commanded"), fontsize="medium")
+                                   names={c: marked_name(c) for c in order},
+                                   speed=speed, fig=fig)
+    if speed == "ground":
+        fig.axes[-1].set_ylabel("speed over ground |Δp|/h (m/s)")
     # Z-FL on top, then the paper's order; the extras underneath.
-    labels = {}
-    for rank, c in enumerate(order):
-        labels[display_name(c)] = rank
-        labels[display_name(c) + " (extra)"] = rank
+    labels = {marked_name(c): rank for rank, c in enumerate(order)}
     for ax in fig.axes:
         for line in ax.get_lines():
             rank = labels.get(line.get_label())
@@ -303,23 +323,160 @@ def paper_tracking_figure(results, title=None, speed="ground"):
 
 # ------------------------------------------------------------- Figs. 13-15
 def _collect(rows, noise, metrics):
+    """``{(scenario, controller, metric): [values]}`` of one noise level,
+    and ``{(scenario, metric): {(controller, seed): value}}``."""
     values = defaultdict(list)
+    by_seed = defaultdict(dict)
     for r in rows:
         if str(r["noise"]) == str(noise) and r["metric"] in metrics:
-            values[r["scenario"], r["controller"], r["metric"]].append(
-                float(r["value"]))
-    return values
+            v = float(r["value"])
+            values[r["scenario"], r["controller"], r["metric"]].append(v)
+            by_seed[r["scenario"], r["metric"]][r["controller"],
+                                                r.get("seed")] = v
+    return values, by_seed
 
 
+#: Legend entry of a metric that is the same for every controller.
+SAME_NOTE = ("= value, no bars: the same for every controller "
+             "(the start error: no information)")
+
+
+def _same_cells(by_seed, controllers):
+    """The (scenario, metric) cells equal for every controller (and seed)."""
+    return {key for key, cell in by_seed.items()
+            if _figures.same_for_every_controller(
+                {k: v for k, v in cell.items() if k[0] in controllers})}
+
+
+def _order(values, controllers, scenarios):
+    if controllers is None:
+        controllers = _paper_order(c for (_, c, _) in values)
+    controllers = [c for c in controllers if any(k[1] == c for k in values)]
+    if scenarios is None:
+        scenarios = list(paper_scenarios()) + sorted(
+            {k[0] for k in values} - set(paper_scenarios()))
+    scenarios = [s for s in scenarios if any(k[0] == s for k in values)]
+    return controllers, scenarios
+
+
+def _positions(controllers):
+    """x of each controller's group: the paper's, a gap, the extras."""
+    paper = [c for c in controllers if not is_extra(c)]
+    extra = [c for c in controllers if is_extra(c)]
+    xpos = {c: float(i) for i, c in enumerate(paper)}
+    xpos.update({c: len(paper) + 0.5 * bool(paper) + i
+                 for i, c in enumerate(extra)})
+    return xpos, paper, extra
+
+
+def _bar_panel(ax, values, same, s, group, controllers, rng, ticks=True):
+    """One scenario's bars of the metrics `group` (one unit), a group of
+    bars per controller; a metric equal for every controller gets its
+    value written instead of bars."""
+    xpos, paper, extra = _positions(controllers)
+    width = 0.8 / len(group)
+    if extra and paper:
+        ax.axvspan(xpos[extra[0]] - 0.5, xpos[extra[-1]] + 0.5, color="0.92",
+                   zorder=0, linewidth=0)
+    # One bar, one error-bar and one dot artist per panel (not per bar):
+    # the same picture, far fewer artists.
+    bar_x, bar_h, bar_c, hatched = [], [], [], []
+    err_x, err_y, err_lo, err_hi, dot_x, dot_y = [], [], [], [], [], []
+    notes = []
+    for k, m in enumerate(group):
+        if (s, m) in same:
+            notes.append((m, np.mean([np.mean(values[s, c, m])
+                                      for c in controllers
+                                      if values.get((s, c, m))])))
+            continue
+        for c in controllers:
+            v = values.get((s, c, m))
+            if not v:
+                continue
+            x = xpos[c] + (k - (len(group) - 1) / 2) * width
+            mean = float(np.mean(v))
+            bar_x.append(x)
+            bar_h.append(mean)
+            bar_c.append(METRIC_COLORS.get(m))
+            hatched.append(is_extra(c) and bool(paper))
+            if len(v) > 1:
+                err_x.append(x)
+                err_y.append(mean)
+                err_lo.append(max(0.0, mean - min(v)))
+                err_hi.append(max(0.0, max(v) - mean))
+                jitter = (rng.random(len(v)) - 0.5) * width * 0.5
+                dot_x += list(x + jitter)
+                dot_y += list(v)
+    bars = ax.bar(bar_x, bar_h, width * 0.95, color=bar_c, linewidth=0,
+                  zorder=2)
+    for patch, extra_bar in zip(bars, hatched):
+        if extra_bar:
+            patch.set_hatch("///")
+            patch.set_edgecolor("white")
+    if err_x:
+        ax.errorbar(err_x, err_y, yerr=[err_lo, err_hi], color="black",
+                    capsize=1.2, linewidth=0.6, linestyle="none", zorder=4)
+        ax.plot(dot_x, dot_y, linestyle="none", marker=".", markersize=1.5,
+                color="black", alpha=0.55, zorder=5)
+    for n, (m, level) in enumerate(notes):
+        ax.text(0.03, 0.97 - 0.1 * n,
+                f"= {METRIC_LABELS.get(m, m)} {format_number(level)} "
+                f"{UNITS.get(m, '')}", transform=ax.transAxes, ha="left",
+                va="top", fontsize=7, color=METRIC_COLORS.get(m), zorder=6,
+                bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none",
+                          alpha=0.8))
+    if ticks:
+        ax.set_xticks([xpos[c] for c in controllers],
+                      [marked_name(c) for c in controllers], rotation=50,
+                      ha="right", rotation_mode="anchor")
+    else:
+        ax.set_xticks([xpos[c] for c in controllers], [])
+    ax.set_xlim(-0.6, max(xpos.values()) + 0.6)
+    ax.set_ylim(bottom=0)
+    ax.grid(True, axis="y", alpha=0.3, zorder=0)
+    ax.set_axisbelow(True)
+
+
+def _bar_legend(fig, metrics, same, extra):
+    handles = [Patch(color=METRIC_COLORS.get(m), label=METRIC_LABELS.get(m, m)
+                     + f" ({UNITS.get(m, '')})") for m in metrics]
+    if same:
+        handles.append(Line2D([], [], linestyle="none", marker="$=$",
+                              color="0.3", label=SAME_NOTE))
+    if extra:
+        handles.append(Patch(facecolor="0.6", hatch="///", edgecolor="white",
+                             label="† not in the paper"))
+    fig.legend(handles=handles, loc="outside lower center",
+               ncol=min(len(handles), 4), frameon=False)
+
+
+def _unit_groups(metrics):
+    groups = [[m for m in metrics if UNITS.get(m) == "m·s"],
+              [m for m in metrics if UNITS.get(m) != "m·s"]]
+    return [g for g in groups if g]
+
+
+def _group_label(group):
+    return (", ".join(METRIC_LABELS.get(m, m) for m in group)
+            + f" ({UNITS.get(group[0], '')})")
+
+
+@styled
 def metric_summary_figure(rows, noise="none", controllers=None,
-                          scenarios=None, metrics=PAPER_METRICS, title=None):
+                          scenarios=None, metrics=PAPER_METRICS, title=None,
+                          fig=None):
     """Figs. 13-15: the paper's five metrics per scenario and controller.
 
     The paper's layout: one panel per scenario, a group of bars per
     controller, one bar per metric in the paper's colours (IAE_xy blue,
     IAE_D orange, MAE_xy yellow, max_D purple, RMSE_D green). Because the
     integral metrics (m·s) are an order of magnitude larger than the
-    others (m), each scenario has two panels, one per unit.
+    others (m), each scenario has two panels, one per unit. A metric that
+    is the same for every controller in every seed of a scenario (MAE_xy
+    and max_D equal the start error in four of the five scenarios: by
+    construction, not by the controllers) gets no bars there, only its
+    value written in the panel ("= MAE_xy 2.1 m"), explained in the
+    legend.
 
     Parameters
     ----------
@@ -327,9 +484,15 @@ def metric_summary_figure(rows, noise="none", controllers=None,
         Long-form metric rows (e.g. ``metrics.csv``).
     noise : {"none", "low", "high"}
     controllers, scenarios : sequence of str, optional
-        Default: those in `rows`, the paper's controllers first.
+        Default: those in `rows`, the paper's controllers first
+        (``reproduce`` draws the paper's four; the rivals are in
+        :func:`rivals_summary_figure`).
     metrics : sequence of str
     title : str, optional
+        Default: the noise level and what bars and whiskers are (no
+        figure number: that belongs in the caption); ``""`` for none.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (empty); default 7.16 in wide.
 
     Returns
     -------
@@ -344,103 +507,177 @@ def metric_summary_figure(rows, noise="none", controllers=None,
         If no row has noise level `noise`.
     """
     rows = list(rows)
-    values = _collect(rows, noise, set(metrics))
+    values, by_seed = _collect(rows, noise, set(metrics))
     if not values:
         raise ValueError(f"no metric rows with noise {noise!r}")
-    if controllers is None:
-        controllers = _paper_order(c for (_, c, _) in values)
-    controllers = [c for c in controllers
-                   if any(k[1] == c for k in values)]
-    if scenarios is None:
-        scenarios = [s for s in paper_scenarios() + tuple(
-            sorted({k[0] for k in values} - set(paper_scenarios())))
-            if any(k[0] == s for k in values)]
-    scenarios = [s for s in scenarios if any(k[0] == s for k in values)]
-    groups = [[m for m in metrics if UNITS.get(m) == "m·s"],
-              [m for m in metrics if UNITS.get(m) != "m·s"]]
-    groups = [g for g in groups if g]
+    controllers, scenarios = _order(values, controllers, scenarios)
+    same = _same_cells(by_seed, controllers)
+    groups = _unit_groups(metrics)
     n_seeds = max(len(v) for v in values.values())
-    paper = [c for c in controllers if not is_extra(c)]
-    extra = [c for c in controllers if is_extra(c)]
-    # x positions: paper controllers, a gap, the extras
-    xpos = {c: float(i) for i, c in enumerate(paper)}
-    xpos.update({c: len(paper) + 0.5 + i for i, c in enumerate(extra)})
-    fig = Figure(figsize=(3.3 * len(scenarios) + 1.0, 7.4),
-                 layout="constrained")
+    fig = new_figure(1.75 * len(groups) + 1.25, TWO_COLUMN, fig)
     axes = fig.subplots(len(groups), len(scenarios), squeeze=False)
     rng = np.random.default_rng(0)
     for j, s in enumerate(scenarios):
         for i, group in enumerate(groups):
             ax = axes[i, j]
-            width = 0.8 / len(group)
-            if extra:
-                lo = xpos[extra[0]] - 0.5
-                hi = xpos[extra[-1]] + 0.5
-                ax.axvspan(lo, hi, color="0.92", zorder=0, linewidth=0)
-            # One bar, one error-bar and one dot artist per panel and
-            # metric (not per bar): the same picture, far fewer artists.
-            bar_x, bar_h, bar_c, hatched = [], [], [], []
-            err_x, err_y, err_lo, err_hi, dot_x, dot_y = [], [], [], [], [], []
-            for k, m in enumerate(group):
-                for c in controllers:
-                    v = values.get((s, c, m))
-                    if not v:
-                        continue
-                    x = xpos[c] + (k - (len(group) - 1) / 2) * width
-                    mean = float(np.mean(v))
-                    bar_x.append(x)
-                    bar_h.append(mean)
-                    bar_c.append(METRIC_COLORS.get(m))
-                    hatched.append(is_extra(c))
-                    if len(v) > 1:
-                        err_x.append(x)
-                        err_y.append(mean)
-                        err_lo.append(max(0.0, mean - min(v)))
-                        err_hi.append(max(0.0, max(v) - mean))
-                        jitter = (rng.random(len(v)) - 0.5) * width * 0.5
-                        dot_x += list(x + jitter)
-                        dot_y += list(v)
-            bars = ax.bar(bar_x, bar_h, width * 0.95, color=bar_c,
-                          linewidth=0, zorder=2)
-            for patch, extra_bar in zip(bars, hatched):
-                if extra_bar:
-                    patch.set_hatch("///")
-                    patch.set_edgecolor("white")
-            if err_x:
-                ax.errorbar(err_x, err_y, yerr=[err_lo, err_hi],
-                            color="black", capsize=2, linewidth=0.9,
-                            linestyle="none", zorder=4)
-                ax.plot(dot_x, dot_y, linestyle="none", marker=".",
-                        markersize=2.2, color="black", alpha=0.55, zorder=5)
-            ax.set_xticks([xpos[c] for c in controllers],
-                          [marked_name(c)
-                           for c in controllers],
-                          rotation=55, ha="right", fontsize=8,
-                          rotation_mode="anchor")
-            ax.set_xlim(-0.6, max(xpos.values()) + 0.6)
-            ax.grid(True, axis="y", alpha=0.3, zorder=0)
-            ax.set_axisbelow(True)
-            unit = UNITS.get(group[0], "")
+            _bar_panel(ax, values, same, s, group, controllers, rng,
+                       ticks=i == len(groups) - 1)
             if j == 0:
-                ax.set_ylabel(", ".join(METRIC_LABELS.get(m, m)
-                                        for m in group) + f" ({unit})")
+                ax.set_ylabel(_group_label(group))
             if i == 0:
-                ax.set_title(_title(s), fontsize="medium")
-    handles = [Patch(color=METRIC_COLORS.get(m), label=METRIC_LABELS.get(m, m)
-                     + f" ({UNITS.get(m, '')})") for m in metrics]
-    if extra:
-        handles.append(Patch(facecolor="0.6", hatch="///", edgecolor="white",
-                             label="† extra: not in the paper"))
-    fig.legend(handles=handles, loc="outside lower center",
-               ncol=len(handles), fontsize="small", frameon=False)
+                ax.set_title(_title(s))
+    _bar_legend(fig, metrics, {k for k in same if k[0] in scenarios},
+                any(is_extra(c) for c in controllers)
+                and not all(is_extra(c) for c in controllers))
     if title is None:
-        number = {"none": 13, "low": 14, "high": 15}.get(str(noise))
         delta = NOISE_LEVELS.get(str(noise))
-        spread = (f"\nbars: mean over {n_seeds} seeds, whiskers: min–max, "
+        spread = (f"; bars: mean over {n_seeds} seeds, whiskers: min–max, "
                   "dots: the seeds" if n_seeds > 1
-                  else "\none deterministic run per controller")
-        title = ((f"Fig. {number} — " if number else "")
-                 + f"tracking metrics, {_NOISE_TITLES.get(noise, noise)}"
+                  else "; one deterministic run per controller")
+        title = (f"Tracking metrics, {_NOISE_TITLES.get(noise, noise)}"
                  + (f" (δ = {delta:g} rad/s)" if delta else "") + spread)
-    fig.suptitle(title)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+#: The metrics of the rivals' companion of Figs. 13-15.
+RIVAL_METRICS = ("IAE_xy", "IAE_D")
+
+
+@styled
+def rivals_summary_figure(rows, controllers=None, scenarios=None,
+                          metrics=RIVAL_METRICS, title=None, fig=None):
+    """Companion of Figs. 13-15: Z-FL against the rivals, every noise level.
+
+    One row per noise level, one panel per scenario, the bars of
+    :func:`metric_summary_figure` (mean over seeds, whiskers min-max,
+    dots the seeds) for metrics of one unit (default the integral ones,
+    IAE_xy and IAE_D, m·s).
+
+    Parameters
+    ----------
+    rows : iterable of mapping
+        Long-form metric rows of every noise level.
+    controllers, scenarios : sequence of str, optional
+        Default: those in `rows` (``reproduce``: Z-FL and the rivals).
+    metrics : sequence of str, default ("IAE_xy", "IAE_D")
+        Metrics of one unit.
+    title : str, optional
+        ``""`` for none.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (empty); default 7.16 in wide.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If no row has one of `metrics`, or `metrics` mix units.
+    """
+    rows = list(rows)
+    metrics = list(metrics)
+    if len({UNITS.get(m) for m in metrics}) != 1:
+        raise ValueError(f"metrics {metrics} mix units "
+                         f"{sorted({str(UNITS.get(m)) for m in metrics})}: "
+                         "one panel has one axis")
+    levels = [(n, _collect(rows, n, set(metrics))) for n in NOISE_LEVELS]
+    levels = [(n, v) for n, v in levels if v[0]]
+    if not levels:
+        raise ValueError(f"no metric rows with metrics {metrics}")
+    everything = {k: v for _, (vals, _) in levels for k, v in vals.items()}
+    controllers, scenarios = _order(everything, controllers, scenarios)
+    fig = new_figure(1.35 * len(levels) + 1.05, TWO_COLUMN, fig)
+    axes = fig.subplots(len(levels), len(scenarios), squeeze=False)
+    rng = np.random.default_rng(0)
+    same_any = set()
+    for i, (noise, (values, by_seed)) in enumerate(levels):
+        same = _same_cells(by_seed, controllers)
+        same_any |= same
+        for j, s in enumerate(scenarios):
+            ax = axes[i, j]
+            _bar_panel(ax, values, same, s, metrics, controllers, rng,
+                       ticks=i == len(levels) - 1)
+            if j == 0:
+                ax.set_ylabel(f"{_NOISE_TITLES.get(noise, noise)}\n"
+                              + _group_label(metrics))
+            if i == 0:
+                ax.set_title(_title(s))
+    _bar_legend(fig, metrics, same_any,
+                any(is_extra(c) for c in controllers)
+                and not all(is_extra(c) for c in controllers))
+    if title is None:
+        title = ("Z-FL against the controllers the paper did not compare (†)"
+                 "; bars: mean over the seeds, whiskers: min–max")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+@styled
+def rivals_tracking_figure(results, title=None, fig=None):
+    """Companion of Figs. 8-12: Z-FL and the rivals on every scenario.
+
+    Parameters
+    ----------
+    results : sequence of RunResult
+        Runs of several scenarios (``reproduce``: noise-free, Z-FL and the
+        rivals).
+    title : str, optional
+        ``""`` for none.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (empty); default 7.16 in wide.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Top row: the paths of each scenario
+        (:func:`zfl_analysis.figures.plot_trajectories`); bottom row: the
+        distance to the reference D(t), log scale. One legend below.
+    """
+    results = list(results)
+    if not results:
+        raise ValueError("need at least one RunResult to plot")
+    by = defaultdict(list)
+    for r in results:
+        by[r.scenario.name].append(r)
+    scenarios = [s for s in paper_scenarios() if s in by] + sorted(
+        set(by) - set(paper_scenarios()))
+    order = _paper_order(r.controller for r in results)
+    extras = [c for c in order if is_extra(c)]
+    names = {c: marked_name(c) for c in order}
+    fig = new_figure(3.5, TWO_COLUMN, fig)
+    axes = fig.subplots(2, len(scenarios), squeeze=False,
+                        height_ratios=(1.35, 1))
+    for j, s in enumerate(scenarios):
+        runs = sorted(by[s], key=lambda r: order.index(r.controller))
+        _figures.plot_trajectories(runs, ax=axes[0, j], legend=False,
+                                   extras=extras, names=names)
+        axes[0, j].set_title(_title(s))
+        axes[0, j].set_xlabel("x (m)", labelpad=1)
+        if j:
+            axes[0, j].set_ylabel("")
+        ax = axes[1, j]
+        for r in runs:
+            ls = "-." if r.controller in extras else "-"
+            ax.plot(r.response.time, np.maximum(r.signal("D"), 1e-4),
+                    color=_figures.controller_color(r.controller),
+                    linestyle=ls, linewidth=0.9)
+        ax.set_yscale("log")
+        ax.set_xlim(0, runs[0].scenario.T)
+        ax.set_xlabel("t (s)", labelpad=1)
+        ax.grid(True, alpha=0.3)
+        if j == 0:
+            ax.set_ylabel("D (m), floor 10$^{-4}$")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center",
+               ncol=min(len(labels), 5), frameon=False)
+    if title is None:
+        noises = ", ".join(dict.fromkeys(str(r.noise) for r in results))
+        title = ("Z-FL against the controllers the paper did not compare (†)"
+                 f": noise {noises}, h = {results[0].scenario.h:g} s")
+    if title:
+        fig.suptitle(title)
     return fig

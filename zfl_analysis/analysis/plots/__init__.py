@@ -4,8 +4,10 @@ Every function only draws what :mod:`~zfl_analysis.analysis.surfaces` and
 :mod:`~zfl_analysis.analysis.describing` computed. Axes-level functions
 take ``ax=`` (a new figure is made when it is omitted) and return the
 matplotlib :class:`~matplotlib.figure.Figure`; the ``*_figure`` functions
-lay out several panels. Figures are built with the object API (no
-``pyplot``), so they work headless.
+lay out several panels and take ``fig=``. New figures are pyplot-managed
+(``fig.show()`` works) and drawn in the publication style
+(:mod:`zfl_analysis.plotstyle`: IEEE column widths, fonts of at least
+7 pt).
 
 >>> import zfl_analysis as zfl
 >>> from zfl_analysis.analysis import plots

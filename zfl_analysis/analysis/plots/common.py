@@ -1,5 +1,5 @@
 """Labels and axes shared by the analysis figures."""
-from matplotlib.figure import Figure
+from ...plotstyle import ONE_COLUMN, new_figure
 
 from ..surfaces import OUTPUT_UNITS
 
@@ -18,8 +18,8 @@ def output_label(output, difference=False):
                                                       else "")
 
 
-def _new_axes(ax, projection=None, size=(6.4, 4.4)):
+def _new_axes(ax, projection=None, size=(ONE_COLUMN, 2.8)):
+    """`ax`, or the axes of a new pyplot-managed figure (3.5 in wide)."""
     if ax is not None:
         return ax
-    fig = Figure(figsize=size, layout="constrained")
-    return fig.add_subplot(projection=projection)
+    return new_figure(size[1], size[0]).add_subplot(projection=projection)

@@ -3,8 +3,8 @@ import math
 
 import control as ct
 import numpy as np
-from matplotlib.figure import Figure
 
+from ...plotstyle import TWO_COLUMN, new_figure, styled
 from ..describing import HeadingLoopAnalysis
 from .common import _new_axes
 
@@ -42,6 +42,7 @@ def _branch_style(pred, branch):
     return _BRANCH_STYLE.get(branch.pattern, ("C1", "-"))
 
 
+@styled
 def plot_nyquist_df(analysis, ax=None, zoom=3.0):
     """Nyquist curve of the heading loop and the ``-1/N(A)`` loci.
 
@@ -95,16 +96,14 @@ def plot_nyquist_df(analysis, ax=None, zoom=3.0):
                      + f": A = {math.degrees(c.amplitude):.3g}°, "
                      f"T = {c.period:.3g} s")
     text = "\n".join(lines) or "no intersection:\nno limit cycle predicted"
-    ax.annotate(text, (0.03, 0.97), xycoords="axes fraction", va="top",
-                fontsize="x-small", bbox=dict(boxstyle="round", fc="white",
+    ax.annotate(text, (0.03, 0.97), xycoords="axes fraction", va="top", bbox=dict(boxstyle="round", fc="white",
                                               alpha=0.85, lw=0.5))
     ax.set_xlim(-zoom, 0.5 * zoom)
     ax.set_ylim(-0.75 * zoom, 0.75 * zoom)
     ax.set_xlabel("Re H(jω) / g")
     ax.set_ylabel("Im H(jω) / g")
-    ax.set_title(f"Nyquist of H and −1/N(A), g = {pred.gain:.3g} s",
-                 fontsize="medium")
-    ax.legend(handles=handles, fontsize="x-small", loc="lower left")
+    ax.set_title(f"Nyquist of H and −1/N(A), g = {pred.gain:.3g} s")
+    ax.legend(handles=handles, loc="lower left")
     return ax.figure
 
 
@@ -117,6 +116,7 @@ def _n_at(pred, cycle):
     raise ValueError(f"no branch for pattern {cycle.pattern!r}")
 
 
+@styled
 def plot_describing_gain(analysis, ax=None):
     """Loop gain ``g N(A)`` of every branch against the critical value 1.
 
@@ -171,11 +171,12 @@ def plot_describing_gain(analysis, ax=None):
     else:
         ax.set_ylim(0, top * 1.15)
     ax.grid(True, alpha=0.3, which="both")
-    ax.legend(fontsize="x-small")
-    ax.set_title("Describing function vs critical gain", fontsize="medium")
+    ax.legend()
+    ax.set_title("Describing function vs critical gain")
     return ax.figure
 
 
+@styled
 def plot_heading_simulation(analysis, ax=None, periods=6):
     """The simulated heading loop from every distinct outcome's start.
 
@@ -246,8 +247,8 @@ def plot_heading_simulation(analysis, ax=None, periods=6):
     ax.set_xlabel(f"t (s), last {n_show} samples (h = {h:g} s)")
     ax.set_ylabel("\u03c6_e (deg)")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="x-small", loc="upper right")
-    ax.set_title("Sampled heading loop, simulated", fontsize="medium")
+    ax.legend(loc="upper right")
+    ax.set_title("Sampled heading loop, simulated")
     return ax.figure
 
 
@@ -267,9 +268,8 @@ def _plot_transients(analysis, ax, n_show=40):
     ax.set_ylabel("\u03c6_e (deg)")
     ax.set_yscale("symlog", linthresh=1.0)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="x-small", loc="upper right")
-    ax.set_title("Sampled heading loop, simulated: every start settles",
-                 fontsize="medium")
+    ax.legend(loc="upper right")
+    ax.set_title("Sampled heading loop, simulated: every start settles")
     return ax.figure
 
 
@@ -279,6 +279,7 @@ def wrap_display(phi):
     return phi - 2 * math.pi * np.round(phi[0] / (2 * math.pi))
 
 
+@styled
 def describing_function_figure(analyses, fig=None, title=None):
     """One row per analysis: Nyquist/DF plot, N(A) and the simulation.
 
@@ -298,15 +299,14 @@ def describing_function_figure(analyses, fig=None, title=None):
     if not analyses:
         raise ValueError("need at least one analysis to plot")
     if fig is None:
-        fig = Figure(figsize=(16, 4.3 * len(analyses)), layout="constrained")
+        fig = new_figure(2.5 * len(analyses) + 0.4, TWO_COLUMN)
     axes = fig.subplots(len(analyses), 3, squeeze=False)
     for row, an in zip(axes, analyses):
         plot_nyquist_df(an, ax=row[0])
         plot_describing_gain(an, ax=row[1])
         plot_heading_simulation(an, ax=row[2])
         row[0].set_title(f"{an.nonlinearity.name}\nNyquist of H and "
-                         f"\u22121/N(A), g = {an.prediction.gain:.3g} s",
-                         fontsize="medium")
+                         f"\u22121/N(A), g = {an.prediction.gain:.3g} s")
     if title is None:
         lp = analyses[0].loop
         title = (f"Heading loop, h = {lp.h:g} s, computation delay "

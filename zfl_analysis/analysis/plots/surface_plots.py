@@ -1,8 +1,8 @@
 """Figures of control surfaces: 3-D views, heat maps, slices, differences."""
 import numpy as np
 from matplotlib.colors import TwoSlopeNorm
-from matplotlib.figure import Figure
 
+from ...plotstyle import TWO_COLUMN, new_figure, styled
 from ..surfaces import as_fuzzy_map
 from .common import (_D_LABEL, _PHI_LABEL, _SYMBOLS, _new_axes,
                      output_label)
@@ -23,6 +23,7 @@ def _norm_cmap(surface, cmap):
     return None, cmap or "viridis"
 
 
+@styled
 def plot_surface_3d(surface, ax=None, cmap=None, title=True):
     """A control surface as a 3-D surface over (phi_e [deg], D [m]).
 
@@ -43,18 +44,17 @@ def plot_surface_3d(surface, ax=None, cmap=None, title=True):
     norm, cmap = _norm_cmap(surface, cmap)
     ax.plot_surface(P, Dg, surface.values, cmap=cmap, norm=norm,
                     rstride=1, cstride=2, linewidth=0, antialiased=True)
-    ax.set_xlabel(_PHI_LABEL, fontsize="small")
-    ax.set_ylabel(_D_LABEL, fontsize="small")
+    ax.set_xlabel(_PHI_LABEL)
+    ax.set_ylabel(_D_LABEL)
     ax.set_zlabel(output_label(surface.output,
-                               surface.kind == "difference"),
-                  fontsize="small")
+                               surface.kind == "difference"))
     ax.view_init(elev=28, azim=-60)
     if title:
-        ax.set_title(title if isinstance(title, str) else _title(surface),
-                     fontsize="medium")
+        ax.set_title(title if isinstance(title, str) else _title(surface))
     return ax.figure
 
 
+@styled
 def plot_surface_heatmap(surface, ax=None, contours=True, levels=None,
                          cmap=None, colorbar=True, title=True,
                          D_scale="sqrt"):
@@ -99,7 +99,7 @@ def plot_surface_heatmap(surface, ax=None, contours=True, levels=None,
                 levels = lo + (np.arange(12) + 0.5) * (hi - lo) / 12
         cs = ax.contour(surface.phi_e_deg, surface.D, surface.values,
                         levels=levels, colors="k", linewidths=0.6)
-        ax.clabel(cs, fontsize=6, fmt="%.3g")
+        ax.clabel(cs, fontsize=7, fmt="%.3g")
     if D_scale == "sqrt":
         ax.set_yscale("function", functions=(
             lambda d: np.sqrt(np.maximum(d, 0)), lambda r: r ** 2))
@@ -113,11 +113,11 @@ def plot_surface_heatmap(surface, ax=None, contours=True, levels=None,
         ax.figure.colorbar(mesh, ax=ax, label=output_label(
             surface.output, surface.kind == "difference"))
     if title:
-        ax.set_title(title if isinstance(title, str) else _title(surface),
-                     fontsize="medium")
+        ax.set_title(title if isinstance(title, str) else _title(surface))
     return ax.figure
 
 
+@styled
 def plot_slices(maps, D=(0.1, 0.15), output="omega", phi_e_deg=(-25, 25),
                 ax=None, n=1001, **map_options):
     """Slices ``output(phi_e)`` of one or more maps at fixed distances.
@@ -167,10 +167,11 @@ def plot_slices(maps, D=(0.1, 0.15), output="omega", phi_e_deg=(-25, 25),
     ax.set_ylabel(output_label(output))
     ax.set_xlim(*phi_e_deg)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
+    ax.legend()
     return ax.figure
 
 
+@styled
 def surface_figure(surface, vs=None, fig=None):
     """3-D view and heat map of a surface; with `vs`, also its difference.
 
@@ -190,7 +191,7 @@ def surface_figure(surface, vs=None, fig=None):
 
     rows = 1 if vs is None else 2
     if fig is None:
-        fig = Figure(figsize=(12, 4.6 * rows), layout="constrained")
+        fig = new_figure(3.0 * rows + 0.3, TWO_COLUMN)
     ax3 = fig.add_subplot(rows, 2, 1, projection="3d")
     plot_surface_3d(surface, ax=ax3)
     plot_surface_heatmap(surface, ax=fig.add_subplot(rows, 2, 2))
@@ -204,6 +205,7 @@ def surface_figure(surface, vs=None, fig=None):
     return fig
 
 
+@styled
 def reliability_figure(effect, fig=None):
     """Base, modified and difference heat maps of a reliability change.
 
@@ -217,7 +219,7 @@ def reliability_figure(effect, fig=None):
     matplotlib.figure.Figure
     """
     if fig is None:
-        fig = Figure(figsize=(15, 4.4), layout="constrained")
+        fig = new_figure(2.6, TWO_COLUMN)
     axes = fig.subplots(1, 3)
     lo = min(effect.base.values.min(), effect.modified.values.min())
     hi = max(effect.base.values.max(), effect.modified.values.max())

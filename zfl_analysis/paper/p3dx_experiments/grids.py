@@ -16,8 +16,8 @@ from ..reproduce.figure_files import save_figure
 from ..._numbers import format_value
 from ..catalog import table_digits
 from .poses import pose_offset
-from .report import (comparison_figure, comparison_md, sensitivity_md,
-                     _tracking)
+from .report import (comparison_figure, comparison_md, sec_v_summary_figure,
+                     sensitivity_md, _tracking)
 from .settings import (COMPARISON_METRICS, CONFIDENCE, CONFIGURATIONS,
                        CSV_HEADER, POSE_BOX, PREFIX, SENSITIVITY_VARIANTS,
                        sensitivity_seeds)
@@ -36,7 +36,14 @@ def _rows(metrics, scenario, controller, noise, seed):
 
 
 def _save(fig, path):
-    return save_figure(fig, Path(path).parent, Path(path).stem, ("png",))[0]
+    """Save `fig` as the PNG `path` and close it; the path."""
+    import matplotlib.pyplot as plt
+
+    try:
+        return save_figure(fig, Path(path).parent, Path(path).stem,
+                           ("png",))[0]
+    finally:
+        plt.close(fig)
 
 
 def _write_csv(path, rows, header):
@@ -84,8 +91,6 @@ def _written(value, controller):
 
 def sec_v_files(out, results, seeds):
     """Files of the Sec. V grid; `results` in task order. ``(rows, files)``."""
-    from ...figures import metrics_bar_figure
-
     rows, clean = [], defaultdict(list)
     for r in results:
         t = r.task
@@ -102,17 +107,11 @@ def sec_v_files(out, results, seeds):
             "h = 1 s, start heading 0, omega_max = 6 rpm; seed 0: the "
             "paper's start pose)"), _speed_limit()),
             out / f"{PREFIX}fig_tracking_{s}.png"))
+    written = [{**r, "value": _written(r["value"], r["controller"])}
+               for r in rows]
     for noise in NOISE_LEVELS:
-        files.append(_save(metrics_bar_figure(
-            [{**r, "value": _written(r["value"], r["controller"])}
-             for r in rows], noise=noise, spread="ci", title=(
-                f"MuJoCo Pioneer 3DX, Sec. V settings (h = 1 s, omega_max "
-                f"= 6 rpm): tracking metrics, noise {noise}"
-                + (f"\nmean and 95 % CI (t) over {seeds} seeds (start pose "
-                   "in the box" + ("" if noise == "none" else
-                                   "; wheel noise") + ")"
-                   if seeds > 1 else ""))),
-            out / f"{PREFIX}fig_summary_{noise}.png"))
+        files.append(_save(sec_v_summary_figure(written, noise, seeds),
+                           out / f"{PREFIX}fig_summary_{noise}.png"))
     return rows, files
 
 

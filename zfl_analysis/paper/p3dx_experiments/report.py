@@ -13,24 +13,50 @@ def _tracking(results, title, speed_limit):
     h = 1 s) would flatten everyone else's; the wheel clip caps the real
     speed at ``speed_limit`` (m/s) anyway.
     """
-    from ...figures import tracking_figure
+    from ...figures import controller_label, tracking_figure
+    from ...plotstyle import publication_style
 
     fig = tracking_figure(results, title=title)
     ax_v = fig.axes[3]
     v = np.concatenate([r.signal("v") for r in results])
     cap = 1.08 * speed_limit
     off = np.abs(v) > cap
-    if off.any():
-        ax_v.set_ylim(max(v.min(), -cap) - 0.05, min(v.max(), cap) + 0.05)
-        names = sorted({r.controller for r in results
-                        if np.any(np.abs(r.signal("v")) > cap)})
-        ax_v.set_title(f"Linear velocity command (axis cut at ±{cap:.2f} "
-                       f"m/s; larger commands from {', '.join(names)}; the "
-                       f"wheels reach at most {speed_limit:.2f} m/s)",
-                       fontsize="medium")
-    else:
-        ax_v.set_title("Linear velocity command", fontsize="medium")
+    with publication_style():
+        if off.any():
+            ax_v.set_ylim(max(v.min(), -cap) - 0.05,
+                          min(v.max(), cap) + 0.05)
+            names = sorted({controller_label(r.controller) for r in results
+                            if np.any(np.abs(r.signal("v")) > cap)})
+            ax_v.set_title(f"axis cut at ±{cap:.2f} m/s (wheels: "
+                           f"{speed_limit:.2f} m/s); beyond: "
+                           f"{', '.join(names)}", loc="left")
+        ax_v.set_ylabel("v command (m/s)")
     return fig
+
+
+def sec_v_summary_figure(rows, noise, seeds):
+    """The Sec. V metric bars of one noise level (``p3dx_fig_summary_*``).
+
+    Parameters
+    ----------
+    rows : iterable of mapping
+        ``p3dx_metrics.csv`` rows (values as written).
+    noise : str
+    seeds : int
+        Seeds per cell (in the title).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from ...figures import metrics_bar_figure
+
+    return metrics_bar_figure(rows, noise=noise, spread="ci", title=(
+        f"MuJoCo Pioneer 3DX, Sec. V settings (h = 1 s, omega_max = 6 rpm)"
+        f": tracking metrics, noise {noise}"
+        + (f"\nmean and 95 % CI (t) over {seeds} seeds (start pose in the "
+           "box" + ("" if noise == "none" else "; wheel noise") + ")"
+           if seeds > 1 else "")))
 
 
 def kendall_tau(a, b):
@@ -210,42 +236,68 @@ def sensitivity_md(table, controllers, scenarios, seeds):
     return "\n".join(lines)
 
 
-def comparison_figure(summary, controllers, scenarios, seeds):
+def comparison_figure(summary, controllers, scenarios, seeds, fig=None):
     """Mean noise-free IAE_D at h = 0.05 s per controller, both plants, with
     the confidence intervals as error bars (on the log axis a lower bound
-    under a tenth of the mean, or negative, is drawn at a tenth)."""
-    from matplotlib.figure import Figure
+    under a tenth of the mean, or negative, is drawn at a tenth).
+
+    Parameters
+    ----------
+    summary : list of mapping
+        ``p3dx_summary.csv`` rows (``configuration, plant, scenario,
+        controller, noise, metric, mean, ci_low, ci_high``; numbers or
+        their text).
+    controllers, scenarios : sequence of str
+    seeds : int
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (empty); default 7.16 in wide.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Pyplot-managed, in the publication style; controllers by their
+        display names (rivals marked †).
+    """
     from matplotlib.patches import Patch
 
-    from ...figures import controller_color
+    from ...figures import controller_color, controller_label
+    from ...plotstyle import TWO_COLUMN, new_figure, publication_style
+    from ..catalog import scenario_title
 
     index = _index(summary)
     config = CONFIGURATIONS[0][0]
-    fig = Figure(figsize=(11, 4.8), layout="constrained")
-    axes = fig.subplots(1, len(scenarios), sharey=True, squeeze=False)[0]
-    pos = np.arange(len(controllers))
-    for ax, s in zip(axes, scenarios):
-        for k, c in enumerate(controllers):
-            color = controller_color(c, controllers)
-            for dx, plant, style in ((-0.2, "unicycle", {
-                    "alpha": 0.35, "hatch": "//", "edgecolor": color}),
-                    (0.2, "p3dx", {})):
-                r = index[config, plant, s, c, "none", "IAE_D"]
-                err = [[r["mean"] - max(r["ci_low"], 0.1 * r["mean"])],
-                       [r["ci_high"] - r["mean"]]]
-                ax.bar(k + dx, r["mean"], 0.4, color=color, yerr=err,
-                       capsize=2, error_kw={"elinewidth": 0.8}, **style)
-        ax.set_xticks(pos, controllers, rotation=60, fontsize="small")
-        ax.set_title(s, fontsize="medium")
-        ax.set_yscale("log")
-        ax.grid(True, axis="y", which="both", alpha=0.3)
-    axes[0].set_ylabel("IAE_D (m·s), log scale")
-    fig.legend(handles=[Patch(facecolor="0.6", alpha=0.35, hatch="//",
-                              edgecolor="0.4", label="kinematic unicycle"),
-                        Patch(facecolor="0.4", label="MuJoCo Pioneer 3DX")],
-               loc="outside lower center", ncol=2, frameon=False)
-    fig.suptitle("Kinematic vs physics plant, h = 0.05 s, noise none: mean "
-                 f"IAE_D over {seeds} start poses, 95 % CI (t) as error bars\n"
-                 "(log scale: a lower bound under a tenth of the mean is "
-                 "drawn at a tenth of the mean)", fontsize="medium")
+    with publication_style():
+        fig = new_figure(3.2, TWO_COLUMN, fig)
+        axes = fig.subplots(1, len(scenarios), sharey=True,
+                            squeeze=False)[0]
+        pos = np.arange(len(controllers))
+        for ax, s in zip(axes, scenarios):
+            for k, c in enumerate(controllers):
+                color = controller_color(c, controllers)
+                for dx, plant, style in ((-0.2, "unicycle", {
+                        "alpha": 0.35, "hatch": "//", "edgecolor": color}),
+                        (0.2, "p3dx", {})):
+                    r = index[config, plant, s, c, "none", "IAE_D"]
+                    mean, lo, hi = (float(r[k]) for k in (
+                        "mean", "ci_low", "ci_high"))
+                    err = [[mean - max(lo, 0.1 * mean)], [hi - mean]]
+                    ax.bar(k + dx, mean, 0.4, color=color, yerr=err,
+                           capsize=1.5, error_kw={"elinewidth": 0.6},
+                           linewidth=0.5, **style)
+            ax.set_xticks(pos, [controller_label(c) for c in controllers],
+                          rotation=60, ha="right", rotation_mode="anchor")
+            ax.set_title(scenario_title(s))
+            ax.set_yscale("log")
+            ax.grid(True, axis="y", which="both", alpha=0.3)
+        axes[0].set_ylabel("IAE_D (m·s), log scale")
+        fig.legend(handles=[Patch(facecolor="0.6", alpha=0.35, hatch="//",
+                                  edgecolor="0.4",
+                                  label="kinematic unicycle"),
+                            Patch(facecolor="0.4",
+                                  label="MuJoCo Pioneer 3DX")],
+                   loc="outside lower center", ncol=2, frameon=False)
+        fig.suptitle("Kinematic vs physics plant, h = 0.05 s, noise none: "
+                     f"mean IAE_D over {seeds} start poses, 95 % CI (t)\n"
+                     "(log scale: a lower bound under a tenth of the mean "
+                     "is drawn at a tenth)")
     return fig

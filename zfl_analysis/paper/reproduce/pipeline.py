@@ -12,7 +12,8 @@ from ..catalog import (default_controllers, default_scenarios, is_extra,
                        marked_name, scenario_title, table_digits,
                        tracking_figure_number)
 from .ablation import write_ablation_md
-from .figure_files import FIGURE_FORMATS, draw_figures, tracking_stem
+from .figure_files import (FIGURE_FORMATS, RIVAL_STEMS, draw_figures,
+                           tracking_stem)
 from .chunks import MAX_RUNS, run_grid_chunked
 from .execution import grid_on_executor
 from .grid import CONFIGS, QUICK, build_tasks
@@ -285,18 +286,34 @@ def _write_index(out, files, controllers, scenarios, seeds, configs, quick,
                                  "bound",
         "fig05_membership_functions": "Fig. 5: MFs of D, φ_e, reliability",
         "fig07_scenarios": "Fig. 7: the five references and start poses",
-        "fig13_metrics_noise_free": "Fig. 13: metrics, noise-free",
-        "fig14_metrics_low_noise": "Fig. 14: metrics, low noise",
-        "fig15_metrics_high_noise": "Fig. 15: metrics, high noise",
+        "fig13_metrics_noise_free": "Fig. 13: metrics, noise-free, the "
+                                    "paper's four controllers",
+        "fig14_metrics_low_noise": "Fig. 14: metrics, low noise, the "
+                                   "paper's four controllers",
+        "fig15_metrics_high_noise": "Fig. 15: metrics, high noise, the "
+                                    "paper's four controllers",
+        RIVAL_STEMS["tracking"]: "companion of Figs. 8-12: Z-FL and the "
+                                 "controllers the paper did not compare (†), "
+                                 "paths and D(t), noise-free",
+        RIVAL_STEMS["summary"]: "companion of Figs. 13-15: Z-FL and the "
+                                "rivals (†), IAE_xy and IAE_D, every noise "
+                                "level",
     }
     for s in scenarios:
         number = tracking_figure_number(s)
         described[tracking_stem(s)] = (
             (f"Fig. {number}: {s}" if number else scenario_title(s))
-            + ", trajectories, X/Y errors, linear velocity")
+            + ", trajectories, X/Y errors, linear velocity of the paper's "
+            "four controllers")
     command = "zfl-analysis reproduce" + (" --quick" if quick else "") + (
         f" --seeds {seeds}" if seeds != 10 else "")
     lines = ["# paper_figures", "",
+             "Figures are drawn at print size (7.16 in, IEEE double column; "
+             "fonts of at least 7 pt), PNG at 300 dpi and SVG with editable "
+             "text (`--format png,pdf,svg` adds a PDF with embedded TrueType "
+             "fonts); a figure's number is in its file name and here, not in "
+             "the figure. † marks a controller the paper did not compare.",
+             "",
              f"Written by `{command}` (zfl_analysis {__version__}): "
              f"controllers {', '.join(controllers)}; scenarios "
              f"{', '.join(scenarios)}; noise none (seed 0) and low/high "

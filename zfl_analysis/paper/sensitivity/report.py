@@ -5,9 +5,11 @@ import numpy as np
 
 from ..claims import CLAIMS
 from ..claims.rule import VERDICTS
+from ...plotstyle import TWO_COLUMN, new_figure, publication_style
 from ..reproduce.figure_files import save_figure
 
-__all__ = ["write_sensitivity", "verdict_map_figure", "VERDICT_COLORS"]
+__all__ = ["write_sensitivity", "verdict_map_figure", "verdict_map_from_csv",
+           "VERDICT_COLORS"]
 
 #: One colour per verdict (colour-blind-safe, ordered as rule.VERDICTS).
 VERDICT_COLORS = {"reproduced": "#1b9e77", "mixed": "#e6ab02",
@@ -16,16 +18,20 @@ VERDICT_COLORS = {"reproduced": "#1b9e77", "mixed": "#e6ab02",
 
 
 def _pivot(result):
+    return _pivot_frame(result.verdicts, [s.name for s in result.settings])
+
+
+def _pivot_frame(verdicts, names):
+    """Claims (in the claims' order) x settings (`names`) of verdicts."""
     order = [c.id for c in CLAIMS]
-    names = [s.name for s in result.settings]
-    table = result.verdicts.pivot(index="claim", columns="setting",
-                                  values="verdict")
+    table = verdicts.pivot(index="claim", columns="setting",
+                           values="verdict")
     rows = [c for c in order if c in table.index] + [
-        c for c in dict.fromkeys(result.verdicts["claim"]) if c not in order]
+        c for c in dict.fromkeys(verdicts["claim"]) if c not in order]
     return table.reindex(index=rows, columns=names)
 
 
-def verdict_map_figure(result, *, width=7.16):
+def verdict_map_figure(result, *, width=TWO_COLUMN, fig=None):
     """Claims × settings, each cell coloured by its verdict.
 
     Parameters
@@ -33,36 +39,77 @@ def verdict_map_figure(result, *, width=7.16):
     result : SensitivityResult
     width : float, default 7.16
         Figure width, in (IEEE double column).
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (empty).
 
     Returns
     -------
     matplotlib.figure.Figure
+        Pyplot-managed, in the publication style.
     """
-    from matplotlib.figure import Figure
+    return _verdict_map(_pivot(result), width, fig)
+
+
+def verdict_map_from_csv(path, *, width=TWO_COLUMN, fig=None):
+    """:func:`verdict_map_figure` redrawn from a committed
+    ``verdicts.csv`` (no simulation; settings in the file's order).
+
+    Parameters
+    ----------
+    path : str or Path
+        ``paper_figures/sensitivity/verdicts.csv``.
+    width : float, default 7.16
+    fig : matplotlib.figure.Figure, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If the file lacks a column of ``claim, setting, verdict`` or holds
+        a verdict :data:`~..claims.rule.VERDICTS` does not know.
+    """
+    import pandas as pd
+
+    verdicts = pd.read_csv(path)
+    missing = {"claim", "setting", "verdict"} - set(verdicts.columns)
+    if missing:
+        raise ValueError(f"{path}: no column {sorted(missing)}")
+    unknown = sorted(set(verdicts["verdict"]) - set(VERDICTS))
+    if unknown:
+        raise ValueError(f"{path}: unknown verdict {unknown[0]!r}; known: "
+                         f"{', '.join(VERDICTS)}")
+    names = list(dict.fromkeys(verdicts["setting"]))
+    return _verdict_map(_pivot_frame(verdicts, names), width, fig)
+
+
+def _verdict_map(table, width, fig):
+    from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    table = _pivot(result)
     codes = {v: i for i, v in enumerate(VERDICTS)}
     grid = np.vectorize(codes.get)(table.to_numpy(object))
-    from matplotlib.colors import ListedColormap
     cmap = ListedColormap([VERDICT_COLORS[v] for v in VERDICTS])
     n_claims, n_settings = grid.shape
-    fig = Figure(figsize=(width, 0.22 * n_claims + 1.9), layout="constrained")
-    ax = fig.add_subplot()
-    ax.imshow(grid, cmap=cmap, vmin=-0.5, vmax=len(VERDICTS) - 0.5,
-              aspect="auto", interpolation="nearest")
-    ax.set_xticks(range(n_settings), table.columns, rotation=35, ha="right",
-                  fontsize=8)
-    ax.set_yticks(range(n_claims), table.index, fontsize=8)
-    ax.set_xticks(np.arange(n_settings + 1) - 0.5, minor=True)
-    ax.set_yticks(np.arange(n_claims + 1) - 0.5, minor=True)
-    ax.grid(which="minor", color="white", linewidth=1.0)
-    ax.tick_params(which="minor", length=0)
-    used = [v for v in VERDICTS if v in set(table.to_numpy().ravel())]
-    fig.legend(handles=[Patch(facecolor=VERDICT_COLORS[v], edgecolor="0.6",
-                              label=v) for v in used],
-               loc="outside upper center", ncols=len(used), fontsize=8,
-               frameon=False)
+    with publication_style():
+        fig = new_figure(0.22 * n_claims + 1.9, width, fig)
+        ax = fig.add_subplot()
+        ax.imshow(grid, cmap=cmap, vmin=-0.5, vmax=len(VERDICTS) - 0.5,
+                  aspect="auto", interpolation="nearest")
+        ax.set_xticks(range(n_settings), table.columns, rotation=35,
+                      ha="right")
+        ax.set_yticks(range(n_claims), table.index)
+        ax.set_xticks(np.arange(n_settings + 1) - 0.5, minor=True)
+        ax.set_yticks(np.arange(n_claims + 1) - 0.5, minor=True)
+        ax.grid(which="minor", color="white", linewidth=1.0)
+        ax.tick_params(which="minor", length=0)
+        used = [v for v in VERDICTS if v in set(table.to_numpy().ravel())]
+        fig.legend(handles=[Patch(facecolor=VERDICT_COLORS[v],
+                                  edgecolor="0.6", label=v) for v in used],
+                   loc="outside upper center", ncols=len(used),
+                   frameon=False)
     return fig
 
 
@@ -93,6 +140,9 @@ def write_sensitivity(result, out):
         lines += notes + [""]
     files.append(out / "sensitivity.md")
     files[-1].write_text("\n".join(lines), encoding="utf-8")
+    import matplotlib.pyplot as plt
+
     fig = verdict_map_figure(result)
     files += save_figure(fig, out, "verdict_map")
+    plt.close(fig)
     return files

@@ -18,6 +18,7 @@ Every metric is written by :func:`zfl_analysis._numbers.format_value`
 with the controller's declared digits (:func:`~..catalog.table_digits`).
 """
 import csv
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -25,12 +26,13 @@ import numpy as np
 from ..._numbers import format_number, format_value
 from ...metrics import METRIC_UNITS
 from ..catalog import display_name, marked_name, scenario_title, table_digits
+from ...plotstyle import TWO_COLUMN, new_figure, publication_style
 from ..reproduce.figure_files import save_figure
 from .design import folds
 from .judging import cells, default_vs_tuned, verdicts, zfl_vs_rivals
 from .options import PARAMETERS_FILE, write_parameters
 
-__all__ = ["write_tuned", "tuned_figure"]
+__all__ = ["write_tuned", "tuned_figure", "tuned_figure_from_csv"]
 
 #: Marker of a controller that is not tuned (every table and figure).
 UNTUNED_MARK = " (untuned)"
@@ -75,30 +77,39 @@ def _folds_table(study):
     return pd.DataFrame(rows)
 
 
-def tuned_figure(cell_table, design, *, width=7.16):
+def tuned_figure(cell_table, design, *, width=TWO_COLUMN, fig=None):
     """Default vs tuned mean IAE_D (95 % CI) per controller, one panel per
     (plant, held-out scenario).
 
     Parameters
     ----------
     cell_table : pandas.DataFrame
-        :func:`~.judging.cells`.
-    design : TunedDesign
+        :func:`~.judging.cells` (or ``cells.csv`` read back).
+    design : TunedDesign or FigureDesign
+        Its ``plants``, ``scenarios``, ``controllers`` (tuned),
+        ``references`` (untuned) and ``test_draws``.
     width : float, default 7.16
-        Figure width, in.
+        Figure width, in (IEEE double column).
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (empty).
 
     Returns
     -------
     matplotlib.figure.Figure
+        Pyplot-managed, in the publication style.
     """
-    from matplotlib.figure import Figure
+    with publication_style():
+        fig = new_figure(2.0 * len(design.plants) + 1.0, width, fig)
+        _tuned_panels(fig, cell_table, design)
+    return fig
+
+
+def _tuned_panels(fig, cell_table, design):
     from matplotlib.lines import Line2D
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     plants, scen = list(design.plants), list(design.scenarios)
     ctrls = list(design.controllers) + list(design.references)
-    fig = Figure(figsize=(width, 1.9 * len(plants) + 0.9),
-                 layout="constrained")
     axes = fig.subplots(len(plants), len(scen), squeeze=False, sharex=True)
     x = np.arange(len(ctrls))
     style = {"default": dict(color="0.55", marker="o", mfc="white"),
@@ -116,7 +127,7 @@ def tuned_figure(cell_table, design, *, width=7.16):
                                  g["ci_high"].to_numpy(float) - mean])
                 off = -0.17 if setting == "default" else 0.17
                 ax.errorbar(x + off, mean, yerr=np.clip(err, 0, None),
-                            ls="none", ms=3.5, lw=0.9, capsize=1.5,
+                            ls="none", ms=3.0, lw=0.8, capsize=1.2,
                             **style[setting])
             ax.set_yscale("log")
             ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
@@ -124,24 +135,74 @@ def tuned_figure(cell_table, design, *, width=7.16):
                 lambda v, _: format_number(v, 2)))
             ax.yaxis.set_minor_formatter(NullFormatter())
             ax.grid(axis="y", which="major", lw=0.4, color="0.85")
-            ax.tick_params(which="both", labelsize=6.5)
             if i == 0:
-                ax.set_title(f"held out: {scenario_title(s)}", fontsize=7.5)
+                ax.set_title(f"held out: {scenario_title(s)}")
             if j == 0:
                 ax.set_ylabel(f"{'kinematic' if p == 'unicycle' else p}\n"
-                              f"IAE_D ({METRIC_UNITS['IAE_D']})", fontsize=7)
+                              f"IAE_D ({METRIC_UNITS['IAE_D']})")
             ax.set_xticks(x, [marked_name(c) + ("*" if c in design.references
                                                  else "") for c in ctrls],
-                          rotation=90, fontsize=6.5)
+                          rotation=90)
     handles = [Line2D([], [], ls="none", ms=4, **style[s],
                       label=f"{s} (mean, 95 % t-CI over {design.test_draws} "
                       "test draws)") for s in ("default", "tuned")]
     fig.legend(handles=handles, loc="outside upper center", ncols=2,
-               fontsize=7, frameon=False)
+               frameon=False)
     if design.references:
         fig.supxlabel("* untuned reference (default options only); "
-                      "† not in the paper", fontsize=6.5)
-    return fig
+                      "† not in the paper", fontsize=7)
+
+
+@dataclass(frozen=True)
+class FigureDesign:
+    """What :func:`tuned_figure` reads of a design, read back from
+    ``cells.csv`` (:func:`tuned_figure_from_csv`)."""
+
+    plants: tuple
+    scenarios: tuple
+    controllers: tuple
+    references: tuple
+    test_draws: int
+
+
+def tuned_figure_from_csv(path):
+    """:func:`tuned_figure` redrawn from a committed ``cells.csv`` (no
+    simulation): plants, scenarios and controllers in the file's order,
+    tuned ones (``tuned`` yes) first, the test draws its ``n``.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``paper_figures/tuned/cells.csv``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If the file has no IAE_D cells or its cells disagree on ``n``.
+    """
+    import pandas as pd
+
+    table = pd.read_csv(path)
+    table = table[table["metric"] == "IAE_D"]
+    if table.empty:
+        raise ValueError(f"{path}: no IAE_D cells")
+    draws = sorted(set(table["n"]))
+    if len(draws) != 1:
+        raise ValueError(f"{path}: cells of {draws} test draws; expected one "
+                         "number")
+    tuned = table[table["tuned"] == "yes"]["controller"]
+    untuned = table[table["tuned"] != "yes"]["controller"]
+    design = FigureDesign(
+        tuple(dict.fromkeys(table["plant"])),
+        tuple(dict.fromkeys(table["scenario"])),
+        tuple(dict.fromkeys(tuned)),
+        tuple(c for c in dict.fromkeys(untuned) if c not in set(tuned)),
+        int(draws[0]))
+    return tuned_figure(table, design)
 
 
 def _summary(study, cell_table, dvt, zvr, verd):
@@ -277,7 +338,10 @@ def write_tuned(study, out):
     md.write_text(_summary(study, cell_table, dvt, zvr, verd),
                   encoding="utf-8")
     files.append(md)
-    files += save_figure(tuned_figure(cell_table, d), out, "tuned_comparison")
+    fig = tuned_figure(cell_table, d)
+    files += save_figure(fig, out, "tuned_comparison")
+    import matplotlib.pyplot as plt
+    plt.close(fig)
     cpu = study.cpu_seconds
     t = out / "timings.txt"
     t.write_text(
