@@ -416,7 +416,7 @@ def test_paper_figures_have_units_and_no_empty_panels():
     axes = [ax for ax in fig.axes if ax.axison]
     assert len(axes) == 2 and all(ax.patches for ax in axes)
     assert "(m·s)" in axes[0].get_ylabel() and "(m)" in axes[1].get_ylabel()
-    ticks = [t.get_text() for t in axes[0].get_xticklabels()]
+    ticks = [t.get_text() for t in axes[1].get_xticklabels()]   # bottom row
     assert ticks == ["Z-FL", "FL", "Kanayama†"]
     with pytest.raises(ValueError, match="no metric rows"):
         fp.metric_summary_figure(rows, noise="high")

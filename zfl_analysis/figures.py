@@ -419,8 +419,9 @@ def tracking_figure(results, title=None, fig=None, *, extras=(),
         ax.set_xlabel("")
         ax.set_ylabel(f"{name}$_e$ (m)")
         ax.tick_params(labelbottom=False)
-    for line in ax_v.get_lines()[1:]:   # thin: chatter must not hide others
-        line.set_linewidth(0.6)
+    for line in ax_v.get_lines()[1:]:   # thin and see-through: one
+        line.set_linewidth(0.6)         # controller's chatter must not
+        line.set_alpha(0.6)             # hide the others
     # One legend for all panels, below them, so it never hides data.
     # Runs first, then the reference items.
     handles, labels = ax_traj.get_legend_handles_labels()

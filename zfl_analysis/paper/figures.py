@@ -228,10 +228,13 @@ def scenarios_figure(scenarios=None, real_robot=False, fig=None):
         right = x0 > 0.5 * (x.min() + x.max())
         heading = {0.0: "0", -np.pi: "−π", np.pi: "π"}.get(
             float(th0), f"{th0:.2f}")
+        # below the start when it is at the top of the path, else above
+        low = y0 >= y.max() - 0.1 * np.ptp(y)
         ax.annotate(f"start ({x0:g} m, {y0:g} m, {heading} rad)",
-                    (x0, y0), xytext=(6 if right else -6, 9),
+                    (x0, y0), xytext=(6 if right else -6, -8 if low else 9),
                     textcoords="offset points",
-                    ha="right" if right else "left", va="bottom",
+                    ha="right" if right else "left",
+                    va="top" if low else "bottom",
                     fontsize=7, bbox=dict(boxstyle="round,pad=0.2",
                                           fc="white", ec="none", alpha=0.8))
         ax.set_aspect("equal", adjustable="datalim")
@@ -310,7 +313,7 @@ def paper_tracking_figure(results, title=None, speed="ground", fig=None):
                                    names={c: marked_name(c) for c in order},
                                    speed=speed, fig=fig)
     if speed == "ground":
-        fig.axes[-1].set_ylabel("speed over ground |Δp|/h (m/s)")
+        fig.axes[-1].set_ylabel("speed |Δp|/h (m/s)")
     # Z-FL on top, then the paper's order; the extras underneath.
     labels = {marked_name(c): rank for rank, c in enumerate(order)}
     for ax in fig.axes:
@@ -374,7 +377,11 @@ def _bar_panel(ax, values, same, s, group, controllers, rng, ticks=True):
     bars per controller; a metric equal for every controller gets its
     value written instead of bars."""
     xpos, paper, extra = _positions(controllers)
-    width = 0.8 / len(group)
+    notes = [(m, np.mean([np.mean(values[s, c, m]) for c in controllers
+                          if values.get((s, c, m))]))
+             for m in group if (s, m) in same]
+    drawn = [m for m in group if (s, m) not in same]
+    width = 0.8 / max(len(drawn), 1)
     if extra and paper:
         ax.axvspan(xpos[extra[0]] - 0.5, xpos[extra[-1]] + 0.5, color="0.92",
                    zorder=0, linewidth=0)
@@ -382,18 +389,12 @@ def _bar_panel(ax, values, same, s, group, controllers, rng, ticks=True):
     # the same picture, far fewer artists.
     bar_x, bar_h, bar_c, hatched = [], [], [], []
     err_x, err_y, err_lo, err_hi, dot_x, dot_y = [], [], [], [], [], []
-    notes = []
-    for k, m in enumerate(group):
-        if (s, m) in same:
-            notes.append((m, np.mean([np.mean(values[s, c, m])
-                                      for c in controllers
-                                      if values.get((s, c, m))])))
-            continue
+    for k, m in enumerate(drawn):
         for c in controllers:
             v = values.get((s, c, m))
             if not v:
                 continue
-            x = xpos[c] + (k - (len(group) - 1) / 2) * width
+            x = xpos[c] + (k - (len(drawn) - 1) / 2) * width
             mean = float(np.mean(v))
             bar_x.append(x)
             bar_h.append(mean)
@@ -418,6 +419,9 @@ def _bar_panel(ax, values, same, s, group, controllers, rng, ticks=True):
                     capsize=1.2, linewidth=0.6, linestyle="none", zorder=4)
         ax.plot(dot_x, dot_y, linestyle="none", marker=".", markersize=1.5,
                 color="black", alpha=0.55, zorder=5)
+    if notes:                 # head room: the notes sit above the bars
+        top = max([h + e for h, e in zip(err_y, err_hi)] + bar_h + [0.0])
+        ax.set_ylim(0, (top or 1.0) * (1.08 + 0.14 * len(notes)))
     for n, (m, level) in enumerate(notes):
         ax.text(0.03, 0.97 - 0.1 * n,
                 f"= {METRIC_LABELS.get(m, m)} {format_number(level)} "
