@@ -253,3 +253,15 @@ def test_reproduce_draws_the_paper_four_and_the_rivals_apart(tmp_path):
     assert rival[0].data[1] == ("zfl",) + rivals
     with pytest.raises(ValueError, match="'gif'"):
         figure_jobs(tmp_path, [], rows, controllers, ["line"], ("gif",))
+
+
+def test_format_option_names_a_bad_value(capsys, tmp_path):
+    from zfl_analysis import cli
+
+    assert cli.main(["reproduce", "--format", "png,bogus", "--out",
+                     str(tmp_path / "x")]) == 2
+    assert "'bogus'" in capsys.readouterr().err
+    assert cli.main(["reproduce", "--format", "pdf", "--plant", "p3dx",
+                     "--out", str(tmp_path / "x")]) == 2
+    assert "--format applies to the kinematic grid" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()

@@ -1,9 +1,10 @@
 """Labels and axes shared by the analysis figures."""
+from ...figures import controller_label
 from ...plotstyle import ONE_COLUMN, new_figure
 
 from ..surfaces import OUTPUT_UNITS
 
-__all__ = ["output_label"]
+__all__ = ["output_label", "map_label"]
 
 _SYMBOLS = {"omega": "\u03c9", "v": "v"}
 _PHI_LABEL = "heading error \u03c6_e (deg)"
@@ -16,6 +17,12 @@ def output_label(output, difference=False):
     unit = OUTPUT_UNITS.get(output, "")
     return (f"\u0394{sym}" if difference else sym) + (f" ({unit})" if unit
                                                       else "")
+
+
+def map_label(name):
+    """A map's or a difference's name with controller display names
+    (``"zfl - fl1"`` -> ``"Z-FL - FL"``); other names unchanged."""
+    return " - ".join(controller_label(part) for part in str(name).split(" - "))
 
 
 def _new_axes(ax, projection=None, size=(ONE_COLUMN, 2.8)):

@@ -4,7 +4,7 @@ from matplotlib.colors import TwoSlopeNorm
 
 from ...plotstyle import TWO_COLUMN, new_figure, styled
 from ..surfaces import as_fuzzy_map
-from .common import (_D_LABEL, _PHI_LABEL, _SYMBOLS, _new_axes,
+from .common import (_D_LABEL, _PHI_LABEL, _SYMBOLS, _new_axes, map_label,
                      output_label)
 
 __all__ = ["plot_surface_3d", "plot_surface_heatmap", "plot_slices",
@@ -13,7 +13,8 @@ __all__ = ["plot_surface_3d", "plot_surface_heatmap", "plot_slices",
 
 def _title(surface):
     what = "difference" if surface.kind == "difference" else "surface"
-    return f"{surface.name}: {_SYMBOLS.get(surface.output, surface.output)} {what}"
+    return (f"{map_label(surface.name)}: "
+            f"{_SYMBOLS.get(surface.output, surface.output)} {what}")
 
 
 def _norm_cmap(surface, cmap):
@@ -156,7 +157,7 @@ def plot_slices(maps, D=(0.1, 0.15), output="omega", phi_e_deg=(-25, 25),
                 np.column_stack([np.full(n, d), phi]))[:, col]
             ax.plot(np.degrees(phi), y, color=colors[k % len(colors)],
                     linestyle=styles[j % len(styles)], linewidth=1.3,
-                    label=f"{fmap.name}, D = {d:g} m")
+                    label=f"{map_label(fmap.name)}, D = {d:g} m")
         if cores is None:
             var = fmap.rule_base.inputs[fmap.input_names.index("phi_e")]
             cores = [c for c in var.cores
@@ -200,8 +201,8 @@ def surface_figure(surface, vs=None, fig=None):
         plot_surface_heatmap(surface_difference(surface, vs),
                              ax=fig.add_subplot(rows, 2, 4))
     fig.suptitle(f"Control surface {output_label(surface.output)}: "
-                 f"{surface.name}" + (f" vs {vs.name}" if vs is not None
-                                      else ""))
+                 f"{map_label(surface.name)}"
+                 + (f" vs {map_label(vs.name)}" if vs is not None else ""))
     return fig
 
 
