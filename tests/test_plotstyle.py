@@ -93,6 +93,23 @@ BUILDERS = {
 }
 
 
+def _tuned_means_are_the_tables(fig):
+    """The redrawn tuned figure plots cells.csv's means (pandas as the
+    reader): first panel, kinematic plant, held-out line."""
+    import pandas as pd
+
+    t = pd.read_csv(COMMITTED / "tuned" / "cells.csv")
+    t = t[(t["plant"] == "unicycle") & (t["scenario"] == "line")
+          & (t["metric"] == "IAE_D")]
+    plotted = sorted(y for line in fig.axes[0].lines    # markers, not caps
+                     if line.get_marker() == "o"
+                     for y in line.get_ydata() if np.isfinite(y))
+    np.testing.assert_allclose(plotted, sorted(t["mean"]), rtol=1e-12)
+
+
+CHECKS = {"tuned (cells.csv)": _tuned_means_are_the_tables}
+
+
 def _empty(ax):
     """Visible axes that show nothing: no data artist, no legend."""
     return ax.get_visible() and not (
@@ -118,6 +135,7 @@ def test_figures_are_pyplot_managed_print_sized_and_legible(name, line_runs):
         assert plotstyle.small_texts(fig) == [], name
         assert not [ax for ax in fig.axes if _empty(ax)], name
         assert not fig.get_suptitle().startswith("Fig.")
+        CHECKS.get(name, lambda fig: None)(fig)
     finally:
         plt.close(fig)
 
