@@ -276,6 +276,8 @@ def _expected_files(scenarios):
              "fig15_metrics_high_noise"]
     stems += [f"fig{8 + zfl.SCENARIOS.index(s):02d}_tracking_{s}"
               for s in scenarios]
+    # the rivals' companions of Figs. 8-12 and 13-15
+    stems += ["fig08-12_rivals_tracking", "fig13-15_rivals_metrics"]
     return names + [f"{s}.{ext}" for s in stems for ext in ("png", "svg")]
 
 
