@@ -36,3 +36,14 @@ def dask_client():
                                   processes=True, dashboard_address=None) \
             as cluster, distributed.Client(cluster) as client:
         yield client
+
+
+@pytest.fixture(autouse=True)
+def _close_pyplot_figures():
+    """Figures are pyplot-managed (``fig.show()`` works): close those a
+    test leaves open, so a worker does not pile up hundreds of them."""
+    yield
+    import sys
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        plt.close("all")
