@@ -27,7 +27,6 @@ extras marked) are in :mod:`zfl_analysis.paper.figures`.
 from collections import defaultdict
 
 import numpy as np
-from matplotlib.patches import Patch
 
 from .metrics import METRIC_UNITS, PAPER_METRICS
 from .plotstyle import ONE_COLUMN, TWO_COLUMN, new_figure, styled
