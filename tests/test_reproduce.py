@@ -277,6 +277,8 @@ def _expected_files(scenarios):
              "fig15_metrics_high_noise"]
     stems += [f"fig{8 + zfl.SCENARIOS.index(s):02d}_tracking_{s}"
               for s in scenarios]
+    # the rivals' companions of Figs. 8-12 and 13-15
+    stems += ["fig08-12_rivals_tracking", "fig13-15_rivals_metrics"]
     return names + [f"{s}.{ext}" for s in stems for ext in ("png", "svg")]
 
 
@@ -418,7 +420,7 @@ def test_paper_figures_have_units_and_no_empty_panels():
     runs = [zfl.run(c, "line") for c in ("kanayama", "fl1", "zfl")]
     fig = fp.paper_tracking_figure(runs)
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert labels[:3] == ["Z-FL", "FL", "Kanayama (extra)"]
+    assert labels[:3] == ["Z-FL", "FL", "Kanayama†"]
     assert all(ax.lines for ax in fig.axes)
     rows = [{"scenario": s, "controller": c, "noise": "low", "seed": k,
              "metric": m, "value": v}
@@ -429,7 +431,7 @@ def test_paper_figures_have_units_and_no_empty_panels():
     axes = [ax for ax in fig.axes if ax.axison]
     assert len(axes) == 2 and all(ax.patches for ax in axes)
     assert "(m·s)" in axes[0].get_ylabel() and "(m)" in axes[1].get_ylabel()
-    ticks = [t.get_text() for t in axes[0].get_xticklabels()]
+    ticks = [t.get_text() for t in axes[1].get_xticklabels()]   # bottom row
     assert ticks == ["Z-FL", "FL", "Kanayama†"]
     with pytest.raises(ValueError, match="no metric rows"):
         fp.metric_summary_figure(rows, noise="high")

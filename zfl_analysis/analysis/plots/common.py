@@ -1,9 +1,10 @@
 """Labels and axes shared by the analysis figures."""
-from matplotlib.figure import Figure
+from ...figures import controller_label
+from ...plotstyle import ONE_COLUMN, new_figure
 
 from ..surfaces import OUTPUT_UNITS
 
-__all__ = ["output_label"]
+__all__ = ["output_label", "map_label"]
 
 _SYMBOLS = {"omega": "\u03c9", "v": "v"}
 _PHI_LABEL = "heading error \u03c6_e (deg)"
@@ -18,8 +19,14 @@ def output_label(output, difference=False):
                                                       else "")
 
 
-def _new_axes(ax, projection=None, size=(6.4, 4.4)):
+def map_label(name):
+    """A map's or a difference's name with controller display names
+    (``"zfl - fl1"`` -> ``"Z-FL - FL"``); other names unchanged."""
+    return " - ".join(controller_label(part) for part in str(name).split(" - "))
+
+
+def _new_axes(ax, projection=None, size=(ONE_COLUMN, 2.8)):
+    """`ax`, or the axes of a new pyplot-managed figure (3.5 in wide)."""
     if ax is not None:
         return ax
-    fig = Figure(figsize=size, layout="constrained")
-    return fig.add_subplot(projection=projection)
+    return new_figure(size[1], size[0]).add_subplot(projection=projection)
