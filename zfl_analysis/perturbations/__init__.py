@@ -6,17 +6,17 @@ perturbations=[...])`` or ``zfl.closed_loop(ctrl, plant,
 perturbations=[...])``; each becomes a python-control block of the loop
 (``print(loop.system)`` lists it), seeded by the run's seed:
 
-==========================  =====================================  ===========
-declaration                 what it does                           stage
-==========================  =====================================  ===========
-``MeasurementNoise``        Gaussian noise and bias on x, y, theta measurement
-``Dropout``                 lost pose updates (independent/bursts) measurement
-``Delay``                   the pose of k samples before           measurement
-``WheelGain``               one wheel's gain reduced (a window)    actuator
-``WheelStuck``              one wheel at zero speed (a window)     actuator
-``WheelSpeedLimit``         lower wheel-speed limit (a window)     actuator
-``GroundFriction``          p3dx tyre-floor friction (a window)    plant
-==========================  =====================================  ===========
+==========================  ==========================================  ===========
+declaration                 what it does                                stage
+==========================  ==========================================  ===========
+``MeasurementNoise``        Gaussian noise and bias on x, y, theta      measurement
+``Dropout``                 lost pose updates (independent/bursts)      measurement
+``Delay``                   the pose of k samples before                measurement
+``WheelGain``               one wheel's gain reduced (a window)         actuator
+``WheelStuck``              one wheel at zero speed (a window)          actuator
+``WheelSpeedLimit``         lower wheel-speed limit (a window)          actuator
+``GroundFriction``          p3dx tyre-floor friction (a window)         plant
+==========================  ==========================================  ===========
 
 Measurement blocks chain, in the order given, from the plant's pose to
 the controller; actuator blocks from the controller's command to the

@@ -81,13 +81,13 @@ class _Evaluator:
     def __init__(self, name, params, out, dyn=None):
         self.name = name
         self.seeds = [_seed(p, name) for p in params]
-        self._out, self._dyn = out, dyn
+        self._output_fn, self._dynamics_fn = out, dyn
 
     def output(self, t, X, U):
-        return self._out(t, X, U, self.seeds)
+        return self._output_fn(t, X, U, self.seeds)
 
     def dynamics(self, t, X, U):
-        return self._dyn(t, X, U, self.seeds)
+        return self._dynamics_fn(t, X, U, self.seeds)
 
 
 @dataclass(frozen=True)
