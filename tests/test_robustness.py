@@ -113,3 +113,66 @@ def test_a_kind_may_be_a_controller_option():
         register_kind(Kind("bad", "bad", "x", (2.0, 1.0),
                            lambda lv: ((), {})))
     assert k.unreliable_data
+
+
+# ------------------------------------------- option kinds: issue 14 items 2-3
+@pytest.fixture(scope="module")
+def option_out(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("rob_options") / "robustness"
+    code = main(["robustness", "--quick", "--jobs", "1", "--kinds",
+                 "dropout,dropout_reliability,sparse_rules", "--out",
+                 str(folder)])
+    assert code == 0
+    return folder
+
+
+def test_option_kinds_run_only_their_controllers_and_are_zfl_run(option_out):
+    from zfl_analysis.paper.robustness.kinds import (RELIABILITY_BY_AGE,
+                                                     sparse_table1)
+    runs = _rows(option_out / "runs.csv")
+    # the reliability path is Z-FL's alone; the quick grid's zfl and fl1
+    # both have rule bases to thin
+    assert {r["controller"] for r in runs
+            if r["kind"] == "dropout_reliability"} == {"zfl"}
+    assert {r["controller"] for r in runs
+            if r["kind"] == "sparse_rules"} == {"zfl", "fl1"}
+    sc = dataclasses.replace(zfl.scenario("circle"), T=4.0)
+    row = next(r for r in runs if r["kind"] == "dropout_reliability"
+               and float(r["level"]) == 0.4 and r["seed"] == "2")
+    ref = zfl.run("zfl", sc, noise="low", seed=2,
+                  reliability_by_age=RELIABILITY_BY_AGE,
+                  perturbations=[zp.Dropout(p=0.4, mean_burst=3.0)])
+    assert float(row["IAE_D"]) == pytest.approx(ref.metrics["IAE_D"],
+                                                rel=1e-5)
+    row = next(r for r in runs if r["kind"] == "sparse_rules"
+               and r["controller"] == "fl1" and float(r["level"]) == 0.5
+               and r["seed"] == "0")
+    ref = zfl.run("fl1", sc, noise="low", seed=0,
+                  rule_base=sparse_table1(0.5), perturbations=[])
+    assert float(row["IAE_D"]) == pytest.approx(ref.metrics["IAE_D"],
+                                                rel=1e-5)
+    # half of Table 1's 153 cells, as the kind says
+    assert sparse_table1(0.5).n_rules == round(0.5 * 153)
+    text = (option_out / "summary.md").read_text(encoding="utf-8")
+    assert "## Does the reliability path help?" in text
+    assert "| 0.4 |" in text.split("## Does the reliability path help?")[1]
+
+
+def test_reliability_path_by_hand():
+    import pandas as pd
+    from zfl_analysis.paper.robustness.judging import reliability_path
+    rows = []
+    for seed in range(6):
+        for k, v in (("dropout", 10.0 + seed), ("dropout_reliability",
+                                                 8.0 + seed * 1.01)):
+            rows.append({"controller": "zfl", "scenario": "line", "kind": k,
+                         "level": 0.2, "seed": seed, "IAE_D": v})
+    table, v = reliability_path(pd.DataFrame(rows))
+    (r,) = table.to_dict("records")
+    # every seed lower with the path: the exact two-sided Wilcoxon p of 6
+    # equal-signed pairs is 2 / 2**6; one cell, so Holm leaves it
+    assert r["mean_with"] == pytest.approx(np.mean([8 + s * 1.01
+                                                    for s in range(6)]))
+    assert r["p_holm"] == pytest.approx(2 / 64)
+    assert r["direction"] == -1 and v == "reproduced"
+    assert reliability_path(pd.DataFrame(rows[::2]))[0] is None

@@ -82,8 +82,10 @@ class RobustnessDesign:
 
     @property
     def n_runs(self):
-        per = len(self.controllers) * len(self.scenarios) * self.seeds
-        return per * (1 + sum(len(self.levels_of(k)) for k in self.kinds))
+        per = len(self.scenarios) * self.seeds
+        return per * sum(1 + sum(len(self.levels_of(k)) for k in self.kinds
+                                 if kind(k).applies_to(c))
+                         for c in self.controllers)
 
 
 #: The grid of ``--quick`` (tests): two controllers, one short scenario.
@@ -150,7 +152,8 @@ def tasks(design):
     out = [RobustnessTask(design, c, s, NOMINAL)
            for c in design.controllers for s in design.scenarios]
     out += [RobustnessTask(design, c, s, k) for c in design.controllers
-            for s in design.scenarios for k in design.kinds]
+            for s in design.scenarios for k in design.kinds
+            if kind(k).applies_to(c)]
     return sorted(out, key=lambda t: -step_cost(t.controller) * t.runs)
 
 

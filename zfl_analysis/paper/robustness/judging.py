@@ -23,8 +23,10 @@ from ...statistics import holm, mean_ci, paired_comparisons
 from ..claims.rule import (FAILS, HOLDS, UNINFORMATIVE, established,
                            verdict)
 from .grid import NOMINAL
+from .kinds import kind
 
-__all__ = ["curves", "paired", "robustness_verdict", "wilson", "REFERENCE"]
+__all__ = ["curves", "paired", "robustness_verdict", "wilson", "REFERENCE",
+           "reliability_path"]
 
 #: The controller every rival is compared with.
 REFERENCE = "zfl"
@@ -47,7 +49,8 @@ def _with_nominal(table, kinds):
     nominal = table[table["kind"] == NOMINAL]
     parts = []
     for k in kinds:
-        parts.append(nominal.assign(kind=k))
+        applies = nominal["controller"].map(kind(k).applies_to).astype(bool)
+        parts.append(nominal[applies].assign(kind=k))
         parts.append(table[table["kind"] == k])
     return pd.concat(parts, ignore_index=True)
 
@@ -97,8 +100,11 @@ def paired(table, kinds, rivals, reference=REFERENCE):
             for r in rivals:
                 if r == reference:
                     continue
-                a = idx.loc[(k, lv, sc, reference)]
-                b = idx.loc[(k, lv, sc, r)]
+                try:            # a kind need not apply to every controller
+                    a = idx.loc[(k, lv, sc, reference)]
+                    b = idx.loc[(k, lv, sc, r)]
+                except KeyError:
+                    continue
                 a0 = nominal.loc[(0.0, sc, reference)]
                 b0 = nominal.loc[(0.0, sc, r)]
                 keys.append((lv, sc, r))
@@ -145,3 +151,52 @@ def robustness_verdict(stats, kinds, rival="fl1", metric="IAE_D_growth"):
                               & (s["label"] != UNINFORMATIVE)).sum()),
               "uninformative": int((s["label"] == UNINFORMATIVE).sum())}
     return verdict(s["label"].tolist(), "most"), counts
+
+
+def reliability_path(table, with_path="dropout_reliability",
+                     without="dropout", controller=REFERENCE):
+    """Does Z-FL's reliability by the measurement's age help?
+
+    Z-FL with it (kind `with_path`) against Z-FL without it (kind
+    `without`: the same dropouts, the same draws) per (level, scenario),
+    paired by seed, on IAE_D, Holm-adjusted over the cells and judged by
+    the package's one rule.
+
+    Returns
+    -------
+    rows : pandas.DataFrame or None
+        ``level, scenario, n, mean_with, mean_without, rel_diff, p,
+        p_holm, direction`` (-1: established lower with the path); None
+        when either kind is missing.
+    verdict : str or None
+        "The path lowers IAE_D" over the cells (quantifier "most").
+    """
+    import pandas as pd
+    sub = table[table["controller"] == controller]
+    if not {with_path, without} <= set(sub["kind"]):
+        return None, None
+    idx = sub.set_index(["kind", "level", "scenario", "seed"]).sort_index()
+    cells = (sub[sub["kind"] == with_path][["level", "scenario"]]
+             .drop_duplicates().itertuples(index=False))
+    keys, A, B = [], [], []
+    for lv, sc in cells:
+        try:
+            a = idx.loc[(with_path, lv, sc)]["IAE_D"].to_numpy()
+            b = idx.loc[(without, lv, sc)]["IAE_D"].to_numpy()
+        except KeyError:
+            continue
+        keys.append((lv, sc)); A.append(a); B.append(b)
+    if not keys:
+        return None, None
+    res = paired_comparisons(np.array(A), np.array(B))
+    p_holm = holm([c.p for c in res])
+    rows, labels = [], []
+    for (lv, sc), c, ph in zip(keys, res, p_holm):
+        d = established(c.mean_a, c.mean_b, ph, varied=True)
+        labels.append(HOLDS if d < 0 else FAILS)
+        rows.append({"level": lv, "scenario": sc, "n": c.n,
+                     "mean_with": c.mean_a, "mean_without": c.mean_b,
+                     "rel_diff": (c.mean_a - c.mean_b) / abs(c.mean_b)
+                     if c.mean_b != 0 else math.nan,
+                     "p": c.p, "p_holm": ph, "direction": d})
+    return pd.DataFrame(rows), verdict(labels, "most")

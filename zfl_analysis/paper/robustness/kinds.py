@@ -8,12 +8,14 @@ measurement): such a kind returns options and no perturbations, and the
 grid runs it the same way. :func:`register_kind` adds one.
 """
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable
 
 from ... import perturbations as zp
+from ...fuzzy import load_rule_base, sparsify
 
 __all__ = ["Kind", "KINDS", "register_kind", "kind", "available_kinds",
-           "UNRELIABLE_DATA"]
+           "UNRELIABLE_DATA", "RELIABILITY_BY_AGE", "sparse_table1"]
 
 
 @dataclass(frozen=True)
@@ -36,7 +38,12 @@ class Kind:
         declarations for the loop and a dict of controller options.
     unreliable_data : bool
         Whether the kind makes the *information* unreliable (measurement
-        noise, dropouts, delay) rather than the actuators.
+        noise, dropouts, delay) rather than the actuators; these kinds
+        make the headline verdict of the summary.
+    controllers : tuple of str or None
+        The controllers the kind applies to (its options are theirs: a
+        sparse rule base for the rule-based maps, Z-FL's reliability
+        path); None: every controller of the design.
     """
 
     name: str
@@ -45,6 +52,11 @@ class Kind:
     levels: tuple
     make: Callable
     unreliable_data: bool = True
+    controllers: tuple = None
+
+    def applies_to(self, controller):
+        """Whether the grid runs `controller` under this kind."""
+        return self.controllers is None or controller in self.controllers
 
     def __call__(self, level):
         perts, options = self.make(level)
@@ -61,6 +73,30 @@ def _dropout(level):
 
 def _delay(level):
     return [zp.Delay(k=int(level))], {}
+
+
+#: Z-FL's observation reliability by the measurement's age (samples since
+#: the last received pose): "A" fresh, "U" one missed, "S" older
+#: (docs/method.md §5c).
+RELIABILITY_BY_AGE = ("A", "U", "S")
+
+
+def _dropout_by_age(level):
+    return ([zp.Dropout(p=level, mean_burst=3.0)],
+            {"reliability_by_age": RELIABILITY_BY_AGE})
+
+
+@lru_cache(maxsize=None)
+def sparse_table1(removed, seed=0):
+    """Table 1 with the share `removed` of its 153 cells removed at random
+    (:func:`zfl_analysis.fuzzy.sparsify`, draw `seed`), at the shipped
+    omega_max (6 rad/s)."""
+    return sparsify(load_rule_base(scales={"omega_max": 6.0}),
+                    keep=round(1.0 - removed, 6), seed=seed)
+
+
+def _sparse(level):
+    return [], {"rule_base": sparse_table1(level)}
 
 
 def _gain(level):
@@ -98,7 +134,18 @@ for _k in (
              (0.1, 0.25, 0.5, 0.75), _gain, unreliable_data=False),
         Kind("wheel_stuck", "Right wheel stuck from t = 2 s",
              "time stuck, s", (0.5, 1.0, 2.0, 4.0), _stuck,
-             unreliable_data=False)):
+             unreliable_data=False),
+        # Z-FL alone: the same dropouts (same draws: a draw is a function of
+        # the seed, the block and the sample) with its reliability by age;
+        # compared with Z-FL's own dropout rows in the summary
+        Kind("dropout_reliability", "Lost pose updates, Z-FL's observation "
+             "reliability by the measurement's age (A, U, S)",
+             "share of samples lost", (0.2, 0.4, 0.6, 0.75), _dropout_by_age,
+             unreliable_data=False, controllers=("zfl",)),
+        Kind("sparse_rules", "Sparse rule base (Table 1's cells removed at "
+             "random, draw 0)", "share of Table 1's cells removed",
+             (0.25, 0.5, 0.75, 0.9), _sparse, unreliable_data=False,
+             controllers=("zfl", "fl1", "fl2"))):
     register_kind(_k)
 del _k
 

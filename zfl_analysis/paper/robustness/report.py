@@ -20,8 +20,9 @@ from ..catalog import display_name, marked_name, table_digits
 from ..claims.rule import MARGIN
 from ..reproduce.staging import StagedOutput
 from .grid import METRICS, NOMINAL
-from .judging import REFERENCE, curves, paired, robustness_verdict
-from .kinds import kind
+from .judging import (REFERENCE, curves, paired, reliability_path,
+                      robustness_verdict)
+from .kinds import RELIABILITY_BY_AGE, kind
 
 __all__ = ["write_robustness", "figure", "summary"]
 
@@ -160,6 +161,9 @@ def summary(table, curve, stats, design):
     for k in design.kinds:
         cells = []
         for r in rivals:
+            if not (kind(k).applies_to(r) and kind(k).applies_to(REFERENCE)):
+                cells.append("—")
+                continue
             vg, cg = robustness_verdict(stats, [k], r, "IAE_D_growth")
             vl, cl = robustness_verdict(stats, [k], r, "IAE_D")
             cells.append(f"growth: {vg} ({cg['lower']}/{cg['higher']}/"
@@ -167,13 +171,7 @@ def summary(table, curve, stats, design):
                          f"({cl['lower']}/{cl['higher']}/"
                          f"{sum(cl.values())})")
         lines.append(f"| {k} | " + " | ".join(cells) + " |")
-    lines += [
-        "", "## Does the reliability path help?", "",
-        "Not run here: Z-FL's observation reliability following the "
-        "measurement (issue 14, item 3) and sparse rule bases (item 2) "
-        "are further kinds for this grid: a `Kind` whose `make(level)` "
-        "returns controller options instead of loop perturbations "
-        "(`zfl_analysis/paper/robustness/kinds.py`, `register_kind`).",
+    lines += _reliability_lines(table) + [
         "", "## Files", "",
         "- `runs.csv`: one row per run (" + ", ".join(
             ("controller", "scenario", "kind", "level", "seed") + METRICS)
@@ -187,6 +185,38 @@ def summary(table, curve, stats, design):
         "metric), direction, label;",
         "- `degradation_<kind>.png`: the curves.", ""]
     return "\n".join(lines)
+
+
+def _reliability_lines(table):
+    """The summary's answer to "does the reliability path help?"."""
+    lines = ["", "## Does the reliability path help?", ""]
+    rows, v = reliability_path(table)
+    if rows is None:
+        return lines + [
+            "Not in this grid: it needs the kinds `dropout` and "
+            "`dropout_reliability` (Z-FL under the same dropouts with its "
+            "observation reliability following the measurement's age: "
+            + ", ".join(f"{t!r}" for t in RELIABILITY_BY_AGE)
+            + " for a fresh pose, one missed, older)."]
+    f = lambda x: format_value(x, 3)  # noqa: E731
+    lines += [
+        f"**{v}** (\"Z-FL's IAE_D is lower with its observation reliability "
+        "following the measurement's age (A fresh, U one missed, S older) "
+        "than with the fixed U\", the same dropouts, paired by seed, the "
+        "one rule): established lower in "
+        f"{int((rows['direction'] < 0).sum())}, higher in "
+        f"{int((rows['direction'] > 0).sum())}, neither in "
+        f"{int((rows['direction'] == 0).sum())} of {len(rows)} cells.", "",
+        "| share lost | Z-FL, reliability by age | Z-FL, fixed U | "
+        "relative difference | cells lower / higher |",
+        "|---|---|---|---|---|"]
+    for lv, g in rows.groupby("level", sort=True):
+        a, b = g["mean_with"].mean(), g["mean_without"].mean()
+        lines.append(f"| {lv:g} | {f(a)} | {f(b)} | "
+                     f"{f(100 * (a - b) / b)} % | "
+                     f"{int((g['direction'] < 0).sum())} / "
+                     f"{int((g['direction'] > 0).sum())} of {len(g)} |")
+    return lines + ["", "IAE_D: mean over scenarios × seeds, m·s."]
 
 
 def write_robustness(table, design, out):
