@@ -27,8 +27,9 @@ def _tracking(results, title, speed_limit):
                           min(v.max(), cap) + 0.05)
             names = sorted({controller_label(r.controller) for r in results
                             if np.any(np.abs(r.signal("v")) > cap)})
+            # two lines: one would run past the panel's right edge
             ax_v.set_title(f"axis cut at ±{cap:.2f} m/s (wheels: "
-                           f"{speed_limit:.2f} m/s); beyond: "
+                           f"{speed_limit:.2f} m/s);\nbeyond: "
                            f"{', '.join(names)}", loc="left")
         ax_v.set_ylabel("v command (m/s)")
     return fig
