@@ -134,3 +134,19 @@ def script_main(argv, doc, measure, format_table, **measure_kwargs):
     report = measure(quick=args.quick, **measure_kwargs)
     print(json.dumps(report, indent=2) if args.json else format_table(report))
     return 0
+
+
+def run_as_script(measure):
+    """``python benchmarks/bench_X.py [--quick] [--json]``: run `measure`,
+    finish its records, print them as JSON or one line each."""
+    import json
+    import sys
+    rep = measure(quick="--quick" in sys.argv)
+    finish(rep["results"])
+    if "--json" in sys.argv:
+        print(json.dumps(rep, indent=2, default=str))
+    else:
+        for r in rep["results"]:
+            ratio = f", ratio {r['ratio']:.1f}x" if r.get("ratio") else ""
+            print(f"{r['name']}: {r['median_us'] / 1e6:.2f} s wall{ratio}; "
+                  f"{r['info']}")

@@ -217,14 +217,5 @@ def measure(quick=False):
 
 
 if __name__ == "__main__":
-    import json
-    from _common import finish
-    rep = measure(quick="--quick" in sys.argv)
-    finish(rep["results"])
-    if "--json" in sys.argv:
-        print(json.dumps(rep, indent=2, default=str))
-    else:
-        for r in rep["results"]:
-            ratio = f", ratio {r['ratio']:.1f}x" if r.get("ratio") else ""
-            print(f"{r['name']}: {r['median_us'] / 1e6:.2f} s wall{ratio}; "
-                  f"{r['info']}")
+    from _common import run_as_script
+    run_as_script(measure)
