@@ -84,32 +84,14 @@ def _tune_record(spec):
 
 
 def _population_ratio(n=20):
-    """One FL population on the circle: one batch vs the per-run path."""
+    """One FL population of `n` core warps on the circle: one batch vs the
+    per-run path (:func:`_generation_ratio`)."""
     import numpy as np
-
-    import zfl_analysis as zfl
 
     gammas = np.geomspace(0.5, 2.0, n)
     cands = [{"core_warp": {"D": float(g), "phi_e": float(1.0 / g)}}
              for g in gammas]
-    ctrl = zfl.controller("fl1")
-    t0, c0 = time.perf_counter(), time.process_time()
-    zfl.run_batch(ctrl, "circle", noise="low", params=cands, keep="metrics")
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-    t1, c1 = time.perf_counter(), time.process_time()
-    for c in cands:
-        zfl.run("fl1", "circle", noise="low", **c)
-    base, base_cpu = time.perf_counter() - t1, time.process_time() - c1
-    base_name = f"zfl.run per candidate: FL, {n} core warps, circle"
-    b = result(base_name, "tuning", median=base, minimum=base, times=[base],
-               per_call_items=n, unit="runs", info={"cpu_s": base_cpu})
-    r = result(f"FL population of {n} core warps, circle: one lock-step "
-               "batch", "tuning", median=wall, minimum=wall, times=[wall],
-               per_call_items=n, unit="runs", baseline=base_name,
-               info={"cpu_s": cpu, "baseline_cpu_s": base_cpu,
-                     "cpu_ratio": base_cpu / cpu if cpu else None,
-                     "loadavg": _load()})
-    return [b, r]
+    return _generation_ratio("fl1", cands, scenario="circle")
 
 
 def _study_fold_record(controller, budget):
